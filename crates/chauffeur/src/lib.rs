@@ -1,0 +1,44 @@
+//! # chauffeur
+//!
+//! Pursuit–evasion with a two-wheeled robot whose wheels slip: the system of *Near-Optimal
+//! Autonomous Pursuit Evasion for Nonholonomic Wheeled Mobile Robot Subject to Wheel Slip*
+//! (the paper). This crate is the science: models, controllers and the simulation engine. It
+//! does no I/O; the `chauffeur` program writes files and figures.
+//!
+//! ## Conventions
+//!
+//! Defined once, in [`frame`]: SI units and radians; φ counter-clockwise from +x; wheel 1 is the
+//! **right** wheel; the axle centre `P0` lies `d` behind the centre of mass `Pc`; `F3` acts at
+//! `P0` along the body's left axis and opposes lateral slip, so `F3 < 0` in a right turn.
+//!
+//! ## Where each equation of the paper lives
+//!
+//! | paper | item | notes |
+//! |---|---|---|
+//! | eq. (1.1), (1.2) | [`robot::SlipRobot::derivative`] | |
+//! | eq. (2) | [`robot::SlipRobot::slip`] | regularised at standstill, `D(v) = √(v² + ε²)` |
+//! | eqs. (3)–(5) | [`frame::AxleGeometry::kinematics`] | speeds, not derivatives (ERRATA) |
+//! | eq. (6) | [`tire::MagicFormula`] | `K1 = D = μ·Fz`, `K2 = C`, `K3 = B`, `K4 = E` |
+//! | Fig. 3 | [`tire::MagicFormula::LATERAL`] | coefficients chosen, see [`tire`] |
+//!
+//! ## Map
+//!
+//! * [`frame`] — conventions, body frame, wheel kinematics.
+//! * [`tire`] — Magic Formula: force, slope, peak, inverse on the stable branch.
+//! * [`robot`] — parameters, state, slips, forces and the dynamics of the slip model.
+//! * [`sim`] — RK integrators as tableaus, the vehicle/pursuer/evader traits and the
+//!   sampled-data loop with capture location.
+//! * [`control`] — the pursuers' controllers.
+//! * [`evader`] — evader policies.
+//! * [`scenario`] — the scenario structure, its validation and the presets.
+//! * [`run`] — a scenario turned into a run.
+#![warn(missing_docs)]
+
+pub mod control;
+pub mod evader;
+pub mod frame;
+pub mod robot;
+pub mod run;
+pub mod scenario;
+pub mod sim;
+pub mod tire;

@@ -1,0 +1,432 @@
+//! The two-wheeled robot with longitudinal and lateral wheel slip (Section III, eqs. 1–6).
+//!
+//! State `(xc, yc, φ, ẋc, ẏc, φ̇, θ̇1, θ̇2)`, inputs the wheel torques `(τ1, τ2)`. Geometry and
+//! signs follow [`crate::frame`]. The equations implemented, with the ERRATA's corrections:
+//!
+//! * (1.1) `M ẍc = (F1 + F2) cos φ − F3 sin φ`, `M ÿc = (F1 + F2) sin φ + F3 cos φ`,
+//!   `I φ̈ = (F1 − F2) b − F3 d`;
+//! * (1.2) `Iw θ̈i = τi − Fi r`;
+//! * (2) slip ratio `sri = (r θ̇i − vi)/vi` and slip angle `sa = atan(η̇/v)`, regularised below;
+//! * (3)–(5) wheel-centre speeds `v1, v2` and the lateral speed `η̇` of `P0` (speeds, not
+//!   derivatives: ERRATA);
+//! * (6) `Fi = F_long(sri)` with `D = μ·Fz,i`, and `F3 = −F_lat(sa)` with `D = μ·(Fz,1 + Fz,2)`:
+//!   the lateral force opposes lateral slip.
+//!
+//! # Normal loads
+//!
+//! A robot with `d ≠ 0` needs a caster; the paper gives no loads. By default the two drive
+//! wheels carry the whole weight equally (`drive_load_fraction = 1`), which makes the total
+//! lateral peak on μ = 0.3 equal to `μ·M·g ≈ 50 N`, consistent with the paper's `F3r = −57 N`
+//! lying just beyond it. A fraction below 1 puts the rest on a frictionless caster.
+//!
+//! # Regularisation at standstill
+//!
+//! Eq. (2) divides by `vi` and `v`. We replace each divisor by the smooth, even, strictly
+//! positive `D(v) = √(v² + ε²)` with `ε` = [`RobotParams::slip_speed_epsilon`] (default
+//! 0.05 m/s, so at 2 m/s the change is 0.03 %):
+//!
+//! * `sri = (r θ̇i − vi)/D(vi)` — always finite; its sign is that of the contact-point slip
+//!   velocity `r θ̇i − vi` in both directions of travel (locked wheel: `sri → −vi/D(vi) ≈ −1`;
+//!   a wheel spinning on the spot: `sri = r θ̇i/ε`, large but finite, where the Magic Formula
+//!   has saturated);
+//! * `sa = atan(η̇/D(v))` — in (−π/2, π/2), odd in `η̇`, and it keeps opposing lateral slip when
+//!   the robot reverses (the printed `atan(η̇/v)` would flip sign there).
+//!
+//! Both are C^∞ in the state, so the model is smooth everywhere and every force is bounded by
+//! its peak factor: no NaN or infinity can leave the model for a finite state.
+
+use crate::frame::{AxleGeometry, WheelKinematics};
+use crate::tire::MagicFormula;
+use serde::{Deserialize, Serialize};
+
+/// Physical parameters of the robot. Defaults are the paper's robot (Section VI).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotParams {
+    /// Mass `M`, kg (> 0). Default 17.
+    pub mass: f64,
+    /// Yaw moment of inertia about `Pc`, `I`, kg·m² (> 0). Default 0.6.
+    pub yaw_inertia: f64,
+    /// Moment of inertia of each wheel about its axis, `Iw`, kg·m² (> 0). Default 0.0011.
+    pub wheel_inertia: f64,
+    /// Wheel radius `r`, m (> 0). Default 0.095.
+    pub wheel_radius: f64,
+    /// Distance from each wheel centre to `P0`, `b`, m (> 0). Default 0.24.
+    pub half_track: f64,
+    /// Distance from `Pc` back to `P0`, `d`, m (≥ 0). Default 0.047.
+    pub axle_offset: f64,
+    /// Fraction of the weight carried by the two drive wheels, in (0, 1]; the rest rests on a
+    /// frictionless caster. Default 1.
+    pub drive_load_fraction: f64,
+    /// Gravitational acceleration `g`, m/s² (> 0). Default 9.81.
+    pub gravity: f64,
+    /// Speed `ε` of the slip regularisation `D(v) = √(v² + ε²)`, m/s (> 0). Default 0.05.
+    pub slip_speed_epsilon: f64,
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        Self {
+            mass: 17.0,
+            yaw_inertia: 0.6,
+            wheel_inertia: 0.0011,
+            wheel_radius: 0.095,
+            half_track: 0.24,
+            axle_offset: 0.047,
+            drive_load_fraction: 1.0,
+            gravity: 9.81,
+            slip_speed_epsilon: 0.05,
+        }
+    }
+}
+
+impl RobotParams {
+    /// Normal load on each drive wheel, N.
+    pub fn wheel_load(&self) -> f64 {
+        0.5 * self.drive_load_fraction * self.mass * self.gravity
+    }
+
+    /// The axle geometry.
+    pub fn geometry(&self) -> AxleGeometry {
+        AxleGeometry {
+            half_track: self.half_track,
+            axle_offset: self.axle_offset,
+        }
+    }
+}
+
+/// The surface: friction coefficient and Magic-Formula shapes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Surface {
+    /// Friction coefficient μ, in (0, 2]. Default 0.3 (the paper's slippery surface).
+    pub mu: f64,
+    /// Lateral Magic-Formula coefficients (argument: slip angle, rad).
+    pub lateral: MagicFormula,
+    /// Longitudinal Magic-Formula coefficients (argument: slip ratio).
+    pub longitudinal: MagicFormula,
+}
+
+impl Default for Surface {
+    fn default() -> Self {
+        Self {
+            mu: 0.3,
+            lateral: MagicFormula::LATERAL,
+            longitudinal: MagicFormula::LONGITUDINAL,
+        }
+    }
+}
+
+/// The robot's state, world frame (see [`crate::frame`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RobotState {
+    /// x of the centre of mass `Pc`, m.
+    pub x: f64,
+    /// y of `Pc`, m.
+    pub y: f64,
+    /// Heading φ, rad.
+    pub phi: f64,
+    /// ẋc, m/s.
+    pub vx: f64,
+    /// ẏc, m/s.
+    pub vy: f64,
+    /// Yaw rate φ̇, rad/s.
+    pub phidot: f64,
+    /// Right wheel spin rate θ̇1, rad/s.
+    pub omega1: f64,
+    /// Left wheel spin rate θ̇2, rad/s.
+    pub omega2: f64,
+}
+
+impl RobotState {
+    /// The state as the integrator's vector.
+    pub fn to_array(&self) -> [f64; 8] {
+        [
+            self.x,
+            self.y,
+            self.phi,
+            self.vx,
+            self.vy,
+            self.phidot,
+            self.omega1,
+            self.omega2,
+        ]
+    }
+
+    /// The state from the integrator's vector.
+    pub fn from_array(a: &[f64; 8]) -> Self {
+        Self {
+            x: a[0],
+            y: a[1],
+            phi: a[2],
+            vx: a[3],
+            vy: a[4],
+            phidot: a[5],
+            omega1: a[6],
+            omega2: a[7],
+        }
+    }
+
+    /// Rolling without slip at forward speed `speed` (m/s) along heading `phi` from `(x, y)`.
+    pub fn rolling(x: f64, y: f64, phi: f64, speed: f64, wheel_radius: f64) -> Self {
+        let (vx, vy) = crate::frame::to_world(phi, speed, 0.0);
+        let omega = speed / wheel_radius;
+        Self {
+            x,
+            y,
+            phi,
+            vx,
+            vy,
+            phidot: 0.0,
+            omega1: omega,
+            omega2: omega,
+        }
+    }
+}
+
+/// Wheel torques `(τ1, τ2)`, N·m: wheel 1 right, wheel 2 left.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Torques {
+    /// Right wheel torque τ1, N·m.
+    pub tau1: f64,
+    /// Left wheel torque τ2, N·m.
+    pub tau2: f64,
+}
+
+/// Slip quantities of eq. (2), regularised (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slip {
+    /// Slip ratio of the right wheel.
+    pub sr1: f64,
+    /// Slip ratio of the left wheel.
+    pub sr2: f64,
+    /// Slip angle, rad.
+    pub sa: f64,
+}
+
+/// Traction forces: `F1`, `F2` along `e_long` at the wheels, `F3` along `e_lat` at `P0`, N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Forces {
+    /// Right wheel longitudinal force, N.
+    pub f1: f64,
+    /// Left wheel longitudinal force, N.
+    pub f2: f64,
+    /// Total lateral force at `P0`, N (negative in a right turn).
+    pub f3: f64,
+}
+
+/// Everything the model computes at one state: kinematics, slips and forces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Wheel-centre speeds and lateral speed of `P0`.
+    pub kinematics: WheelKinematics,
+    /// Slip ratios and slip angle.
+    pub slip: Slip,
+    /// Traction forces.
+    pub forces: Forces,
+}
+
+/// The slip model: a robot on a surface. Also serves as a controller's *model* of the plant,
+/// with its own parameters (no second copy of the dynamics).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SlipRobot {
+    /// The robot.
+    pub params: RobotParams,
+    /// The surface.
+    pub surface: Surface,
+}
+
+/// The smooth divisor `D(v) = √(v² + ε²)` of the regularised eq. (2).
+pub fn slip_divisor(v: f64, epsilon: f64) -> f64 {
+    v.hypot(epsilon)
+}
+
+impl SlipRobot {
+    /// A model from its parts.
+    pub fn new(params: RobotParams, surface: Surface) -> Self {
+        Self { params, surface }
+    }
+
+    /// Longitudinal peak factor of one wheel, `μ·Fz,i`, N.
+    pub fn wheel_peak(&self) -> f64 {
+        MagicFormula::peak_factor(self.surface.mu, self.params.wheel_load())
+    }
+
+    /// Lateral peak factor of the axle, `μ·(Fz,1 + Fz,2)`, N.
+    pub fn lateral_peak(&self) -> f64 {
+        MagicFormula::peak_factor(self.surface.mu, 2.0 * self.params.wheel_load())
+    }
+
+    /// Slip quantities (regularised eq. 2) from the kinematics and wheel spin rates.
+    pub fn slip(&self, k: &WheelKinematics, omega1: f64, omega2: f64) -> Slip {
+        let p = &self.params;
+        let eps = p.slip_speed_epsilon;
+        let r = p.wheel_radius;
+        Slip {
+            sr1: (r * omega1 - k.v1) / slip_divisor(k.v1, eps),
+            sr2: (r * omega2 - k.v2) / slip_divisor(k.v2, eps),
+            sa: (k.eta_dot / slip_divisor(k.v, eps)).atan(),
+        }
+    }
+
+    /// Traction forces (eq. 6 with the physical sign of `F3`) from the slip quantities.
+    pub fn forces(&self, slip: &Slip) -> Forces {
+        let dw = self.wheel_peak();
+        let lon = &self.surface.longitudinal;
+        Forces {
+            f1: lon.force(slip.sr1, dw),
+            f2: lon.force(slip.sr2, dw),
+            f3: -self.surface.lateral.force(slip.sa, self.lateral_peak()),
+        }
+    }
+
+    /// Kinematics, slips and forces at a state.
+    pub fn contact(&self, s: &RobotState) -> Contact {
+        let kinematics = self
+            .params
+            .geometry()
+            .kinematics(s.phi, s.vx, s.vy, s.phidot);
+        let slip = self.slip(&kinematics, s.omega1, s.omega2);
+        Contact {
+            kinematics,
+            slip,
+            forces: self.forces(&slip),
+        }
+    }
+
+    /// Time derivative of the state under held torques (eqs. 1.1–1.2), with the contact used.
+    pub fn derivative_with_contact(&self, s: &RobotState, tau: Torques) -> (RobotState, Contact) {
+        let c = self.contact(s);
+        let p = &self.params;
+        let Forces { f1, f2, f3 } = c.forces;
+        let (sin, cos) = s.phi.sin_cos();
+        let d = RobotState {
+            x: s.vx,
+            y: s.vy,
+            phi: s.phidot,
+            vx: ((f1 + f2) * cos - f3 * sin) / p.mass,
+            vy: ((f1 + f2) * sin + f3 * cos) / p.mass,
+            phidot: ((f1 - f2) * p.half_track - f3 * p.axle_offset) / p.yaw_inertia,
+            omega1: (tau.tau1 - f1 * p.wheel_radius) / p.wheel_inertia,
+            omega2: (tau.tau2 - f2 * p.wheel_radius) / p.wheel_inertia,
+        };
+        (d, c)
+    }
+
+    /// Time derivative of the state under held torques.
+    pub fn derivative(&self, s: &RobotState, tau: Torques) -> RobotState {
+        self.derivative_with_contact(s, tau).0
+    }
+
+    /// An upper bound on the magnitude of the Jacobian's eigenvalues at `s`, s⁻¹, used to pick a
+    /// stable explicit substep. The wheel-spin modes dominate:
+    /// `λ ≈ B·C·D·(r²/Iw + 2/M)/D(vi)`, growing as `1/v` (≈ 1.9·10³ s⁻¹ at 2 m/s on μ = 0.3);
+    /// the lateral mode adds `B·C·D_lat·(1/M + d²/I)/D(v)`.
+    pub fn stiffness_bound(&self, s: &RobotState) -> f64 {
+        let p = &self.params;
+        let k = p.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
+        let eps = p.slip_speed_epsilon;
+        let vmin = slip_divisor(k.v1.abs().min(k.v2.abs()), eps);
+        let cx = self.surface.longitudinal.stiffness(self.wheel_peak()).abs();
+        let cy = self.surface.lateral.stiffness(self.lateral_peak()).abs();
+        let r2 = p.wheel_radius * p.wheel_radius;
+        cx * (r2 / p.wheel_inertia + 2.0 / p.mass) / vmin
+            + cy * (1.0 / p.mass + p.axle_offset * p.axle_offset / p.yaw_inertia)
+                / slip_divisor(k.v, eps)
+    }
+
+    /// Kinetic energy of body and wheels, J.
+    pub fn kinetic_energy(&self, s: &RobotState) -> f64 {
+        let p = &self.params;
+        0.5 * p.mass * (s.vx * s.vx + s.vy * s.vy)
+            + 0.5 * p.yaw_inertia * s.phidot * s.phidot
+            + 0.5 * p.wheel_inertia * (s.omega1 * s.omega1 + s.omega2 * s.omega2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn robot() -> SlipRobot {
+        SlipRobot::default()
+    }
+
+    #[test]
+    fn rolling_without_slip_has_no_traction() {
+        let m = robot();
+        let s = RobotState::rolling(1.0, 2.0, 0.7, 2.0, m.params.wheel_radius);
+        let c = m.contact(&s);
+        assert!(c.slip.sr1.abs() < 1e-15 && c.slip.sr2.abs() < 1e-15 && c.slip.sa.abs() < 1e-15);
+        assert!(c.forces.f1.abs() < 1e-12 && c.forces.f3.abs() < 1e-12);
+    }
+
+    #[test]
+    fn lateral_force_opposes_lateral_slip_forwards_and_backwards() {
+        let m = robot();
+        for speed in [2.0, -2.0, 0.0] {
+            // Slide to the left (+e_lat) at heading 0.
+            let s = RobotState {
+                vx: speed,
+                vy: 0.3,
+                omega1: speed / 0.095,
+                omega2: speed / 0.095,
+                ..Default::default()
+            };
+            assert!(m.contact(&s).forces.f3 < 0.0, "speed {speed}");
+        }
+    }
+
+    #[test]
+    fn locked_and_spinning_wheels_give_bounded_forces_of_the_right_sign() {
+        let m = robot();
+        let locked = RobotState {
+            vx: 2.0,
+            ..Default::default()
+        };
+        let c = m.contact(&locked);
+        assert!(c.forces.f1 < 0.0 && c.forces.f1.abs() <= m.wheel_peak());
+        let spinning = RobotState {
+            omega1: 50.0,
+            omega2: 50.0,
+            ..Default::default()
+        };
+        let c = m.contact(&spinning);
+        assert!(c.forces.f1 > 0.0 && c.forces.f1 <= m.wheel_peak());
+    }
+
+    #[test]
+    fn stiffness_bound_matches_the_issue_figure_at_two_metres_per_second() {
+        let m = robot();
+        let s = RobotState::rolling(0.0, 0.0, 0.0, 2.0, m.params.wheel_radius);
+        let lam = m.stiffness_bound(&s);
+        // The wheel-spin eigenvalue is ≈ 1.7·10³ s⁻¹; the bound must cover it, within a factor 1.5.
+        assert!(lam > 1.7e3 && lam < 2.6e3, "{lam}");
+    }
+
+    proptest! {
+        #[test]
+        fn model_is_finite_for_any_finite_state(
+            v in prop::array::uniform8(-1e6f64..1e6),
+            t1 in -1e3f64..1e3, t2 in -1e3f64..1e3,
+        ) {
+            let m = robot();
+            let s = RobotState::from_array(&v);
+            let (d, c) = m.derivative_with_contact(&s, Torques { tau1: t1, tau2: t2 });
+            prop_assert!(d.to_array().iter().all(|x| x.is_finite()));
+            prop_assert!(c.slip.sr1.is_finite() && c.slip.sr2.is_finite() && c.slip.sa.is_finite());
+            prop_assert!(c.forces.f3.abs() <= m.lateral_peak() * (1.0 + 1e-12));
+        }
+
+        #[test]
+        fn slip_is_continuous_through_standstill(v in -1e-3f64..1e-3, w in 0.0f64..20.0) {
+            let m = robot();
+            let a = RobotState { vx: v, omega1: w, omega2: w, ..Default::default() };
+            let b = RobotState { vx: v + 1e-9, ..a };
+            let (ca, cb) = (m.contact(&a), m.contact(&b));
+            // |∂sr/∂v| ≤ (1 + r|ω|/ε)/ε, so a 1e-9 m/s step moves sr by at most ~1e-5 here.
+            prop_assert!((ca.slip.sr1 - cb.slip.sr1).abs() < 1e-4);
+        }
+    }
+}

@@ -1,0 +1,463 @@
+//! Scenarios: every parameter of a run, as one serde structure, its validation and the presets.
+//!
+//! The structure is the TOML scenario file's (`chauffeur scenario PRESET` prints one). Every
+//! field has a default (the paper's values where the paper gives one), unknown keys are errors,
+//! and [`Scenario::validate`] range-checks every value, naming the dotted key, the value and
+//! what is allowed. Parsing text is the program's job; this module holds only data.
+
+use crate::control::TorqueTable;
+use crate::robot::{RobotParams, Surface};
+use crate::tire::MagicFormula;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A complete run description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Short name, used in reports.
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// The robot (the paper's by default).
+    pub robot: RobotParams,
+    /// The surface (μ = 0.3 and the default Magic-Formula shapes by default).
+    pub surface: Surface,
+    /// Initial conditions.
+    pub start: Start,
+    /// The pursuer's controller.
+    pub pursuer: PursuerSpec,
+    /// The evader.
+    pub evader: EvaderSpec,
+    /// Capture and time limit.
+    pub game: GameSpec,
+    /// Steps of the sampled-data loop.
+    pub numerics: Numerics,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: "custom".into(),
+            description: String::new(),
+            robot: RobotParams::default(),
+            surface: Surface::default(),
+            start: Start::default(),
+            pursuer: PursuerSpec::default(),
+            evader: EvaderSpec::default(),
+            game: GameSpec::default(),
+            numerics: Numerics::default(),
+        }
+    }
+}
+
+/// Initial conditions (world frame).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Start {
+    /// Pursuer's centre of mass `[x, y]`, m. Default `[0, 1]` (the paper's start).
+    pub pursuer: [f64; 2],
+    /// Pursuer's heading, rad. Default π/2 (+y, away from the evader).
+    pub heading: f64,
+    /// Pursuer's initial forward speed, m/s, wheels rolling without slip. Default 0.
+    pub speed: f64,
+    /// Evader's position `[x, y]`, m. Default `[0, 0]`.
+    pub evader: [f64; 2],
+}
+
+impl Default for Start {
+    fn default() -> Self {
+        Self {
+            pursuer: [0.0, 1.0],
+            heading: std::f64::consts::FRAC_PI_2,
+            speed: 0.0,
+            evader: [0.0, 0.0],
+        }
+    }
+}
+
+/// Which controller drives the pursuer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum PursuerKind {
+    /// Replays a torque schedule.
+    #[default]
+    OpenLoop,
+}
+
+/// The pursuer's controller and actuators.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PursuerSpec {
+    /// Controller kind: `"open-loop"`.
+    pub kind: PursuerKind,
+    /// Actuator bound `|τi|`, N·m (> 0). Default 1.24 (the paper's).
+    pub torque_limit: f64,
+    /// Open loop: the torque schedule inline.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<TorqueTable>,
+    /// Open loop: a CSV file with columns `t,tau1,tau2`, relative to the scenario file. The
+    /// program loads it into `schedule`, so a run's summary holds the table itself.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule_file: Option<String>,
+}
+
+impl Default for PursuerSpec {
+    fn default() -> Self {
+        Self {
+            kind: PursuerKind::OpenLoop,
+            torque_limit: 1.24,
+            schedule: None,
+            schedule_file: None,
+        }
+    }
+}
+
+/// The evader's heading policy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EvaderPolicyKind {
+    /// Runs directly away from the pursuer.
+    #[default]
+    Flee,
+    /// Keeps `evader.heading`.
+    Fixed,
+}
+
+/// The evader: a simple-motion point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaderSpec {
+    /// Speed `w2`, m/s (≥ 0). Default 0.5 (the paper's).
+    pub speed: f64,
+    /// Heading policy: `"flee"` or `"fixed"`.
+    pub policy: EvaderPolicyKind,
+    /// Heading of the `"fixed"` policy, rad.
+    pub heading: f64,
+}
+
+impl Default for EvaderSpec {
+    fn default() -> Self {
+        Self {
+            speed: 0.5,
+            policy: EvaderPolicyKind::Flee,
+            heading: 0.0,
+        }
+    }
+}
+
+/// Capture condition and time limit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GameSpec {
+    /// Capture radius `l`, m (> 0). Default 0.5 (the paper's).
+    pub capture_radius: f64,
+    /// Time limit of the run, s (> 0). Default 20.
+    pub time_limit: f64,
+}
+
+impl Default for GameSpec {
+    fn default() -> Self {
+        Self {
+            capture_radius: 0.5,
+            time_limit: 20.0,
+        }
+    }
+}
+
+/// Steps of the sampled-data loop.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Numerics {
+    /// Control period `Δ`, s (> 0). Default 1 ms.
+    pub control_period: f64,
+    /// Largest RK4 plant substep `h`, s (> 0, `Δ` a whole multiple of it). Default 0.1 ms. The
+    /// engine takes smaller substeps where the wheel-spin modes need them (see `sim::engine`).
+    pub plant_step: f64,
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Self {
+            control_period: 1e-3,
+            plant_step: 1e-4,
+        }
+    }
+}
+
+/// A scenario value outside what is allowed.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
+pub struct ScenarioError {
+    /// Dotted key, e.g. `robot.mass`.
+    pub key: String,
+    /// The offending value, as written.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
+}
+
+fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioError {
+    ScenarioError {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+fn positive(key: &str, x: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(err(key, x, "a finite number > 0"))
+    }
+}
+
+fn non_negative(key: &str, x: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(err(key, x, "a finite number ≥ 0"))
+    }
+}
+
+fn finite(key: &str, x: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(err(key, x, "a finite number"))
+    }
+}
+
+fn in_range(
+    key: &str,
+    x: f64,
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+    allowed: &str,
+) -> Result<(), ScenarioError> {
+    let above = if lo_open { x > lo } else { x >= lo };
+    if x.is_finite() && above && x <= hi {
+        Ok(())
+    } else {
+        Err(err(key, x, allowed))
+    }
+}
+
+fn check_magic_formula(key: &str, mf: &MagicFormula) -> Result<(), ScenarioError> {
+    positive(&format!("{key}.B"), mf.b)?;
+    if !(mf.c.is_finite() && mf.c > 1.0 && mf.c < 2.0) {
+        return Err(err(
+            &format!("{key}.C"),
+            mf.c,
+            "a number in (1, 2): the curve must have a peak and stay positive",
+        ));
+    }
+    if !(mf.e.is_finite() && mf.e < 1.0 && mf.e >= -10.0) {
+        return Err(err(
+            &format!("{key}.E"),
+            mf.e,
+            "a number in [-10, 1): the curve must be single-peaked",
+        ));
+    }
+    finite(&format!("{key}.Sv"), mf.sv)
+}
+
+impl Scenario {
+    /// Checks every value; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let r = &self.robot;
+        positive("robot.mass", r.mass)?;
+        positive("robot.yaw_inertia", r.yaw_inertia)?;
+        positive("robot.wheel_inertia", r.wheel_inertia)?;
+        positive("robot.wheel_radius", r.wheel_radius)?;
+        positive("robot.half_track", r.half_track)?;
+        non_negative("robot.axle_offset", r.axle_offset)?;
+        in_range(
+            "robot.drive_load_fraction",
+            r.drive_load_fraction,
+            0.0,
+            1.0,
+            true,
+            "a number in (0, 1]",
+        )?;
+        positive("robot.gravity", r.gravity)?;
+        positive("robot.slip_speed_epsilon", r.slip_speed_epsilon)?;
+        in_range(
+            "surface.mu",
+            self.surface.mu,
+            0.0,
+            2.0,
+            true,
+            "a number in (0, 2]",
+        )?;
+        check_magic_formula("surface.lateral", &self.surface.lateral)?;
+        check_magic_formula("surface.longitudinal", &self.surface.longitudinal)?;
+        let s = &self.start;
+        for (i, x) in s.pursuer.iter().enumerate() {
+            finite(&format!("start.pursuer[{i}]"), *x)?;
+        }
+        for (i, x) in s.evader.iter().enumerate() {
+            finite(&format!("start.evader[{i}]"), *x)?;
+        }
+        finite("start.heading", s.heading)?;
+        finite("start.speed", s.speed)?;
+        positive("pursuer.torque_limit", self.pursuer.torque_limit)?;
+        self.validate_pursuer()?;
+        non_negative("evader.speed", self.evader.speed)?;
+        finite("evader.heading", self.evader.heading)?;
+        positive("game.capture_radius", self.game.capture_radius)?;
+        positive("game.time_limit", self.game.time_limit)?;
+        if self.game.time_limit > 3600.0 {
+            return Err(err(
+                "game.time_limit",
+                self.game.time_limit,
+                "at most 3600 s",
+            ));
+        }
+        let n = &self.numerics;
+        in_range(
+            "numerics.control_period",
+            n.control_period,
+            0.0,
+            0.1,
+            true,
+            "a number in (0, 0.1] s",
+        )?;
+        positive("numerics.plant_step", n.plant_step)?;
+        let ratio = n.control_period / n.plant_step;
+        if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) {
+            return Err(err(
+                "numerics.plant_step",
+                n.plant_step,
+                &format!(
+                    "a whole fraction of numerics.control_period = {} s",
+                    n.control_period
+                ),
+            ));
+        }
+        if n.control_period < 1e-6 || ratio > 1e4 {
+            return Err(err(
+                "numerics.plant_step",
+                n.plant_step,
+                "at most 10 000 substeps per control period, control period ≥ 1 µs",
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_pursuer(&self) -> Result<(), ScenarioError> {
+        match self.pursuer.kind {
+            PursuerKind::OpenLoop => {
+                let Some(tab) = &self.pursuer.schedule else {
+                    return Err(err(
+                        "pursuer.schedule",
+                        "missing",
+                        "a table {t, tau1, tau2} or pursuer.schedule_file",
+                    ));
+                };
+                if tab.t.is_empty() {
+                    return Err(err("pursuer.schedule.t", "[]", "at least one knot"));
+                }
+                if tab.tau1.len() != tab.t.len() || tab.tau2.len() != tab.t.len() {
+                    return Err(err(
+                        "pursuer.schedule",
+                        format!(
+                            "t: {}, tau1: {}, tau2: {} values",
+                            tab.t.len(),
+                            tab.tau1.len(),
+                            tab.tau2.len()
+                        ),
+                        "columns t, tau1 and tau2 of equal length",
+                    ));
+                }
+                for (i, w) in tab.t.windows(2).enumerate() {
+                    if w[1] < w[0] {
+                        return Err(err(
+                            &format!("pursuer.schedule.t[{}]", i + 1),
+                            w[1],
+                            "non-decreasing times",
+                        ));
+                    }
+                }
+                for (col, v) in [("t", &tab.t), ("tau1", &tab.tau1), ("tau2", &tab.tau2)] {
+                    for (i, x) in v.iter().enumerate() {
+                        finite(&format!("pursuer.schedule.{col}[{i}]"), *x)?;
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The names of the presets, with a one-line description each.
+pub const PRESETS: &[(&str, &str)] = &[(
+    "open-loop-turn",
+    "open-loop torques on μ = 0.3: accelerate, turn hard enough to slide, straighten",
+)];
+
+/// A preset scenario by name.
+pub fn preset(name: &str) -> Option<Scenario> {
+    match name {
+        "open-loop-turn" => Some(open_loop_turn()),
+        _ => None,
+    }
+}
+
+fn open_loop_turn() -> Scenario {
+    Scenario {
+        name: "open-loop-turn".into(),
+        description: PRESETS[0].1.into(),
+        start: Start {
+            pursuer: [0.0, 0.0],
+            heading: 0.0,
+            speed: 0.0,
+            evader: [40.0, 40.0],
+        },
+        pursuer: PursuerSpec {
+            schedule: Some(TorqueTable {
+                t: vec![0.0, 2.0, 2.0, 3.0, 3.0, 6.0],
+                tau1: vec![0.8, 0.8, 1.24, 1.24, 0.3, 0.3],
+                tau2: vec![0.8, 0.8, -0.6, -0.6, 0.3, 0.3],
+            }),
+            ..PursuerSpec::default()
+        },
+        evader: EvaderSpec {
+            speed: 0.0,
+            policy: EvaderPolicyKind::Fixed,
+            heading: 0.0,
+        },
+        game: GameSpec {
+            time_limit: 6.0,
+            ..GameSpec::default()
+        },
+        ..Scenario::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_are_valid() {
+        for (name, _) in PRESETS {
+            preset(name).unwrap().validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn bad_values_name_their_key() {
+        let mut s = preset("open-loop-turn").unwrap();
+        s.robot.mass = -1.0;
+        assert_eq!(s.validate().unwrap_err().key, "robot.mass");
+        let mut s = preset("open-loop-turn").unwrap();
+        s.numerics.plant_step = 3e-4;
+        assert_eq!(s.validate().unwrap_err().key, "numerics.plant_step");
+        let mut s = preset("open-loop-turn").unwrap();
+        s.surface.mu = f64::NAN;
+        assert_eq!(s.validate().unwrap_err().key, "surface.mu");
+    }
+}

@@ -1,0 +1,11 @@
+//! Simulation: integrators, the pursuer bodies the engine can drive, and the sampled-data loop.
+
+pub mod engine;
+pub mod ode;
+pub mod plant;
+
+pub use engine::{
+    Action, EvaderPolicy, Measurement, Outcome, Pursuer, Recorder, RunResult, Sample, Segment,
+    SimulationSettings, Vehicle, simulate,
+};
+pub use plant::SlipPlant;

@@ -1,0 +1,80 @@
+//! The slip robot as a body of the engine: the plant of Stages 2 and 3.
+
+use super::engine::{Measurement, Sample, Vehicle};
+use crate::frame::{Point, Pose, to_body};
+use crate::robot::{RobotState, SlipRobot, Torques};
+
+/// The slipping robot with its actuators: the true plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlipPlant {
+    /// The true model (robot and surface).
+    pub model: SlipRobot,
+    /// Actuator bound `|τi| ≤ torque_limit`, N·m (∞: unbounded).
+    pub torque_limit: f64,
+}
+
+impl Vehicle for SlipPlant {
+    type State = [f64; 8];
+    type Input = Torques;
+
+    #[inline]
+    fn derivative(&self, state: &[f64; 8], input: &Torques) -> [f64; 8] {
+        self.model
+            .derivative(&RobotState::from_array(state), *input)
+            .to_array()
+    }
+
+    fn pose(&self, state: &[f64; 8]) -> Pose {
+        Pose {
+            position: Point::new(state[0], state[1]),
+            heading: state[2],
+        }
+    }
+
+    fn measure(&self, t: f64, state: &[f64; 8]) -> Measurement {
+        let s = RobotState::from_array(state);
+        let (u, w) = to_body(s.phi, s.vx, s.vy);
+        Measurement {
+            t,
+            pose: self.pose(state),
+            forward_speed: u,
+            lateral_speed: w,
+            yaw_rate: s.phidot,
+            wheel_spin: Some([s.omega1, s.omega2]),
+        }
+    }
+
+    fn actuate(&self, input: Torques) -> Torques {
+        let lim = self.torque_limit;
+        // A NaN request (never produced by our controllers) is applied as zero torque.
+        let clip = |x: f64| if x.is_nan() { 0.0 } else { x.clamp(-lim, lim) };
+        Torques {
+            tau1: clip(input.tau1),
+            tau2: clip(input.tau2),
+        }
+    }
+
+    fn stiffness_bound(&self, state: &[f64; 8]) -> f64 {
+        self.model.stiffness_bound(&RobotState::from_array(state))
+    }
+
+    fn fill_sample(&self, state: &[f64; 8], input: &Torques, row: &mut Sample) {
+        let s = RobotState::from_array(state);
+        let c = self.model.contact(&s);
+        row.vx = s.vx;
+        row.vy = s.vy;
+        row.phidot = s.phidot;
+        row.omega1 = Some(s.omega1);
+        row.omega2 = Some(s.omega2);
+        row.tau1 = Some(input.tau1);
+        row.tau2 = Some(input.tau2);
+        row.f1 = Some(c.forces.f1);
+        row.f2 = Some(c.forces.f2);
+        row.f3 = Some(c.forces.f3);
+        row.sr1 = Some(c.slip.sr1);
+        row.sr2 = Some(c.slip.sr2);
+        row.sa = Some(c.slip.sa);
+        row.v = Some(c.kinematics.v);
+        row.eta_dot = Some(c.kinematics.eta_dot);
+    }
+}

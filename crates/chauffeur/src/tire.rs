@@ -1,0 +1,207 @@
+//! Magic-Formula traction (eq. 6 of the paper).
+//!
+//! `F(S) = D·sin(C·atan(B·S + E·(atan(B·S) − B·S))) + Sv`, Pacejka's form with the paper's
+//! `K1 = D`, `K2 = C`, `K3 = B`, `K4 = E` (ERRATA). The peak factor scales with the friction
+//! coefficient and the normal load: `D = μ·Fz`. `S` is the slip ratio (longitudinal force) or the
+//! slip angle in radians (lateral force).
+//!
+//! With positive coefficients and `Sv = 0` the formula is odd in `S` and returns a force with the
+//! sign of its argument; the plant (see [`crate::frame`]) applies the physical sign.
+//!
+//! # Default coefficients
+//!
+//! The paper gives none (Fig. 3 shows only the shape), so the defaults are chosen to match that
+//! shape: a peak of `μ·Fz`, reached at a moderate slip, falling slowly beyond it.
+//!
+//! * **Lateral** ([`MagicFormula::LATERAL`]): `B = 12 rad⁻¹`, `C = 1.3`, `E = −0.5`, `Sv = 0`.
+//!   `C = 1.3` is Pacejka's customary lateral shape factor; the large-slip asymptote is
+//!   `D·sin(C·π/2) ≈ 0.89·D`, a slow fall. The peak lies at `sa ≈ 0.174 rad (10°)`, typical of a
+//!   small rubber-tyred wheel on a slippery floor. On μ = 0.3 with the paper's 17 kg robot the
+//!   total peak is `μ·M·g ≈ 50 N`, just inside the paper's bound `F3r = −57 N`.
+//! * **Longitudinal** ([`MagicFormula::LONGITUDINAL`]): `B = 12`, `C = 1.5`, `E = 0`, `Sv = 0`:
+//!   the peak at a slip ratio of ≈ 0.144, the asymptote `sin(0.75π) ≈ 0.71·D`, the classic shape
+//!   of a longitudinal curve that falls more steeply beyond its peak than the lateral one.
+//!
+//! Both can be replaced in a scenario (`surface.lateral`, `surface.longitudinal`).
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::FRAC_PI_2;
+
+/// The shape coefficients of the Magic Formula; the peak factor `D` is supplied per call
+/// (it is `μ·Fz`, see [`MagicFormula::peak_factor`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MagicFormula {
+    /// Stiffness factor `B` (paper's `K3`), per unit slip (per radian for slip angle). Must be > 0.
+    #[serde(rename = "B")]
+    pub b: f64,
+    /// Shape factor `C` (paper's `K2`), in (1, 2): above 1 the curve has a peak.
+    #[serde(rename = "C")]
+    pub c: f64,
+    /// Curvature factor `E` (paper's `K4`), below 1 so the curve is single-peaked.
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Vertical shift `Sv`, N (paper's `S_v`). 0 keeps the curve odd; usually 0.
+    #[serde(rename = "Sv")]
+    pub sv: f64,
+}
+
+impl MagicFormula {
+    /// Default lateral coefficients (see the module docs for the reasoning).
+    pub const LATERAL: MagicFormula = MagicFormula {
+        b: 12.0,
+        c: 1.3,
+        e: -0.5,
+        sv: 0.0,
+    };
+    /// Default longitudinal coefficients (see the module docs for the reasoning).
+    pub const LONGITUDINAL: MagicFormula = MagicFormula {
+        b: 12.0,
+        c: 1.5,
+        e: 0.0,
+        sv: 0.0,
+    };
+
+    /// The peak factor `D = μ·Fz`, N, for friction coefficient `mu` and normal load `fz` (N).
+    pub fn peak_factor(mu: f64, fz: f64) -> f64 {
+        mu * fz
+    }
+
+    /// The inner argument `z(S) = B·S + E·(atan(B·S) − B·S)`.
+    fn z(&self, s: f64) -> f64 {
+        let bs = self.b * s;
+        bs + self.e * (bs.atan() - bs)
+    }
+
+    /// `dz/dS`.
+    fn dz(&self, s: f64) -> f64 {
+        let bs = self.b * s;
+        self.b * (1.0 - self.e + self.e / (1.0 + bs * bs))
+    }
+
+    /// The traction force `F(S)`, N, for peak factor `d` (N).
+    pub fn force(&self, s: f64, d: f64) -> f64 {
+        d * (self.c * self.z(s).atan()).sin() + self.sv
+    }
+
+    /// The slope `dF/dS`, N per unit slip, for peak factor `d`.
+    pub fn slope(&self, s: f64, d: f64) -> f64 {
+        let z = self.z(s);
+        d * (self.c * z.atan()).cos() * self.c / (1.0 + z * z) * self.dz(s)
+    }
+
+    /// The slope at zero slip `B·C·D` (the largest slope of the curve for `E ≤ 1`).
+    pub fn stiffness(&self, d: f64) -> f64 {
+        self.b * self.c * d
+    }
+
+    /// Solves `z(S) = target` for `S ≥ 0` (z is strictly increasing for `E < 1`).
+    fn solve_z(&self, target: f64) -> f64 {
+        // Newton from the linear guess, safeguarded by bisection on a bracket.
+        let mut lo = 0.0;
+        let mut hi = target / (self.b * (1.0 - self.e).min(1.0)).max(f64::MIN_POSITIVE) + 1.0;
+        while self.z(hi) < target {
+            hi *= 2.0;
+        }
+        let mut s = target / self.b;
+        for _ in 0..100 {
+            let f = self.z(s) - target;
+            if f.abs() <= 1e-15 * target.max(1.0) {
+                break;
+            }
+            if f > 0.0 {
+                hi = s;
+            } else {
+                lo = s;
+            }
+            let step = s - f / self.dz(s);
+            s = if step > lo && step < hi {
+                step
+            } else {
+                0.5 * (lo + hi)
+            };
+        }
+        s
+    }
+
+    /// The slip at the peak of the curve, `S* > 0` (∞ if `C ≤ 1`: no peak).
+    pub fn peak_slip(&self) -> f64 {
+        if self.c <= 1.0 {
+            return f64::INFINITY;
+        }
+        self.solve_z((FRAC_PI_2 / self.c).tan())
+    }
+
+    /// The force at the peak, `D + Sv`, N.
+    pub fn peak_force(&self, d: f64) -> f64 {
+        d + self.sv
+    }
+
+    /// The inverse on the stable (rising) branch: the slip `S` in `[−S*, S*]` with
+    /// `F(S) = f`. `None` if `|f − Sv|` exceeds the peak `d` (the force is unreachable).
+    pub fn inverse_stable(&self, f: f64, d: f64) -> Option<f64> {
+        let q = (f - self.sv) / d;
+        if !q.is_finite() || q.abs() > 1.0 {
+            return None;
+        }
+        // sin(C·atan z) = q on the rising branch ⇔ atan z = asin(q)/C.
+        let z = (q.abs().asin() / self.c).tan();
+        Some(q.signum() * self.solve_z(z))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    const D: f64 = 0.3 * 17.0 * 9.81;
+
+    #[test]
+    fn peak_is_d_at_the_peak_slip_and_the_slope_vanishes_there() {
+        for mf in [MagicFormula::LATERAL, MagicFormula::LONGITUDINAL] {
+            let sp = mf.peak_slip();
+            assert_relative_eq!(mf.force(sp, D), D, max_relative = 1e-12);
+            assert!(mf.slope(sp, D).abs() < 1e-9 * D);
+            // Falls slowly beyond the peak: above the asymptote D·sin(Cπ/2) everywhere.
+            let asym = D * (mf.c * FRAC_PI_2).sin();
+            for k in 1..50 {
+                let f = mf.force(sp * (1.0 + k as f64), D);
+                assert!(f < D && f > asym - 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn slope_matches_central_difference() {
+        let mf = MagicFormula::LATERAL;
+        for s in [-0.5, -0.1, 0.0, 0.03, 0.2, 0.9] {
+            let h = 1e-6;
+            let fd = (mf.force(s + h, D) - mf.force(s - h, D)) / (2.0 * h);
+            assert_relative_eq!(mf.slope(s, D), fd, max_relative = 1e-7, epsilon = 1e-6);
+        }
+        assert_relative_eq!(mf.slope(0.0, D), mf.stiffness(D), max_relative = 1e-14);
+    }
+
+    #[test]
+    fn inverse_on_stable_branch_round_trips() {
+        for mf in [MagicFormula::LATERAL, MagicFormula::LONGITUDINAL] {
+            let sp = mf.peak_slip();
+            for k in -10..=10 {
+                let s = sp * k as f64 / 10.0;
+                let f = mf.force(s, D);
+                let back = mf.inverse_stable(f, D).unwrap();
+                assert!((back - s).abs() < 1e-9, "{s} -> {back}");
+            }
+            assert!(mf.inverse_stable(1.01 * D, D).is_none());
+        }
+    }
+
+    #[test]
+    fn default_lateral_peak_for_the_paper_robot_is_mu_m_g() {
+        // Two drive wheels carry the whole weight: total peak = μ·M·g ≈ 50 N on μ = 0.3.
+        let total = MagicFormula::LATERAL.peak_force(MagicFormula::peak_factor(0.3, 17.0 * 9.81));
+        assert!((total - 50.03).abs() < 0.01);
+        assert!(total < 57.0, "F3r = −57 N lies beyond the peak");
+    }
+}
