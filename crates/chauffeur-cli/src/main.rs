@@ -1,1 +1,84 @@
-fn main() {}
+//! `chauffeur`: the command-line program. Thin: it parses arguments, loads scenarios, calls the
+//! library and writes files and figures.
+
+mod commands;
+mod figures;
+mod input;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Pursuit–evasion with wheeled robots whose wheels slip.
+#[derive(Parser)]
+#[command(name = "chauffeur", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario (a preset name or a TOML file) and write its outputs.
+    #[command(after_help = "Examples:\n  chauffeur run open-loop-turn --out out/turn\n  chauffeur scenario open-loop-turn > my.toml && chauffeur run my.toml --out out/my")]
+    Run {
+        /// Preset name or path to a scenario TOML file.
+        scenario: String,
+        /// Output folder (created; files in it are replaced).
+        #[arg(long, default_value = "out/run")]
+        out: PathBuf,
+    },
+    /// Print a preset scenario as TOML, to start a scenario file from.
+    #[command(after_help = "Examples:\n  chauffeur scenario open-loop-turn\n  chauffeur scenario --list")]
+    Scenario {
+        /// Preset name.
+        preset: Option<String>,
+        /// List the presets.
+        #[arg(long)]
+        list: bool,
+    },
+    /// Draw a figure that needs no run.
+    #[command(after_help = "Examples:\n  chauffeur plot traction --out out/fig3")]
+    Plot {
+        /// What to draw: `traction` (Fig. 3, lateral traction against slip angle).
+        what: PlotKind,
+        /// Output folder.
+        #[arg(long, default_value = "out/plot")]
+        out: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum PlotKind {
+    /// Fig. 3: lateral traction against slip angle for μ = 0.7 and 0.3.
+    Traction,
+}
+
+/// A failure and its exit code: 2 for bad input, 1 for anything else.
+pub enum Failure {
+    /// Bad input (scenario, arguments): exit 2.
+    Input(String),
+    /// A failure while running or writing: exit 1.
+    Runtime(String),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run { scenario, out } => commands::run(&scenario, &out),
+        Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
+        Command::Plot { what: PlotKind::Traction, out } => commands::plot_traction(&out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Runtime(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -418,9 +418,9 @@ fn open_loop_turn() -> Scenario {
         },
         pursuer: PursuerSpec {
             schedule: Some(TorqueTable {
-                t: vec![0.0, 2.0, 2.0, 3.0, 3.0, 6.0],
+                t: vec![0.0, 2.0, 2.0, 2.9, 2.9, 6.0],
                 tau1: vec![0.8, 0.8, 1.24, 1.24, 0.3, 0.3],
-                tau2: vec![0.8, 0.8, -0.6, -0.6, 0.3, 0.3],
+                tau2: vec![0.8, 0.8, 0.0, 0.0, 0.3, 0.3],
             }),
             ..PursuerSpec::default()
         },

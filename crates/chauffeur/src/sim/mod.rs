@@ -1,6 +1,7 @@
 //! Simulation: integrators, the pursuer bodies the engine can drive, and the sampled-data loop.
 
 pub mod engine;
+pub mod kinematic;
 pub mod ode;
 pub mod plant;
 
@@ -8,4 +9,5 @@ pub use engine::{
     Action, EvaderPolicy, Measurement, Outcome, Pursuer, Recorder, RunResult, Sample, Segment,
     SimulationSettings, Vehicle, simulate,
 };
+pub use kinematic::Unicycle;
 pub use plant::SlipPlant;

@@ -1,0 +1,195 @@
+//! Figures: line charts drawn once, written as SVG and PNG by the same code.
+//!
+//! PNG text needs a font; the program ships DejaVu Sans (free licence, `assets/fonts`) and
+//! registers it with plotters' pure-Rust `ab_glyph` renderer, so no system font library is
+//! needed. SVG text is left to the viewer's sans-serif font.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() {
+    REGISTER.call_once(|| {
+        // The shipped font is known to be valid; a failure would only blank the PNG's text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// Line style of a series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stroke {
+    /// Solid line.
+    Solid,
+    /// Dashed line.
+    Dashed,
+    /// Markers only.
+    Points,
+}
+
+/// One curve of a chart.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// The points, in data units.
+    pub points: Vec<(f64, f64)>,
+    /// Colour.
+    pub color: RGBColor,
+    /// Line style.
+    pub stroke: Stroke,
+}
+
+impl Series {
+    /// A series from its parts.
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor, stroke: Stroke) -> Self {
+        Self { label: label.into(), points, color, stroke }
+    }
+}
+
+/// Colours used across the figures (colour-blind-safe Okabe–Ito palette).
+pub mod palette {
+    use plotters::style::RGBColor;
+    /// Blue: the pursuer.
+    pub const BLUE: RGBColor = RGBColor(0, 114, 178);
+    /// Vermillion: the evader.
+    pub const RED: RGBColor = RGBColor(213, 94, 0);
+    /// Bluish green.
+    pub const GREEN: RGBColor = RGBColor(0, 158, 115);
+    /// Orange.
+    pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
+    /// Reddish purple.
+    pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
+    /// Grey: references and bounds.
+    pub const GREY: RGBColor = RGBColor(110, 110, 110);
+}
+
+/// A line chart with a title, labelled axes (with units) and a legend.
+#[derive(Debug, Clone)]
+pub struct Chart {
+    /// Title.
+    pub title: String,
+    /// x-axis label, with the unit.
+    pub x_label: String,
+    /// y-axis label, with the unit.
+    pub y_label: String,
+    /// The curves.
+    pub series: Vec<Series>,
+    /// Equal scales on both axes (paths in the plane).
+    pub equal_aspect: bool,
+}
+
+const WIDTH: u32 = 900;
+const HEIGHT: u32 = 640;
+
+impl Chart {
+    /// An empty chart.
+    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+        Self { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), series: Vec::new(), equal_aspect: false }
+    }
+
+    /// Adds a series.
+    pub fn with(mut self, s: Series) -> Self {
+        self.series.push(s);
+        self
+    }
+
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let pts = self.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if !x0.is_finite() {
+            return ((0.0, 1.0), (0.0, 1.0));
+        }
+        let pad = |a: f64, b: f64| {
+            let w = (b - a).abs().max(1e-9 * a.abs().max(1.0)).max(1e-12);
+            (a - 0.05 * w, b + 0.05 * w)
+        };
+        let (mut xr, mut yr) = (pad(x0, x1), pad(y0, y1));
+        if self.equal_aspect {
+            // Plot area is about (WIDTH − 110) × (HEIGHT − 110) pixels.
+            let aspect = (WIDTH - 110) as f64 / (HEIGHT - 110) as f64;
+            let (w, h) = (xr.1 - xr.0, yr.1 - yr.0);
+            if w / h < aspect {
+                let extra = (h * aspect - w) / 2.0;
+                xr = (xr.0 - extra, xr.1 + extra);
+            } else {
+                let extra = (w / aspect - h) / 2.0;
+                yr = (yr.0 - extra, yr.1 + extra);
+            }
+        }
+        (xr, yr)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(e)?;
+        for s in &self.series {
+            let color = s.color;
+            let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+            let anno = match s.stroke {
+                Stroke::Solid => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))).map_err(e)?,
+                Stroke::Dashed => chart
+                    .draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))
+                    .map_err(e)?,
+                Stroke::Points => chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
+                    .map_err(e)?,
+            };
+            if !s.label.is_empty() {
+                anno.label(s.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            }
+        }
+        if self.series.iter().any(|s| !s.label.is_empty()) {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(e)?;
+        }
+        root.present().map_err(e)?;
+        Ok(())
+    }
+
+    /// Writes `<stem>.svg` and `<stem>.png` into `dir`.
+    pub fn save(&self, dir: &Path, stem: &str) -> Result<(), String> {
+        register_font();
+        let svg = dir.join(format!("{stem}.svg"));
+        self.draw(&SVGBackend::new(&svg, (WIDTH, HEIGHT)).into_drawing_area())?;
+        let png = dir.join(format!("{stem}.png"));
+        self.draw(&BitMapBackend::new(&png, (WIDTH, HEIGHT)).into_drawing_area())?;
+        Ok(())
+    }
+}

@@ -1,0 +1,64 @@
+//! Reading scenarios: a preset name or a TOML file, parsed with the dotted key of any error.
+
+use chauffeur::control::TorqueTable;
+use chauffeur::scenario::{self, Scenario};
+use std::path::Path;
+
+/// Loads a scenario from a preset name or a TOML file, resolves `pursuer.schedule_file` and
+/// validates it.
+pub fn load_scenario(spec: &str) -> Result<Scenario, String> {
+    let s = if let Some(p) = scenario::preset(spec) {
+        p
+    } else {
+        let path = Path::new(spec);
+        if !path.exists() {
+            let names: Vec<&str> = scenario::PRESETS.iter().map(|p| p.0).collect();
+            return Err(format!(
+                "`{spec}` is neither a preset nor an existing file (presets: {})",
+                names.join(", ")
+            ));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {spec}: {e}"))?;
+        let mut s = parse_scenario(&text).map_err(|e| format!("{spec}: {e}"))?;
+        if let Some(file) = s.pursuer.schedule_file.clone() {
+            let base = path.parent().unwrap_or(Path::new("."));
+            s.pursuer.schedule = Some(read_torque_csv(&base.join(&file)).map_err(|e| format!("pursuer.schedule_file = \"{file}\": {e}"))?);
+        }
+        s
+    };
+    s.validate().map_err(|e| e.to_string())?;
+    Ok(s)
+}
+
+/// Parses scenario TOML; errors name the dotted key.
+pub fn parse_scenario(text: &str) -> Result<Scenario, String> {
+    let de = toml::Deserializer::new(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let msg = inner.message().trim().to_string();
+        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
+    })
+}
+
+/// Reads a torque schedule CSV with columns `t,tau1,tau2`.
+pub fn read_torque_csv(path: &Path) -> Result<TorqueTable, String> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let headers = r.headers().map_err(|e| e.to_string())?.clone();
+    let col = |name: &str| {
+        headers.iter().position(|h| h.trim() == name).ok_or_else(|| format!("missing column `{name}` (need t,tau1,tau2)"))
+    };
+    let (it, i1, i2) = (col("t")?, col("tau1")?, col("tau2")?);
+    let mut tab = TorqueTable::default();
+    for (row, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| e.to_string())?;
+        let get = |i: usize, name: &str| -> Result<f64, String> {
+            let field = rec.get(i).unwrap_or("").trim();
+            field.parse::<f64>().map_err(|_| format!("row {}: `{name}` = \"{field}\" is not a number", row + 2))
+        };
+        tab.t.push(get(it, "t")?);
+        tab.tau1.push(get(i1, "tau1")?);
+        tab.tau2.push(get(i2, "tau2")?);
+    }
+    Ok(tab)
+}
