@@ -92,16 +92,16 @@ impl<const S: usize> Tableau<S> {
         let mut k: [V; S] = [*y; S];
         for i in 0..S {
             let mut yi = *y;
-            for j in 0..i {
-                if self.a[i][j] != 0.0 {
-                    yi = yi.axpy(h * self.a[i][j], &k[j]);
+            for (aij, kj) in self.a[i].iter().zip(&k).take(i) {
+                if *aij != 0.0 {
+                    yi = yi.axpy(h * aij, kj);
                 }
             }
             k[i] = f(t + self.c[i] * h, &yi);
         }
         let mut out = *y;
-        for i in 0..S {
-            out = out.axpy(h * self.b[i], &k[i]);
+        for (bi, ki) in self.b.iter().zip(&k) {
+            out = out.axpy(h * bi, ki);
         }
         out
     }
