@@ -23,10 +23,16 @@ pub fn run(spec: &str, out: &Path) -> Result<(), Failure> {
     let dir = OutputDir::new(out).map_err(runtime)?;
     write_trajectory(&dir.path().join("trajectory.csv"), &samples).map_err(runtime)?;
     write_summary::<()>(&dir.path().join("summary.json"), &summary, &scenario, None).map_err(runtime)?;
-    paths_figure(&scenario, &samples).save(dir.path(), "paths").map_err(runtime)?;
+    paths_figure(&scenario, &samples)
+        .save(dir.path(), "paths")
+        .map_err(runtime)?;
     let target = dir.commit().map_err(runtime)?;
     match summary.capture_time {
-        Some(t) => println!("{}: captured at {t:.4} s; outputs in {}", scenario.name, target.display()),
+        Some(t) => println!(
+            "{}: captured at {t:.4} s; outputs in {}",
+            scenario.name,
+            target.display()
+        ),
         None => println!(
             "{}: not captured ({}), final distance {:.3} m; outputs in {}",
             scenario.name,
@@ -40,10 +46,19 @@ pub fn run(spec: &str, out: &Path) -> Result<(), Failure> {
 
 /// The paths of both players in the plane.
 pub fn paths_figure(scenario: &Scenario, samples: &[Sample]) -> Chart {
-    let mut c = Chart::new(format!("Paths: {}", scenario.name), "x (m)", "y (m)")
-        .with(Series::new("pursuer (Pc)", samples.iter().map(|s| (s.px, s.py)).collect(), palette::BLUE, Stroke::Dashed));
+    let mut c = Chart::new(format!("Paths: {}", scenario.name), "x (m)", "y (m)").with(Series::new(
+        "pursuer (Pc)",
+        samples.iter().map(|s| (s.px, s.py)).collect(),
+        palette::BLUE,
+        Stroke::Dashed,
+    ));
     if scenario.evader.speed > 0.0 {
-        c = c.with(Series::new("evader", samples.iter().map(|s| (s.ex, s.ey)).collect(), palette::RED, Stroke::Solid));
+        c = c.with(Series::new(
+            "evader",
+            samples.iter().map(|s| (s.ex, s.ey)).collect(),
+            palette::RED,
+            Stroke::Solid,
+        ));
     }
     c.equal_aspect = true;
     c
@@ -59,9 +74,13 @@ pub fn print_scenario(name: Option<&str>, list: bool) -> Result<(), Failure> {
         return Ok(());
     }
     let name = name.unwrap_or_default();
-    let s = scenario::preset(name).ok_or_else(|| Failure::Input(format!("unknown preset `{name}` (presets: {})", names())))?;
+    let s = scenario::preset(name)
+        .ok_or_else(|| Failure::Input(format!("unknown preset `{name}` (presets: {})", names())))?;
     let text = toml::to_string(&s).map_err(|e| runtime(e.to_string()))?;
-    print!("# chauffeur scenario `{name}`: {}\n# Every key is optional; omitted keys take these defaults.\n\n{text}", s.description);
+    print!(
+        "# chauffeur scenario `{name}`: {}\n# Every key is optional; omitted keys take these defaults.\n\n{text}",
+        s.description
+    );
     Ok(())
 }
 
@@ -95,7 +114,11 @@ pub fn traction_figure() -> Chart {
         chart = chart.with(Series::new(format!("μ = {mu}"), pts, color, Stroke::Solid));
         let sp = mf.peak_slip();
         chart = chart.with(Series::new(
-            if mu == 0.7 { "peak (μ·M·g)".to_string() } else { String::new() },
+            if mu == 0.7 {
+                "peak (μ·M·g)".to_string()
+            } else {
+                String::new()
+            },
             vec![(sp.to_degrees(), mf.peak_force(d))],
             palette::GREY,
             Stroke::Points,

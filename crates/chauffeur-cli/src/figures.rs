@@ -46,7 +46,12 @@ pub struct Series {
 impl Series {
     /// A series from its parts.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor, stroke: Stroke) -> Self {
-        Self { label: label.into(), points, color, stroke }
+        Self {
+            label: label.into(),
+            points,
+            color,
+            stroke,
+        }
     }
 }
 
@@ -82,7 +87,13 @@ const HEIGHT: u32 = 640;
 impl Chart {
     /// An empty chart.
     pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
-        Self { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), series: Vec::new(), equal_aspect: false }
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series: Vec::new(),
+            equal_aspect: false,
+        }
     }
 
     /// Adds a series.
@@ -92,7 +103,11 @@ impl Chart {
     }
 
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
-        let pts = self.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
+        let pts = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite());
         let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
         for &(x, y) in pts {
             x0 = x0.min(x);
@@ -148,9 +163,16 @@ impl Chart {
             .map_err(e)?;
         for s in &self.series {
             let color = s.color;
-            let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect();
             let anno = match s.stroke {
-                Stroke::Solid => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))).map_err(e)?,
+                Stroke::Solid => chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                    .map_err(e)?,
                 Stroke::Dashed => chart
                     .draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))
                     .map_err(e)?,

@@ -22,7 +22,9 @@ pub fn load_scenario(spec: &str) -> Result<Scenario, String> {
         let mut s = parse_scenario(&text).map_err(|e| format!("{spec}: {e}"))?;
         if let Some(file) = s.pursuer.schedule_file.clone() {
             let base = path.parent().unwrap_or(Path::new("."));
-            s.pursuer.schedule = Some(read_torque_csv(&base.join(&file)).map_err(|e| format!("pursuer.schedule_file = \"{file}\": {e}"))?);
+            s.pursuer.schedule = Some(
+                read_torque_csv(&base.join(&file)).map_err(|e| format!("pursuer.schedule_file = \"{file}\": {e}"))?,
+            );
         }
         s
     };
@@ -37,7 +39,11 @@ pub fn parse_scenario(text: &str) -> Result<Scenario, String> {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let msg = inner.message().trim().to_string();
-        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
+        if path == "." || path.is_empty() {
+            msg
+        } else {
+            format!("key `{path}`: {msg}")
+        }
     })
 }
 
@@ -46,7 +52,10 @@ pub fn read_torque_csv(path: &Path) -> Result<TorqueTable, String> {
     let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let headers = r.headers().map_err(|e| e.to_string())?.clone();
     let col = |name: &str| {
-        headers.iter().position(|h| h.trim() == name).ok_or_else(|| format!("missing column `{name}` (need t,tau1,tau2)"))
+        headers
+            .iter()
+            .position(|h| h.trim() == name)
+            .ok_or_else(|| format!("missing column `{name}` (need t,tau1,tau2)"))
     };
     let (it, i1, i2) = (col("t")?, col("tau1")?, col("tau2")?);
     let mut tab = TorqueTable::default();
@@ -54,7 +63,9 @@ pub fn read_torque_csv(path: &Path) -> Result<TorqueTable, String> {
         let rec = rec.map_err(|e| e.to_string())?;
         let get = |i: usize, name: &str| -> Result<f64, String> {
             let field = rec.get(i).unwrap_or("").trim();
-            field.parse::<f64>().map_err(|_| format!("row {}: `{name}` = \"{field}\" is not a number", row + 2))
+            field
+                .parse::<f64>()
+                .map_err(|_| format!("row {}: `{name}` = \"{field}\" is not a number", row + 2))
         };
         tab.t.push(get(it, "t")?);
         tab.tau1.push(get(i1, "tau1")?);

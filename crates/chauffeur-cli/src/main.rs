@@ -21,7 +21,9 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario (a preset name or a TOML file) and write its outputs.
-    #[command(after_help = "Examples:\n  chauffeur run open-loop-turn --out out/turn\n  chauffeur scenario open-loop-turn > my.toml && chauffeur run my.toml --out out/my")]
+    #[command(
+        after_help = "Examples:\n  chauffeur run open-loop-turn --out out/turn\n  chauffeur scenario open-loop-turn > my.toml && chauffeur run my.toml --out out/my"
+    )]
     Run {
         /// Preset name or path to a scenario TOML file.
         scenario: String,
@@ -68,7 +70,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run { scenario, out } => commands::run(&scenario, &out),
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
-        Command::Plot { what: PlotKind::Traction, out } => commands::plot_traction(&out),
+        Command::Plot {
+            what: PlotKind::Traction,
+            out,
+        } => commands::plot_traction(&out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -35,7 +35,10 @@ impl OutputDir {
             .prefix(".chauffeur-staging-")
             .tempdir_in(&parent)
             .map_err(|e| format!("cannot create a staging folder in {}: {e}", parent.display()))?;
-        Ok(Self { target: target.to_path_buf(), staging })
+        Ok(Self {
+            target: target.to_path_buf(),
+            staging,
+        })
     }
 
     /// The folder to write into.
@@ -133,7 +136,12 @@ pub struct SummaryFile<'a, X: Serialize> {
 }
 
 /// Writes `summary.json`.
-pub fn write_summary<X: Serialize>(path: &Path, s: &RunSummary, scenario: &Scenario, details: Option<X>) -> Result<(), String> {
+pub fn write_summary<X: Serialize>(
+    path: &Path,
+    s: &RunSummary,
+    scenario: &Scenario,
+    details: Option<X>,
+) -> Result<(), String> {
     let file = SummaryFile {
         captured: s.captured,
         capture_time: s.capture_time,

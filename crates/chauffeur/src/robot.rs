@@ -282,10 +282,7 @@ impl SlipRobot {
 
     /// Kinematics, slips and forces at a state.
     pub fn contact(&self, s: &RobotState) -> Contact {
-        let kinematics = self
-            .params
-            .geometry()
-            .kinematics(s.phi, s.vx, s.vy, s.phidot);
+        let kinematics = self.params.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
         let slip = self.slip(&kinematics, s.omega1, s.omega2);
         Contact {
             kinematics,
@@ -331,8 +328,7 @@ impl SlipRobot {
         let cy = self.surface.lateral.stiffness(self.lateral_peak()).abs();
         let r2 = p.wheel_radius * p.wheel_radius;
         cx * (r2 / p.wheel_inertia + 2.0 / p.mass) / vmin
-            + cy * (1.0 / p.mass + p.axle_offset * p.axle_offset / p.yaw_inertia)
-                / slip_divisor(k.v, eps)
+            + cy * (1.0 / p.mass + p.axle_offset * p.axle_offset / p.yaw_inertia) / slip_divisor(k.v, eps)
     }
 
     /// Kinetic energy of body and wheels, J.

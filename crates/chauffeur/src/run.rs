@@ -6,9 +6,7 @@ use crate::evader::{FixedHeading, Flee};
 use crate::frame::Point;
 use crate::robot::{RobotState, SlipRobot};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
-use crate::sim::{
-    EvaderPolicy, Outcome, Recorder, RunResult, SimulationSettings, SlipPlant, simulate,
-};
+use crate::sim::{EvaderPolicy, Outcome, Recorder, RunResult, SimulationSettings, SlipPlant, simulate};
 
 /// The engine settings of a scenario.
 pub fn settings(s: &Scenario) -> SimulationSettings {
@@ -67,13 +65,7 @@ impl<S> From<&RunResult<S>> for RunSummary {
 pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
     let model = SlipRobot::new(s.robot, s.surface);
     let st = &s.start;
-    let x0 = RobotState::rolling(
-        st.pursuer[0],
-        st.pursuer[1],
-        st.heading,
-        st.speed,
-        s.robot.wheel_radius,
-    );
+    let x0 = RobotState::rolling(st.pursuer[0], st.pursuer[1], st.heading, st.speed, s.robot.wheel_radius);
     (
         SlipPlant {
             model,
@@ -84,10 +76,7 @@ pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
 }
 
 /// Validates and runs a scenario, sending each control sample to `recorder`.
-pub fn run_scenario(
-    s: &Scenario,
-    recorder: &mut dyn Recorder,
-) -> Result<RunSummary, ScenarioError> {
+pub fn run_scenario(s: &Scenario, recorder: &mut dyn Recorder) -> Result<RunSummary, ScenarioError> {
     s.validate()?;
     let evader = Point::new(s.start.evader[0], s.start.evader[1]);
     let mut policy = evader_policy(s);

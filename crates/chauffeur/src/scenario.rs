@@ -229,14 +229,7 @@ fn finite(key: &str, x: f64) -> Result<(), ScenarioError> {
     }
 }
 
-fn in_range(
-    key: &str,
-    x: f64,
-    lo: f64,
-    hi: f64,
-    lo_open: bool,
-    allowed: &str,
-) -> Result<(), ScenarioError> {
+fn in_range(key: &str, x: f64, lo: f64, hi: f64, lo_open: bool, allowed: &str) -> Result<(), ScenarioError> {
     let above = if lo_open { x > lo } else { x >= lo };
     if x.is_finite() && above && x <= hi {
         Ok(())
@@ -284,14 +277,7 @@ impl Scenario {
         )?;
         positive("robot.gravity", r.gravity)?;
         positive("robot.slip_speed_epsilon", r.slip_speed_epsilon)?;
-        in_range(
-            "surface.mu",
-            self.surface.mu,
-            0.0,
-            2.0,
-            true,
-            "a number in (0, 2]",
-        )?;
+        in_range("surface.mu", self.surface.mu, 0.0, 2.0, true, "a number in (0, 2]")?;
         check_magic_formula("surface.lateral", &self.surface.lateral)?;
         check_magic_formula("surface.longitudinal", &self.surface.longitudinal)?;
         let s = &self.start;
@@ -310,11 +296,7 @@ impl Scenario {
         positive("game.capture_radius", self.game.capture_radius)?;
         positive("game.time_limit", self.game.time_limit)?;
         if self.game.time_limit > 3600.0 {
-            return Err(err(
-                "game.time_limit",
-                self.game.time_limit,
-                "at most 3600 s",
-            ));
+            return Err(err("game.time_limit", self.game.time_limit, "at most 3600 s"));
         }
         let n = &self.numerics;
         in_range(
@@ -331,10 +313,7 @@ impl Scenario {
             return Err(err(
                 "numerics.plant_step",
                 n.plant_step,
-                &format!(
-                    "a whole fraction of numerics.control_period = {} s",
-                    n.control_period
-                ),
+                &format!("a whole fraction of numerics.control_period = {} s", n.control_period),
             ));
         }
         if n.control_period < 1e-6 || ratio > 1e4 {

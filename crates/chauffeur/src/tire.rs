@@ -115,11 +115,7 @@ impl MagicFormula {
                 lo = s;
             }
             let step = s - f / self.dz(s);
-            s = if step > lo && step < hi {
-                step
-            } else {
-                0.5 * (lo + hi)
-            };
+            s = if step > lo && step < hi { step } else { 0.5 * (lo + hi) };
         }
         s
     }

@@ -284,14 +284,7 @@ pub fn simulate<V: Vehicle>(
             let travelled = settings.evader_speed * (j + 1) as f64 * h;
             let e_new = Point::new(evader.x + travelled * hc, evader.y + travelled * hs);
             if !state.is_finite() {
-                return finish(
-                    Outcome::Diverged(tj + h),
-                    tj + h,
-                    dist,
-                    min_distance,
-                    state,
-                    e_new,
-                );
+                return finish(Outcome::Diverged(tj + h), tj + h, dist, min_distance, state, e_new);
             }
             let d_new = vehicle.pose(&state).position.distance(e_new);
             min_distance = min_distance.min(d_new);
@@ -299,14 +292,7 @@ pub fn simulate<V: Vehicle>(
                 let frac = ((dist - l) / (dist - d_new)).clamp(0.0, 1.0);
                 let tc = tj + frac * h;
                 if tc <= settings.time_limit {
-                    return finish(
-                        Outcome::Captured(tc),
-                        tj + h,
-                        d_new,
-                        min_distance,
-                        state,
-                        e_new,
-                    );
+                    return finish(Outcome::Captured(tc), tj + h, d_new, min_distance, state, e_new);
                 }
             }
             dist = d_new;

@@ -107,14 +107,7 @@ impl<const S: usize> Tableau<S> {
     }
 
     /// Integrates from `t0` over `n` equal steps of size `h`.
-    pub fn integrate<V: OdeVector>(
-        &self,
-        mut f: impl FnMut(f64, &V) -> V,
-        t0: f64,
-        y0: V,
-        h: f64,
-        n: usize,
-    ) -> V {
+    pub fn integrate<V: OdeVector>(&self, mut f: impl FnMut(f64, &V) -> V, t0: f64, y0: V, h: f64, n: usize) -> V {
         let mut y = y0;
         for i in 0..n {
             y = self.step(&mut f, t0 + i as f64 * h, &y, h);

@@ -19,9 +19,7 @@ impl Vehicle for SlipPlant {
 
     #[inline]
     fn derivative(&self, state: &[f64; 8], input: &Torques) -> [f64; 8] {
-        self.model
-            .derivative(&RobotState::from_array(state), *input)
-            .to_array()
+        self.model.derivative(&RobotState::from_array(state), *input).to_array()
     }
 
     fn pose(&self, state: &[f64; 8]) -> Pose {
