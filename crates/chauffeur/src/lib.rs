@@ -37,6 +37,8 @@
 pub mod control;
 pub mod evader;
 pub mod frame;
+pub mod game;
+pub mod guidance;
 pub mod robot;
 pub mod run;
 pub mod scenario;

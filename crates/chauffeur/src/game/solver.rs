@@ -1,0 +1,544 @@
+//! The capture-time tube of the Homicidal Chauffeur game by a level-set method.
+//!
+//! `φ(z, τ) ≤ 0` is the set of reduced states from which the pursuer can force capture within
+//! time `τ`. It solves the Hamilton–Jacobi equation of a reach tube,
+//!
+//! ```text
+//! φ_τ = min(0, H(z, ∇φ)),     φ(z, 0) = |z| − l,
+//! ```
+//!
+//! with the game's Hamiltonian `H` ([`GameParams::hamiltonian`]). The minimum capture time is the
+//! first arrival time `T(z) = min{τ : φ(z, τ) ≤ 0}`; nodes the front never reaches have
+//! `T = ∞` (capture not guaranteed).
+//!
+//! # Scheme
+//!
+//! * First-order upwind differences `p±` and the **local Lax–Friedrichs** numerical Hamiltonian
+//!   `Ĥ = H(z, (p⁺ + p⁻)/2) + αx(z)·(p⁺x − p⁻x)/2 + αy(z)·(p⁺y − p⁻y)/2`, with
+//!   `αx = w1 + (w1/R)|y| + w2 ≥ |∂H/∂px|` and `αy = (w1/R)|x| + w2 ≥ |∂H/∂py|`;
+//! * forward Euler with `φⁿ⁺¹ = min(φⁿ, φⁿ + Δτ·Ĥ)` (the `min(0, ·)` of the tube) and
+//!   `Δτ·max(αx/Δx + αy/Δy) ≤ CFL ≤ 1`: the scheme is monotone, hence convergent to the
+//!   viscosity solution (Crandall–Lions, Souganidis) — at first order or below where `T` has kinks
+//!   and the barrier's jump;
+//! * the arrival time is interpolated linearly inside the step at which `φ` crosses 0;
+//! * the symmetry `T(x, y) = T(x, −y)` is built in: only `y ≥ 0` is computed, with a mirror row
+//!   at `y = −Δy`; at the outer edges, linear extrapolation;
+//! * snapshots of `φ(·, τk)` every [`SolverSettings::snapshot_interval`] are kept (as `f32`) for
+//!   the feedback strategies ([`super::strategy`]).
+//!
+//! The grid must hold the whole optimal play: for the paper's parameters the relative state
+//! reaches about 6.7 m, so the default extent is ±8 m.
+//!
+//! Rows are updated in parallel with rayon; the cost is `O(N² · τmax/Δτ) = O(N³)` for `N` nodes a
+//! side (`Δτ ∝ Δx`).
+
+use super::GameParams;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Numerical settings of the solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSettings {
+    /// Half-width of the square grid `[−L, L]²`, m. Default 8.
+    pub extent: f64,
+    /// Nodes per side (odd, so that the axes are grid lines). Default 401.
+    pub nodes: usize,
+    /// Courant number in (0, 1]. Default 0.9.
+    pub cfl: f64,
+    /// Largest capture time computed, s; nodes not reached by then get `T = ∞`. Default 40.
+    pub t_max: f64,
+    /// Time between stored snapshots of `φ`, s. Default 0.05.
+    pub snapshot_interval: f64,
+    /// Numerical scheme. Default `semi-lagrangian`.
+    pub scheme: Scheme,
+    /// Courant number `w1·h/Δx` of the semi-Lagrangian scheme's step `h` (> 0; the step is then
+    /// rounded down to divide `snapshot_interval`). Its error goes as `Δx²/h + h`, so `h ∝ Δx`
+    /// keeps the convergence order. Default 1.25 (`h` = 25 ms at 401 nodes).
+    pub sl_courant: f64,
+}
+
+/// The monotone numerical Hamiltonian.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// Upwind min–max: the pursuer's term `min_u p·g_u` upwinded per control, `u ∈ {−1, 0, 1}`,
+    /// plus the Rouy–Tourin upwind form of the evader's `w2·|p|`. Least dissipative.
+    Upwind,
+    /// Semi-Lagrangian: the pursuer's motion over a step `h` traced exactly for
+    /// `u ∈ {−1, 0, 1}`, the evader's best displacement `h·w2` taken along the interpolated
+    /// gradient at the foot; bilinear interpolation. Large steps, little diffusion.
+    SemiLagrangian,
+    /// Local Lax–Friedrichs: `H` at the central gradient plus `α·(p⁺ − p⁻)/2`. Robust, more
+    /// diffusive (kept as a cross-check).
+    LaxFriedrichs,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self::preset(Accuracy::Standard)
+    }
+}
+
+/// Accuracy presets of the solver (grid of ±8 m).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Accuracy {
+    /// 201² nodes (Δx = 8 cm): quick looks.
+    Coarse,
+    /// 401² nodes (Δx = 4 cm): the default.
+    Standard,
+    /// 801² nodes (Δx = 2 cm): reference values.
+    Fine,
+}
+
+impl SolverSettings {
+    /// The settings of a preset.
+    pub fn preset(a: Accuracy) -> Self {
+        let nodes = match a {
+            Accuracy::Coarse => 201,
+            Accuracy::Standard => 401,
+            Accuracy::Fine => 801,
+        };
+        Self { extent: 8.0, nodes, cfl: 0.9, t_max: 40.0, snapshot_interval: 0.05, scheme: Scheme::SemiLagrangian, sl_courant: 1.25 }
+    }
+
+    /// Grid spacing, m.
+    pub fn spacing(&self) -> f64 {
+        2.0 * self.extent / (self.nodes - 1) as f64
+    }
+}
+
+/// A problem with the solver's inputs.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
+pub struct SolverError {
+    /// Dotted key.
+    pub key: &'static str,
+    /// The value.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: &'static str,
+}
+
+fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Result<(), SolverError> {
+    if ok { Ok(()) } else { Err(SolverError { key, value: value.to_string(), allowed }) }
+}
+
+/// Validates game parameters and settings.
+pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError> {
+    let pos = |x: f64| x.is_finite() && x > 0.0;
+    check(pos(game.pursuer_speed), "game.pursuer_speed", game.pursuer_speed, "a finite number > 0")?;
+    check(
+        game.evader_speed.is_finite() && game.evader_speed >= 0.0 && game.evader_speed < game.pursuer_speed,
+        "game.evader_speed",
+        game.evader_speed,
+        "a number in [0, pursuer_speed)",
+    )?;
+    check(pos(game.capture_radius), "game.capture_radius", game.capture_radius, "a finite number > 0")?;
+    check(pos(game.turn_radius), "game.turn_radius", game.turn_radius, "a finite number > 0")?;
+    check(pos(s.extent) && s.extent > game.capture_radius, "solver.extent", s.extent, "a number > capture_radius")?;
+    check(
+        s.nodes % 2 == 1 && (11..=4001).contains(&s.nodes),
+        "solver.nodes",
+        s.nodes as f64,
+        "an odd whole number in [11, 4001]",
+    )?;
+    check(s.cfl > 0.0 && s.cfl <= 1.0, "solver.cfl", s.cfl, "a number in (0, 1]")?;
+    check(pos(s.sl_courant) && s.sl_courant <= 100.0, "solver.sl_courant", s.sl_courant, "a number in (0, 100]")?;
+    check(pos(s.t_max) && s.t_max <= 1e4, "solver.t_max", s.t_max, "a number in (0, 10000] s")?;
+    check(
+        pos(s.snapshot_interval) && s.snapshot_interval <= s.t_max,
+        "solver.snapshot_interval",
+        s.snapshot_interval,
+        "a number in (0, t_max] s",
+    )?;
+    Ok(())
+}
+
+/// The half grid `x ∈ [−L, L]`, `y ∈ [0, L]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfGrid {
+    /// Nodes along x.
+    pub nx: usize,
+    /// Rows along y ≥ 0.
+    pub ny: usize,
+    /// Spacing, m.
+    pub dx: f64,
+    /// Half-width, m.
+    pub extent: f64,
+}
+
+impl HalfGrid {
+    /// x of column `i`.
+    pub fn x(&self, i: usize) -> f64 {
+        -self.extent + i as f64 * self.dx
+    }
+    /// y of row `j`.
+    pub fn y(&self, j: usize) -> f64 {
+        j as f64 * self.dx
+    }
+    /// Index of node `(i, j)`.
+    pub fn index(&self, i: usize, j: usize) -> usize {
+        j * self.nx + i
+    }
+
+    /// Bilinear interpolation of a half-grid field at `z` (mirrored for `y < 0`, clamped to the
+    /// grid). Returns the four weights and indices.
+    fn stencil(&self, z: [f64; 2]) -> ([usize; 4], [f64; 4]) {
+        let fx = ((z[0] + self.extent) / self.dx).clamp(0.0, (self.nx - 1) as f64);
+        let fy = (z[1].abs() / self.dx).clamp(0.0, (self.ny - 1) as f64);
+        let i = (fx.floor() as usize).min(self.nx - 2);
+        let j = (fy.floor() as usize).min(self.ny - 2);
+        let (a, b) = (fx - i as f64, fy - j as f64);
+        (
+            [self.index(i, j), self.index(i + 1, j), self.index(i, j + 1), self.index(i + 1, j + 1)],
+            [(1.0 - a) * (1.0 - b), a * (1.0 - b), (1.0 - a) * b, a * b],
+        )
+    }
+
+    /// Whether `z` lies inside the grid.
+    pub fn contains(&self, z: [f64; 2]) -> bool {
+        z[0].abs() <= self.extent && z[1].abs() <= self.extent
+    }
+}
+
+/// The solved game: capture time on the grid and snapshots of the tube.
+#[derive(Debug, Clone)]
+pub struct ValueFunction {
+    /// The game.
+    pub game: GameParams,
+    /// The settings used.
+    pub settings: SolverSettings,
+    /// The half grid.
+    pub grid: HalfGrid,
+    /// Minimum capture time at each node, s (`∞`: not reached by `t_max`).
+    pub capture_time: Vec<f64>,
+    /// `φ(·, τk)` at `τk = k·snapshot_interval`, k = 0, 1, ….
+    pub snapshots: Vec<Vec<f32>>,
+    /// The solver's time step, s.
+    pub time_step: f64,
+    /// Number of time steps taken.
+    pub steps: usize,
+    /// Time the front stopped (all reached, stalled, or `t_max`), s.
+    pub final_time: f64,
+}
+
+impl ValueFunction {
+    /// Solves the game on the grid of `settings`.
+    pub fn solve(game: &GameParams, settings: &SolverSettings) -> Result<Self, SolverError> {
+        validate(game, settings)?;
+        let nx = settings.nodes;
+        let ny = (nx - 1) / 2 + 1;
+        let dx = settings.spacing();
+        let grid = HalfGrid { nx, ny, dx, extent: settings.extent };
+        let (w1, w2, l) = (game.pursuer_speed, game.evader_speed, game.capture_radius);
+        let om = game.max_turn_rate();
+        let mut phi = vec![0.0f64; nx * ny];
+        let mut t = vec![f64::INFINITY; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let k = grid.index(i, j);
+                phi[k] = grid.x(i).hypot(grid.y(j)) - l;
+                if phi[k] <= 0.0 {
+                    t[k] = 0.0;
+                }
+            }
+        }
+        // Largest αx/Δx + αy/Δy over the grid: at the corner.
+        let l_ext = settings.extent;
+        // Both schemes: Σ_d (coefficient of the neighbours) ≤ (w1 + ω(|x| + |y|) + 2·w2)/Δx.
+        let alpha_max = (w1 + om * l_ext + w2) / dx + (om * l_ext + w2) / dx;
+        let dt_cfl = match settings.scheme {
+            Scheme::SemiLagrangian => settings.sl_courant * dx / w1,
+            _ => settings.cfl / alpha_max,
+        };
+        let per_snapshot = (settings.snapshot_interval / dt_cfl).ceil().max(1.0) as usize;
+        let dt = settings.snapshot_interval / per_snapshot as f64;
+        let mut snapshots = vec![phi.iter().map(|&v| v as f32).collect::<Vec<f32>>()];
+        let mut next = phi.clone();
+        let mut tau = 0.0;
+        let mut steps = 0usize;
+        let max_steps = (settings.t_max / dt).ceil() as usize;
+        loop {
+            let (changed, unreached) = match settings.scheme {
+                Scheme::SemiLagrangian => sl_step(&grid, game, dt, tau, &phi, &mut next, &mut t),
+                scheme => step(&grid, game, scheme, dt, tau, &phi, &mut next, &mut t),
+            };
+            std::mem::swap(&mut phi, &mut next);
+            steps += 1;
+            tau = steps as f64 * dt;
+            if steps % per_snapshot == 0 {
+                snapshots.push(phi.iter().map(|&v| v as f32).collect());
+            }
+            if unreached == 0 || !changed || steps >= max_steps {
+                break;
+            }
+        }
+        // Keep one snapshot past the end so every finite T has a bracketing snapshot.
+        if steps % per_snapshot != 0 {
+            snapshots.push(phi.iter().map(|&v| v as f32).collect());
+        }
+        Ok(Self { game: *game, settings: *settings, grid, capture_time: t, snapshots, time_step: dt, steps, final_time: tau })
+    }
+
+    /// `T(z)` by bilinear interpolation; where a corner is `∞`, the nearest node's value.
+    /// Outside the grid: `NaN` is never returned; the value at the clamped point is.
+    pub fn value(&self, z: [f64; 2]) -> f64 {
+        let (idx, w) = self.grid.stencil(z);
+        let vals = idx.map(|k| self.capture_time[k]);
+        if vals.iter().all(|v| v.is_finite()) {
+            vals.iter().zip(w).map(|(v, w)| v * w).sum()
+        } else {
+            let best = (0..4).max_by(|&a, &b| w[a].total_cmp(&w[b])).unwrap_or(0);
+            vals[best]
+        }
+    }
+
+    /// `φ(z, τk)` of snapshot `k`, bilinear.
+    pub fn snapshot_value(&self, k: usize, z: [f64; 2]) -> f64 {
+        let (idx, w) = self.grid.stencil(z);
+        let s = &self.snapshots[k.min(self.snapshots.len() - 1)];
+        idx.iter().zip(w).map(|(&i, w)| s[i] as f64 * w).sum()
+    }
+
+    /// Gradient of snapshot `k` at `z`: central differences over one cell, in the full plane
+    /// (mirror symmetry handled), m/m.
+    pub fn snapshot_gradient(&self, k: usize, z: [f64; 2]) -> [f64; 2] {
+        let h = self.grid.dx;
+        let f = |x: f64, y: f64| self.snapshot_value(k, [x, y]);
+        let gx = (f(z[0] + h, z[1]) - f(z[0] - h, z[1])) / (2.0 * h);
+        // Interpolation mirrors |y|; differentiate across y = 0 with the mirrored values.
+        let gy = (f(z[0], z[1] + h) - f(z[0], z[1] - h)) / (2.0 * h);
+        [gx, gy]
+    }
+
+    /// The full-plane grid as rows of `(x, y, T)`, y from −L to L.
+    pub fn full_grid(&self) -> Vec<(f64, f64, f64)> {
+        let g = &self.grid;
+        let mut out = Vec::with_capacity(g.nx * (2 * g.ny - 1));
+        for jj in 0..(2 * g.ny - 1) {
+            let (j, sign) = if jj < g.ny - 1 { (g.ny - 1 - jj, -1.0) } else { (jj - (g.ny - 1), 1.0) };
+            for i in 0..g.nx {
+                out.push((g.x(i), sign * g.y(j), self.capture_time[g.index(i, j)]));
+            }
+        }
+        out
+    }
+
+    /// Whether every node of the grid was reached (capture guaranteed everywhere on the grid).
+    pub fn all_captured(&self) -> bool {
+        self.capture_time.iter().all(|t| t.is_finite())
+    }
+}
+
+/// One monotone time step on all rows in parallel. Returns (any node changed, nodes unreached).
+#[allow(clippy::too_many_arguments)]
+fn step(
+    grid: &HalfGrid,
+    game: &GameParams,
+    scheme: Scheme,
+    dt: f64,
+    tau: f64,
+    phi: &[f64],
+    next: &mut [f64],
+    t: &mut [f64],
+) -> (bool, usize) {
+    let (nx, ny, dx) = (grid.nx, grid.ny, grid.dx);
+    let (w1, w2) = (game.pursuer_speed, game.evader_speed);
+    let om = game.max_turn_rate();
+    let inv = 1.0 / dx;
+    next.par_chunks_mut(nx)
+        .zip(t.par_chunks_mut(nx))
+        .enumerate()
+        .map(|(j, (out, trow))| {
+            let y = grid.y(j);
+            let row = &phi[j * nx..(j + 1) * nx];
+            // Mirror below the axis, extrapolate at the top.
+            let below: &[f64] = if j > 0 { &phi[(j - 1) * nx..j * nx] } else { &phi[nx..2 * nx] };
+            let above: Option<&[f64]> = if j + 1 < ny { Some(&phi[(j + 1) * nx..(j + 2) * nx]) } else { None };
+            let ax = w1 + om * y + w2;
+            let mut changed = false;
+            let mut unreached = 0usize;
+            for i in 0..nx {
+                let c = row[i];
+                let left = if i > 0 { row[i - 1] } else { 2.0 * c - row[i + 1] };
+                let right = if i + 1 < nx { row[i + 1] } else { 2.0 * c - row[i - 1] };
+                let down = below[i];
+                let up = match above {
+                    Some(a) => a[i],
+                    None => 2.0 * c - down,
+                };
+                let (pxp, pxm) = ((right - c) * inv, (c - left) * inv);
+                let (pyp, pym) = ((up - c) * inv, (c - down) * inv);
+                let x = grid.x(i);
+                let hh = match scheme {
+                    Scheme::Upwind => upwind_hamiltonian(w1, w2, om, x, y, pxp, pxm, pyp, pym),
+                    Scheme::LaxFriedrichs | Scheme::SemiLagrangian => {
+                        let (px, py) = (0.5 * (pxp + pxm), 0.5 * (pyp + pym));
+                        let sigma = px * y - py * x;
+                        let h = -w1 * px - om * sigma.abs() + w2 * px.hypot(py);
+                        let ay = om * x.abs() + w2;
+                        h + 0.5 * ax * (pxp - pxm) + 0.5 * ay * (pyp - pym)
+                    }
+                };
+                let v = if hh < 0.0 { c + dt * hh } else { c };
+                out[i] = v;
+                if v < c {
+                    changed = true;
+                }
+                if trow[i].is_infinite() {
+                    if v <= 0.0 {
+                        trow[i] = tau + dt * c / (c - v);
+                    } else {
+                        unreached += 1;
+                    }
+                }
+            }
+            (changed, unreached)
+        })
+        .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1))
+}
+
+/// Value and gradient of the bilinear interpolant of a half-grid field at `z` (mirrored for
+/// `y < 0`, clamped to the grid).
+#[inline(always)]
+fn interp_with_gradient(grid: &HalfGrid, f: &[f64], z: [f64; 2]) -> (f64, [f64; 2]) {
+    let mirror = if z[1] < 0.0 { -1.0 } else { 1.0 };
+    let fx = ((z[0] + grid.extent) / grid.dx).clamp(0.0, (grid.nx - 1) as f64);
+    let fy = (z[1].abs() / grid.dx).clamp(0.0, (grid.ny - 1) as f64);
+    let i = (fx as usize).min(grid.nx - 2);
+    let j = (fy as usize).min(grid.ny - 2);
+    let (a, b) = (fx - i as f64, fy - j as f64);
+    let k = j * grid.nx + i;
+    let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + grid.nx], f[k + grid.nx + 1]);
+    let v = (1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11);
+    let gx = ((1.0 - b) * (f10 - f00) + b * (f11 - f01)) / grid.dx;
+    let gy = ((1.0 - a) * (f01 - f00) + a * (f11 - f10)) / grid.dx * mirror;
+    (v, [gx, gy])
+}
+
+/// One semi-Lagrangian step of the tube,
+/// `φⁿ⁺¹(z) = min(φⁿ(z), min_u max_{|e| ≤ 1} φⁿ(Z_u(z) + h·w2·e))`, where `Z_u` is the exact
+/// reduced-frame image of `z` after the pursuer drives `h` with constant `u ∈ {−1, 0, 1}`
+/// (rotation and translation of its frame). The evader's maximum over the disc of radius `h·w2`
+/// is taken at the point along the unit gradient of the interpolant at `Z_u(z)` (exact to
+/// `O((h·w2)²·Δψ²)` for a smooth `φ`). Bilinear interpolation has non-negative weights, so the
+/// pursuer part is monotone.
+fn sl_step(
+    grid: &HalfGrid,
+    game: &GameParams,
+    h: f64,
+    tau: f64,
+    phi: &[f64],
+    next: &mut [f64],
+    t: &mut [f64],
+) -> (bool, usize) {
+    let nx = grid.nx;
+    let (w1, w2) = (game.pursuer_speed, game.evader_speed);
+    let om = game.max_turn_rate();
+    // Pursuer's displacement P and rotation θ over h, for u = −1, 0, 1 (in its initial frame).
+    let motions: [(f64, f64, f64, f64); 3] = [-1.0, 0.0, 1.0].map(|u: f64| {
+        let theta = om * u * h;
+        let (px, py) = if u == 0.0 {
+            (w1 * h, 0.0)
+        } else {
+            let rho = w1 / (om * u);
+            (rho * theta.sin(), rho * (1.0 - theta.cos()))
+        };
+        let (s, c) = theta.sin_cos();
+        (px, py, c, s)
+    });
+    let reach = h * w2;
+    next.par_chunks_mut(nx)
+        .zip(t.par_chunks_mut(nx))
+        .enumerate()
+        .map(|(j, (out, trow))| {
+            let y = grid.y(j);
+            let mut changed = false;
+            let mut unreached = 0usize;
+            for i in 0..nx {
+                let x = grid.x(i);
+                let c0 = phi[j * nx + i];
+                let mut best = c0;
+                for &(px, py, c, s) in &motions {
+                    // Rot(−θ)(z − P).
+                    let (dx, dy) = (x - px, y - py);
+                    let foot = [c * dx + s * dy, -s * dx + c * dy];
+                    let (v, g) = interp_with_gradient(grid, phi, foot);
+                    let gn = g[0].hypot(g[1]);
+                    let cand = if gn > 0.0 {
+                        let q = [foot[0] + reach * g[0] / gn, foot[1] + reach * g[1] / gn];
+                        interp_with_gradient(grid, phi, q).0.max(v)
+                    } else {
+                        v
+                    };
+                    best = best.min(cand);
+                }
+                out[i] = best;
+                if best < c0 {
+                    changed = true;
+                }
+                if trow[i].is_infinite() {
+                    if best <= 0.0 {
+                        trow[i] = tau + h * c0 / (c0 - best);
+                    } else {
+                        unreached += 1;
+                    }
+                }
+            }
+            (changed, unreached)
+        })
+        .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1))
+}
+
+/// Upwind flux of `p·g` for a velocity `g`: forward differences where `g > 0` (the tube looks
+/// ahead along the flow), backward where `g < 0`.
+#[inline(always)]
+fn upwind_linear(gx: f64, gy: f64, pxp: f64, pxm: f64, pyp: f64, pym: f64) -> f64 {
+    gx.max(0.0) * pxp + gx.min(0.0) * pxm + gy.max(0.0) * pyp + gy.min(0.0) * pym
+}
+
+/// The upwind min–max numerical Hamiltonian. `H = min_u p·g_u + w2·|p|` separates the players;
+/// each part gets a monotone flux and the sum of monotone fluxes is monotone:
+///
+/// * pursuer: `min_{u ∈ {−1, 0, 1}}` of the upwind flux of `g_u = (−w1 + ω u y, −ω u x)`. The
+///   minimum of `p·g_u` over `[−1, 1]` is at `u = ±1`, so the set is consistent; `u = 0` makes
+///   straight (singular) arcs exact instead of an average of two turns;
+/// * evader: `w2·√(max(p⁺x, −p⁻x, 0)² + max(p⁺y, −p⁻y, 0)²)` (Rouy–Tourin), the upwind form of
+///   `max_ψ w2·p·(cos ψ, sin ψ)`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn upwind_hamiltonian(w1: f64, w2: f64, om: f64, x: f64, y: f64, pxp: f64, pxm: f64, pyp: f64, pym: f64) -> f64 {
+    let straight = upwind_linear(-w1, 0.0, pxp, pxm, pyp, pym);
+    let left = upwind_linear(-w1 + om * y, -om * x, pxp, pxm, pyp, pym);
+    let right = upwind_linear(-w1 - om * y, om * x, pxp, pxm, pyp, pym);
+    let ex = pxp.max(-pxm).max(0.0);
+    let ey = pyp.max(-pym).max(0.0);
+    straight.min(left).min(right) + w2 * ex.hypot(ey)
+}
+
+/// A value at a point from two or three grids, with its Richardson error estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RichardsonEstimate {
+    /// The values on the grids, coarsest first.
+    pub values: [f64; 3],
+    /// Spacings of the grids, m.
+    pub spacings: [f64; 3],
+    /// Observed order `log2((T_h − T_h/2)/(T_h/2 − T_h/4))`, or 1 assumed with two grids.
+    pub order: f64,
+    /// Extrapolated value.
+    pub extrapolated: f64,
+    /// Error estimate of the finest value, `|T_fine − T_extrapolated|`.
+    pub error: f64,
+}
+
+/// Richardson extrapolation from values on grids of spacing `h`, `h/2`, `h/4`. The observed order
+/// is clamped to [0.3, 2] (non-asymptotic data would otherwise give nonsense).
+pub fn richardson(values: [f64; 3], spacings: [f64; 3]) -> RichardsonEstimate {
+    let [a, b, c] = values;
+    let ratio = (a - b) / (b - c);
+    let order = if ratio.is_finite() && ratio > 0.0 { ratio.log2().clamp(0.3, 2.0) } else { 1.0 };
+    let extrapolated = c + (c - b) / (2f64.powf(order) - 1.0);
+    RichardsonEstimate { values, spacings, order, extrapolated, error: (c - extrapolated).abs() }
+}

@@ -1,0 +1,79 @@
+//! Guidance: the classical game's optimal play turned into the nominal action of a pursuer at
+//! every control sample — straight or a turn, its direction and rate — and the evader's optimal
+//! evasion. Any pursuer (kinematic or slipping) can use it; it depends only on poses.
+
+use crate::frame::{Point, Pose, Turn};
+use crate::game::GameParams;
+use crate::game::solver::ValueFunction;
+use crate::game::strategy::{Play, StrategySettings};
+use crate::sim::{Action, EvaderPolicy, Measurement, Pursuer, Segment};
+use std::sync::Arc;
+
+/// The game's optimal play as guidance.
+#[derive(Debug, Clone)]
+pub struct Guidance {
+    /// The solved game (shared: solving is the expensive part).
+    pub value: Arc<ValueFunction>,
+    /// Strategy settings.
+    pub settings: StrategySettings,
+}
+
+/// What guidance tells a pursuer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Advice {
+    /// The game's optimal play at the current reduced state.
+    pub play: Play,
+    /// Straight or curve.
+    pub segment: Segment,
+    /// Turn direction on a curve.
+    pub turn: Option<Turn>,
+    /// Nominal yaw rate `w1·u/R`, rad/s.
+    pub yaw_rate: f64,
+    /// The reduced state `z` (evader in the pursuer's frame), m.
+    pub reduced: [f64; 2],
+}
+
+impl Guidance {
+    /// Guidance from a solved game.
+    pub fn new(value: Arc<ValueFunction>, settings: StrategySettings) -> Self {
+        Self { value, settings }
+    }
+
+    /// The game parameters.
+    pub fn game(&self) -> &GameParams {
+        &self.value.game
+    }
+
+    /// The advice for a pursuer at `pose` against an evader at `evader`.
+    pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
+        let z = crate::game::reduced(pose, evader);
+        let play = self.value.play(z, &self.settings);
+        let turn = match play.segment {
+            Segment::Straight => None,
+            Segment::Curve => Some(if play.turn > 0.0 { Turn::Left } else { Turn::Right }),
+        };
+        Advice { play, segment: play.segment, turn, yaw_rate: self.game().max_turn_rate() * play.turn, reduced: z }
+    }
+}
+
+/// The evader's optimal evasion: heading along the gradient of the game's tube.
+#[derive(Debug, Clone)]
+pub struct OptimalEvasion(pub Guidance);
+
+impl EvaderPolicy for OptimalEvasion {
+    fn heading(&mut self, _t: f64, evader: Point, pursuer: &Pose) -> f64 {
+        let a = self.0.advise(pursuer, evader);
+        pursuer.heading + a.play.evader_heading
+    }
+}
+
+/// The kinematic pursuer of Stage 1: curvature `u/R` from the game's optimal play.
+#[derive(Debug, Clone)]
+pub struct ClassicalPursuer(pub Guidance);
+
+impl Pursuer<f64> for ClassicalPursuer {
+    fn act(&mut self, m: &Measurement, evader: Point) -> Action<f64> {
+        let a = self.0.advise(&m.pose, evader);
+        Action { input: a.play.turn / self.0.game().turn_radius, segment: Some(a.segment), f3_hat: None }
+    }
+}
