@@ -2,66 +2,14 @@
 
 use crate::Failure;
 use crate::figures::{Chart, Series, Stroke, palette};
-use crate::input::load_scenario;
-use crate::output::{OutputDir, write_summary, write_trajectory};
+use crate::output::OutputDir;
 use chauffeur::robot::SlipRobot;
-use chauffeur::run::run_scenario;
-use chauffeur::scenario::{self, Scenario};
-use chauffeur::sim::Sample;
+use chauffeur::scenario;
 use chauffeur::tire::MagicFormula;
 use std::path::Path;
 
-fn runtime(e: String) -> Failure {
+pub fn runtime(e: String) -> Failure {
     Failure::Runtime(e)
-}
-
-/// `chauffeur run`.
-pub fn run(spec: &str, out: &Path) -> Result<(), Failure> {
-    let scenario = load_scenario(spec).map_err(Failure::Input)?;
-    let mut samples: Vec<Sample> = Vec::new();
-    let summary = run_scenario(&scenario, &mut samples).map_err(|e| Failure::Input(e.to_string()))?;
-    let dir = OutputDir::new(out).map_err(runtime)?;
-    write_trajectory(&dir.path().join("trajectory.csv"), &samples).map_err(runtime)?;
-    write_summary::<()>(&dir.path().join("summary.json"), &summary, &scenario, None).map_err(runtime)?;
-    paths_figure(&scenario, &samples)
-        .save(dir.path(), "paths")
-        .map_err(runtime)?;
-    let target = dir.commit().map_err(runtime)?;
-    match summary.capture_time {
-        Some(t) => println!(
-            "{}: captured at {t:.4} s; outputs in {}",
-            scenario.name,
-            target.display()
-        ),
-        None => println!(
-            "{}: not captured ({}), final distance {:.3} m; outputs in {}",
-            scenario.name,
-            summary.failure.unwrap_or("time limit"),
-            summary.final_distance,
-            target.display()
-        ),
-    }
-    Ok(())
-}
-
-/// The paths of both players in the plane.
-pub fn paths_figure(scenario: &Scenario, samples: &[Sample]) -> Chart {
-    let mut c = Chart::new(format!("Paths: {}", scenario.name), "x (m)", "y (m)").with(Series::new(
-        "pursuer (Pc)",
-        samples.iter().map(|s| (s.px, s.py)).collect(),
-        palette::BLUE,
-        Stroke::Dashed,
-    ));
-    if scenario.evader.speed > 0.0 {
-        c = c.with(Series::new(
-            "evader",
-            samples.iter().map(|s| (s.ex, s.ey)).collect(),
-            palette::RED,
-            Stroke::Solid,
-        ));
-    }
-    c.equal_aspect = true;
-    c
 }
 
 /// `chauffeur scenario`.

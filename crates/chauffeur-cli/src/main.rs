@@ -5,6 +5,7 @@ mod commands;
 mod figures;
 mod input;
 mod output;
+mod runs;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -68,7 +69,7 @@ pub enum Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scenario, out } => commands::run(&scenario, &out),
+        Command::Run { scenario, out } => runs::run(&scenario, &out),
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
         Command::Plot {
             what: PlotKind::Traction,

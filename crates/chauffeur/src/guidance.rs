@@ -52,7 +52,13 @@ impl Guidance {
             Segment::Straight => None,
             Segment::Curve => Some(if play.turn > 0.0 { Turn::Left } else { Turn::Right }),
         };
-        Advice { play, segment: play.segment, turn, yaw_rate: self.game().max_turn_rate() * play.turn, reduced: z }
+        Advice {
+            play,
+            segment: play.segment,
+            turn,
+            yaw_rate: self.game().max_turn_rate() * play.turn,
+            reduced: z,
+        }
     }
 }
 
@@ -74,6 +80,10 @@ pub struct ClassicalPursuer(pub Guidance);
 impl Pursuer<f64> for ClassicalPursuer {
     fn act(&mut self, m: &Measurement, evader: Point) -> Action<f64> {
         let a = self.0.advise(&m.pose, evader);
-        Action { input: a.play.turn / self.0.game().turn_radius, segment: Some(a.segment), f3_hat: None }
+        Action {
+            input: a.play.turn / self.0.game().turn_radius,
+            segment: Some(a.segment),
+            f3_hat: None,
+        }
     }
 }

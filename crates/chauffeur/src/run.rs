@@ -3,10 +3,13 @@
 
 use crate::control::OpenLoop;
 use crate::evader::{FixedHeading, Flee};
-use crate::frame::Point;
+use crate::frame::{Point, Pose};
+use crate::game::solver::ValueFunction;
+use crate::guidance::{ClassicalPursuer, Guidance, OptimalEvasion};
 use crate::robot::{RobotState, SlipRobot};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
-use crate::sim::{EvaderPolicy, Outcome, Recorder, RunResult, SimulationSettings, SlipPlant, simulate};
+use crate::sim::{EvaderPolicy, Outcome, Recorder, RunResult, SimulationSettings, SlipPlant, Unicycle, simulate};
+use std::sync::Arc;
 
 /// The engine settings of a scenario.
 pub fn settings(s: &Scenario) -> SimulationSettings {
@@ -19,12 +22,41 @@ pub fn settings(s: &Scenario) -> SimulationSettings {
     }
 }
 
-/// The evader policy of a scenario.
-pub fn evader_policy(s: &Scenario) -> Box<dyn EvaderPolicy> {
-    match s.evader.policy {
-        EvaderPolicyKind::Flee => Box::new(Flee),
-        EvaderPolicyKind::Fixed => Box::new(FixedHeading(s.evader.heading)),
+/// The evader policy of a scenario (`guidance` must be given for the optimal evasion).
+pub fn evader_policy(s: &Scenario, guidance: Option<&Guidance>) -> Box<dyn EvaderPolicy> {
+    match (s.evader.policy, guidance) {
+        (EvaderPolicyKind::Flee, _) | (EvaderPolicyKind::Optimal, None) => Box::new(Flee),
+        (EvaderPolicyKind::Fixed, _) => Box::new(FixedHeading(s.evader.heading)),
+        (EvaderPolicyKind::Optimal, Some(g)) => Box::new(OptimalEvasion(g.clone())),
     }
+}
+
+/// Solves the scenario's classical game (the expensive part of guidance: share the result).
+pub fn solve_game(s: &Scenario) -> Result<Arc<ValueFunction>, ScenarioError> {
+    ValueFunction::solve(&s.game_params(), &s.solver)
+        .map(Arc::new)
+        .map_err(|e| ScenarioError {
+            key: e.key.to_string(),
+            value: e.value,
+            allowed: e.allowed.to_string(),
+        })
+}
+
+/// The guidance of a scenario from its solved game.
+pub fn guidance(s: &Scenario, value: Arc<ValueFunction>) -> Guidance {
+    Guidance::new(value, s.strategy)
+}
+
+/// The value of the classical game at the scenario's start, `T(z0)`, s.
+pub fn value_at_start(s: &Scenario, value: &ValueFunction) -> f64 {
+    let pose = Pose {
+        position: Point::new(s.start.pursuer[0], s.start.pursuer[1]),
+        heading: s.start.heading,
+    };
+    value.value(crate::game::reduced(
+        &pose,
+        Point::new(s.start.evader[0], s.start.evader[1]),
+    ))
 }
 
 /// What a run reports, beside its trajectory.
@@ -75,12 +107,38 @@ pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
     )
 }
 
-/// Validates and runs a scenario, sending each control sample to `recorder`.
-pub fn run_scenario(s: &Scenario, recorder: &mut dyn Recorder) -> Result<RunSummary, ScenarioError> {
+/// Validates and runs a scenario, sending each control sample to `recorder`. The solved game
+/// is taken from `value` when given (it must belong to the scenario), else solved here.
+pub fn run_scenario(
+    s: &Scenario,
+    value: Option<Arc<ValueFunction>>,
+    recorder: &mut dyn Recorder,
+) -> Result<RunSummary, ScenarioError> {
     s.validate()?;
     let evader = Point::new(s.start.evader[0], s.start.evader[1]);
-    let mut policy = evader_policy(s);
+    let guide = if s.needs_game() {
+        let v = match value {
+            Some(v) => v,
+            None => solve_game(s)?,
+        };
+        Some(guidance(s, v))
+    } else {
+        None
+    };
+    let mut policy = evader_policy(s, guide.as_ref());
     match s.pursuer.kind {
+        PursuerKind::Classical => {
+            let g = guide.expect("the classical pursuer needs the game");
+            let body = Unicycle {
+                speed: s.game.pursuer_speed,
+                min_radius: s.game.turn_radius,
+            };
+            let st = &s.start;
+            let x0 = [st.pursuer[0], st.pursuer[1], st.heading];
+            let mut pursuer = ClassicalPursuer(g);
+            let r = simulate(&body, &mut pursuer, policy.as_mut(), &settings(s), x0, evader, recorder);
+            Ok(RunSummary::from(&r))
+        }
         PursuerKind::OpenLoop => {
             let (plant, x0) = slip_plant(s);
             let table = s.pursuer.schedule.clone().unwrap_or_default();

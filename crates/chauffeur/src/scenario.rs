@@ -6,6 +6,9 @@
 //! what is allowed. Parsing text is the program's job; this module holds only data.
 
 use crate::control::TorqueTable;
+use crate::game::GameParams;
+use crate::game::solver::{SolverSettings, validate as validate_solver};
+use crate::game::strategy::StrategySettings;
 use crate::robot::{RobotParams, Surface};
 use crate::tire::MagicFormula;
 use serde::{Deserialize, Serialize};
@@ -33,6 +36,10 @@ pub struct Scenario {
     pub game: GameSpec,
     /// Steps of the sampled-data loop.
     pub numerics: Numerics,
+    /// The classical game's value-function solver (guidance and optimal evasion).
+    pub solver: SolverSettings,
+    /// The classical game's feedback strategies.
+    pub strategy: StrategySettings,
 }
 
 impl Default for Scenario {
@@ -47,7 +54,27 @@ impl Default for Scenario {
             evader: EvaderSpec::default(),
             game: GameSpec::default(),
             numerics: Numerics::default(),
+            solver: SolverSettings::default(),
+            strategy: StrategySettings::default(),
         }
+    }
+}
+
+impl Scenario {
+    /// The classical game of this scenario: `w1 = game.pursuer_speed`, `w2 = evader.speed`,
+    /// `l = game.capture_radius`, `R = game.turn_radius`.
+    pub fn game_params(&self) -> GameParams {
+        GameParams {
+            pursuer_speed: self.game.pursuer_speed,
+            evader_speed: self.evader.speed,
+            capture_radius: self.game.capture_radius,
+            turn_radius: self.game.turn_radius,
+        }
+    }
+
+    /// Whether a run needs the solved game (guidance or optimal evasion).
+    pub fn needs_game(&self) -> bool {
+        self.pursuer.kind != PursuerKind::OpenLoop || self.evader.policy == EvaderPolicyKind::Optimal
     }
 }
 
@@ -80,16 +107,19 @@ impl Default for Start {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum PursuerKind {
-    /// Replays a torque schedule.
+    /// Replays a torque schedule on the slip model.
     #[default]
     OpenLoop,
+    /// Stage 1: the kinematic pursuer (constant speed `game.pursuer_speed`, turning radius
+    /// ≥ `game.turn_radius`) with the game's optimal strategy.
+    Classical,
 }
 
 /// The pursuer's controller and actuators.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PursuerSpec {
-    /// Controller kind: `"open-loop"`.
+    /// Controller kind: `"open-loop"` or `"classical"`.
     pub kind: PursuerKind,
     /// Actuator bound `|τi|`, N·m (> 0). Default 1.24 (the paper's).
     pub torque_limit: f64,
@@ -122,6 +152,8 @@ pub enum EvaderPolicyKind {
     Flee,
     /// Keeps `evader.heading`.
     Fixed,
+    /// The classical game's optimal evasion against the pursuer's actual pose.
+    Optimal,
 }
 
 /// The evader: a simple-motion point.
@@ -130,7 +162,7 @@ pub enum EvaderPolicyKind {
 pub struct EvaderSpec {
     /// Speed `w2`, m/s (≥ 0). Default 0.5 (the paper's).
     pub speed: f64,
-    /// Heading policy: `"flee"` or `"fixed"`.
+    /// Heading policy: `"flee"`, `"fixed"` or `"optimal"`.
     pub policy: EvaderPolicyKind,
     /// Heading of the `"fixed"` policy, rad.
     pub heading: f64,
@@ -154,6 +186,11 @@ pub struct GameSpec {
     pub capture_radius: f64,
     /// Time limit of the run, s (> 0). Default 20.
     pub time_limit: f64,
+    /// Pursuer speed `w1` of the classical game, m/s: the kinematic pursuer's speed and the
+    /// slipping pursuer's desired speed (> 0). Default 2 (the paper's).
+    pub pursuer_speed: f64,
+    /// Minimum turning radius `R` of the classical game, m (> 0). Default 2 (the paper's).
+    pub turn_radius: f64,
 }
 
 impl Default for GameSpec {
@@ -161,6 +198,8 @@ impl Default for GameSpec {
         Self {
             capture_radius: 0.5,
             time_limit: 20.0,
+            pursuer_speed: 2.0,
+            turn_radius: 2.0,
         }
     }
 }
@@ -294,6 +333,55 @@ impl Scenario {
         non_negative("evader.speed", self.evader.speed)?;
         finite("evader.heading", self.evader.heading)?;
         positive("game.capture_radius", self.game.capture_radius)?;
+        positive("game.pursuer_speed", self.game.pursuer_speed)?;
+        positive("game.turn_radius", self.game.turn_radius)?;
+        if self.needs_game() {
+            if self.evader.speed >= self.game.pursuer_speed {
+                return Err(err(
+                    "evader.speed",
+                    self.evader.speed,
+                    "below game.pursuer_speed (the game needs w2 < w1)",
+                ));
+            }
+            validate_solver(&self.game_params(), &self.solver).map_err(|e| ScenarioError {
+                key: e.key.to_string(),
+                value: e.value,
+                allowed: e.allowed.to_string(),
+            })?;
+            let st = &self.strategy;
+            in_range(
+                "strategy.boundary_layer",
+                st.boundary_layer,
+                0.0,
+                1.0,
+                true,
+                "a number in (0, 1]",
+            )?;
+            in_range(
+                "strategy.dispersal_band",
+                st.dispersal_band,
+                1.0,
+                100.0,
+                false,
+                "a number in [1, 100] grid spacings",
+            )?;
+            in_range(
+                "strategy.chase_cone",
+                st.chase_cone,
+                0.0,
+                1.5,
+                true,
+                "a number in (0, 1.5] rad",
+            )?;
+            in_range(
+                "strategy.chase_linear",
+                st.chase_linear,
+                0.0,
+                st.chase_cone,
+                true,
+                "a number in (0, chase_cone] rad",
+            )?;
+        }
         positive("game.time_limit", self.game.time_limit)?;
         if self.game.time_limit > 3600.0 {
             return Err(err("game.time_limit", self.game.time_limit, "at most 3600 s"));
@@ -328,6 +416,7 @@ impl Scenario {
 
     fn validate_pursuer(&self) -> Result<(), ScenarioError> {
         match self.pursuer.kind {
+            PursuerKind::Classical => Ok(()),
             PursuerKind::OpenLoop => {
                 let Some(tab) = &self.pursuer.schedule else {
                     return Err(err(
@@ -372,15 +461,22 @@ impl Scenario {
 }
 
 /// The names of the presets, with a one-line description each.
-pub const PRESETS: &[(&str, &str)] = &[(
-    "open-loop-turn",
-    "open-loop torques on μ = 0.3: accelerate, turn hard enough to slide, straighten",
-)];
+pub const PRESETS: &[(&str, &str)] = &[
+    (
+        "open-loop-turn",
+        "open-loop torques on μ = 0.3: accelerate, turn hard enough to slide, straighten",
+    ),
+    (
+        "classical",
+        "Stage 1: the classical Homicidal Chauffeur, both players optimal (paper: 8.7 s)",
+    ),
+];
 
 /// A preset scenario by name.
 pub fn preset(name: &str) -> Option<Scenario> {
     match name {
         "open-loop-turn" => Some(open_loop_turn()),
+        "classical" => Some(classical()),
         _ => None,
     }
 }
@@ -411,6 +507,25 @@ fn open_loop_turn() -> Scenario {
         game: GameSpec {
             time_limit: 6.0,
             ..GameSpec::default()
+        },
+        ..Scenario::default()
+    }
+}
+
+/// Stage 1 (Section VI): pursuer at (0, 1) heading +y, evader at (0, 0); w1 = 2 m/s,
+/// w2 = 0.5 m/s, l = 0.5 m, R = 2 m; both optimal.
+fn classical() -> Scenario {
+    Scenario {
+        name: "classical".into(),
+        description: PRESETS[1].1.into(),
+        pursuer: PursuerSpec {
+            kind: PursuerKind::Classical,
+            ..PursuerSpec::default()
+        },
+        evader: EvaderSpec {
+            speed: 0.5,
+            policy: EvaderPolicyKind::Optimal,
+            heading: 0.0,
         },
         ..Scenario::default()
     }

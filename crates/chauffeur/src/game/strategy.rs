@@ -50,7 +50,12 @@ pub struct StrategySettings {
 
 impl Default for StrategySettings {
     fn default() -> Self {
-        Self { boundary_layer: 0.002, dispersal_band: 2.0, chase_cone: 0.2, chase_linear: 0.02 }
+        Self {
+            boundary_layer: 0.002,
+            dispersal_band: 2.0,
+            chase_cone: 0.2,
+            chase_linear: 0.02,
+        }
     }
 }
 
@@ -77,7 +82,11 @@ impl ValueFunction {
     }
 
     fn switching(&self, z: [f64; 2], t: f64) -> (f64, [f64; 2]) {
-        let k = if t.is_finite() { self.snapshot_for(t) } else { self.snapshots.len() - 1 };
+        let k = if t.is_finite() {
+            self.snapshot_for(t)
+        } else {
+            self.snapshots.len() - 1
+        };
         let p = self.snapshot_gradient(k, z);
         let norm = p[0].hypot(p[1]) * z[0].hypot(z[1]);
         let sigma = p[0] * z[1] - p[1] * z[0];
@@ -105,8 +114,22 @@ impl ValueFunction {
         } else {
             -(sig / s.boundary_layer).clamp(-1.0, 1.0)
         };
-        let evader_heading = if p[0] == 0.0 && p[1] == 0.0 { z[1].atan2(z[0]) } else { p[1].atan2(p[0]) };
-        let segment = if turn.abs() < 0.5 { Segment::Straight } else { Segment::Curve };
-        Play { value, turn, evader_heading, segment, gradient: p }
+        let evader_heading = if p[0] == 0.0 && p[1] == 0.0 {
+            z[1].atan2(z[0])
+        } else {
+            p[1].atan2(p[0])
+        };
+        let segment = if turn.abs() < 0.5 {
+            Segment::Straight
+        } else {
+            Segment::Curve
+        };
+        Play {
+            value,
+            turn,
+            evader_heading,
+            segment,
+            gradient: p,
+        }
     }
 }
