@@ -62,6 +62,8 @@ pub mod palette {
     pub const BLUE: RGBColor = RGBColor(0, 114, 178);
     /// Vermillion: the evader.
     pub const RED: RGBColor = RGBColor(213, 94, 0);
+    /// Orange.
+    pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
     /// Grey: references and bounds.
     pub const GREY: RGBColor = RGBColor(110, 110, 110);
 }
@@ -208,4 +210,203 @@ impl Chart {
         self.draw(&BitMapBackend::new(&png, (WIDTH, HEIGHT)).into_drawing_area())?;
         Ok(())
     }
+}
+
+/// A scalar field on a regular grid, drawn as a heat map with overlays.
+#[derive(Debug, Clone)]
+pub struct HeatMap {
+    /// Title.
+    pub title: String,
+    /// x-axis label, with unit.
+    pub x_label: String,
+    /// y-axis label, with unit.
+    pub y_label: String,
+    /// Label of the colour scale, with unit.
+    pub value_label: String,
+    /// Nodes along x.
+    pub nx: usize,
+    /// Nodes along y.
+    pub ny: usize,
+    /// Coordinates of node (0, 0).
+    pub origin: (f64, f64),
+    /// Spacing.
+    pub spacing: f64,
+    /// Values, row-major (`k = j·nx + i`); non-finite values are drawn grey ("not reached").
+    pub values: Vec<f64>,
+    /// Upper end of the colour scale.
+    pub vmax: f64,
+    /// Lines and points drawn over the map.
+    pub overlays: Vec<Series>,
+}
+
+const NOT_REACHED: RGBColor = RGBColor(200, 200, 200);
+
+fn viridis(h: f64) -> RGBColor {
+    plotters::style::colors::colormaps::ViridisRGB::get_color(h.clamp(0.0, 1.0))
+}
+
+impl HeatMap {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, max_cells: usize) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let (main, bar) = root.split_horizontally(WIDTH - 110);
+        let (x0, y0) = self.origin;
+        let (x1, y1) = (
+            x0 + (self.nx - 1) as f64 * self.spacing,
+            y0 + (self.ny - 1) as f64 * self.spacing,
+        );
+        let mut chart = ChartBuilder::on(&main)
+            .caption(&self.title, ("sans-serif", 20))
+            .margin(10)
+            .x_label_area_size(45)
+            .y_label_area_size(55)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()
+            .map_err(e)?;
+        let stride = self.nx.max(self.ny).div_ceil(max_cells).max(1);
+        let h = self.spacing * stride as f64;
+        let mut cells = Vec::new();
+        for j in (0..self.ny).step_by(stride) {
+            for i in (0..self.nx).step_by(stride) {
+                let v = self.values[j * self.nx + i];
+                let color = if v.is_finite() {
+                    viridis(v / self.vmax)
+                } else {
+                    NOT_REACHED
+                };
+                let (cx, cy) = (x0 + i as f64 * self.spacing, y0 + j as f64 * self.spacing);
+                cells.push(Rectangle::new(
+                    [(cx - h / 2.0, cy - h / 2.0), (cx + h / 2.0, cy + h / 2.0)],
+                    color.filled(),
+                ));
+            }
+        }
+        chart.draw_series(cells).map_err(e)?;
+        for s in &self.overlays {
+            let color = s.color;
+            let pts: Vec<(f64, f64)> = s.points.clone();
+            let anno = match s.stroke {
+                Stroke::Solid => chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                    .map_err(e)?,
+                Stroke::Dashed => {
+                    // Pairs of points: independent segments (contours).
+                    chart
+                        .draw_series(
+                            pts.chunks(2)
+                                .filter(|c| c.len() == 2)
+                                .map(|c| PathElement::new(vec![c[0], c[1]], color.stroke_width(1))),
+                        )
+                        .map_err(e)?
+                }
+                Stroke::Points => chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 1, color.filled())))
+                    .map_err(e)?,
+            };
+            if !s.label.is_empty() {
+                anno.label(s.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(e)?;
+        // Colour bar.
+        let mut cb = ChartBuilder::on(&bar)
+            .margin_top(40)
+            .margin_bottom(55)
+            .margin_right(10)
+            .y_label_area_size(50)
+            .caption(&self.value_label, ("sans-serif", 14))
+            .build_cartesian_2d(0.0..1.0, 0.0..self.vmax)
+            .map_err(e)?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(e)?;
+        let n = 100;
+        cb.draw_series((0..n).map(|k| {
+            let (a, b) = (k as f64 / n as f64 * self.vmax, (k + 1) as f64 / n as f64 * self.vmax);
+            Rectangle::new([(0.0, a), (1.0, b)], viridis((a + b) / 2.0 / self.vmax).filled())
+        }))
+        .map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
+    }
+
+    /// Writes `<stem>.svg` (at most 160 cells a side, to keep the file small) and `<stem>.png`.
+    pub fn save(&self, dir: &Path, stem: &str) -> Result<(), String> {
+        register_font();
+        let size = (WIDTH, HEIGHT + 100);
+        let svg = dir.join(format!("{stem}.svg"));
+        self.draw(&SVGBackend::new(&svg, size).into_drawing_area(), 160)?;
+        let png = dir.join(format!("{stem}.png"));
+        self.draw(&BitMapBackend::new(&png, size).into_drawing_area(), 800)?;
+        Ok(())
+    }
+}
+
+/// Iso-lines of a gridded field by marching squares, as independent segments (pairs of points).
+/// Cells with a non-finite corner, or whose corners differ by more than `max_jump` (a
+/// discontinuity such as a barrier), are skipped: a contour does not cross a jump.
+pub fn contour_segments(map: &HeatMap, level: f64, max_jump: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let (x0, y0) = map.origin;
+    let h = map.spacing;
+    for j in 0..map.ny - 1 {
+        for i in 0..map.nx - 1 {
+            let k = j * map.nx + i;
+            let c = [
+                map.values[k],
+                map.values[k + 1],
+                map.values[k + map.nx + 1],
+                map.values[k + map.nx],
+            ];
+            if c.iter().any(|v| !v.is_finite()) {
+                continue;
+            }
+            let (lo, hi) = c
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            if hi - lo > max_jump || level < lo || level >= hi {
+                continue;
+            }
+            // Corners counter-clockwise from (i, j); edges between consecutive corners.
+            let pos = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+            let mut pts = Vec::new();
+            for a in 0..4 {
+                let b = (a + 1) % 4;
+                if (c[a] < level) != (c[b] < level) {
+                    let w = (level - c[a]) / (c[b] - c[a]);
+                    let (px, py) = (
+                        pos[a].0 + w * (pos[b].0 - pos[a].0),
+                        pos[a].1 + w * (pos[b].1 - pos[a].1),
+                    );
+                    pts.push((x0 + (i as f64 + px) * h, y0 + (j as f64 + py) * h));
+                }
+            }
+            for pair in pts.chunks(2).filter(|p| p.len() == 2) {
+                out.extend_from_slice(pair);
+            }
+        }
+    }
+    out
 }

@@ -6,6 +6,7 @@ mod figures;
 mod input;
 mod output;
 mod runs;
+mod value_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -41,6 +42,11 @@ enum Command {
         #[arg(long)]
         list: bool,
     },
+    /// Solve the classical game: T on its grid (value.csv), the barrier, a heat map, value.json.
+    #[command(
+        after_help = "Examples:\n  chauffeur value --out out/value\n  chauffeur value --w2 0.7 --accuracy coarse --out out/v07\n  chauffeur value --at=-1,0 --out out/value   # T at the paper's start with an error estimate"
+    )]
+    Value(value_cmd::ValueArgs),
     /// Draw a figure that needs no run.
     #[command(after_help = "Examples:\n  chauffeur plot traction --out out/fig3")]
     Plot {
@@ -71,6 +77,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run { scenario, out } => runs::run(&scenario, &out),
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
+        Command::Value(a) => value_cmd::value(&a),
         Command::Plot {
             what: PlotKind::Traction,
             out,

@@ -87,3 +87,59 @@ impl Pursuer<f64> for ClassicalPursuer {
         }
     }
 }
+
+/// One closed-loop play of the classical game from reduced state `z0`: the kinematic pursuer
+/// and the evader both with the optimal strategies, sampled every `control_period`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayOut {
+    /// Times of the samples, s.
+    pub t: Vec<f64>,
+    /// Reduced states at the samples, m.
+    pub reduced: Vec<[f64; 2]>,
+    /// Capture time, s, if captured within the time limit.
+    pub capture_time: Option<f64>,
+}
+
+/// Plays the game out from reduced state `z0` (pursuer at the origin heading +x).
+pub fn play_out(guidance: &Guidance, z0: [f64; 2], control_period: f64, time_limit: f64) -> PlayOut {
+    use crate::sim::{SimulationSettings, Unicycle, simulate};
+    let g = *guidance.game();
+    let body = Unicycle {
+        speed: g.pursuer_speed,
+        min_radius: g.turn_radius,
+    };
+    let settings = SimulationSettings {
+        control_period,
+        plant_step: control_period,
+        capture_radius: g.capture_radius,
+        time_limit,
+        evader_speed: g.evader_speed,
+    };
+    let mut rows = Vec::new();
+    let mut pursuer = ClassicalPursuer(guidance.clone());
+    let mut evader = OptimalEvasion(guidance.clone());
+    let r = simulate(
+        &body,
+        &mut pursuer,
+        &mut evader,
+        &settings,
+        [0.0, 0.0, 0.0],
+        Point::new(z0[0], z0[1]),
+        &mut rows,
+    );
+    let reduced = rows
+        .iter()
+        .map(|s| {
+            let pose = Pose {
+                position: Point::new(s.px, s.py),
+                heading: s.phi,
+            };
+            crate::game::reduced(&pose, Point::new(s.ex, s.ey))
+        })
+        .collect();
+    PlayOut {
+        t: rows.iter().map(|s| s.t).collect(),
+        reduced,
+        capture_time: r.capture_time(),
+    }
+}

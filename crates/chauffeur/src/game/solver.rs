@@ -1,4 +1,5 @@
-//! The capture-time tube of the Homicidal Chauffeur game by a level-set method.
+//! The capture-time tube of the Homicidal Chauffeur game: a level-set function solved by
+//! semi-Lagrangian dynamic programming.
 //!
 //! `φ(z, τ) ≤ 0` is the set of reduced states from which the pursuer can force capture within
 //! time `τ`. It solves the Hamilton–Jacobi equation of a reach tube,
@@ -13,24 +14,31 @@
 //!
 //! # Scheme
 //!
-//! * First-order upwind differences `p±` and the **local Lax–Friedrichs** numerical Hamiltonian
-//!   `Ĥ = H(z, (p⁺ + p⁻)/2) + αx(z)·(p⁺x − p⁻x)/2 + αy(z)·(p⁺y − p⁻y)/2`, with
-//!   `αx = w1 + (w1/R)|y| + w2 ≥ |∂H/∂px|` and `αy = (w1/R)|x| + w2 ≥ |∂H/∂py|`;
-//! * forward Euler with `φⁿ⁺¹ = min(φⁿ, φⁿ + Δτ·Ĥ)` (the `min(0, ·)` of the tube) and
-//!   `Δτ·max(αx/Δx + αy/Δy) ≤ CFL ≤ 1`: the scheme is monotone, hence convergent to the
-//!   viscosity solution (Crandall–Lions, Souganidis) — at first order or below where `T` has kinks
-//!   and the barrier's jump;
+//! Semi-Lagrangian dynamic programming on a half grid:
+//!
+//! * `φⁿ⁺¹(z) = min(φⁿ(z), min_u max_{|e| ≤ 1} φⁿ(Z_u(z) + h·w2·e))` with `Z_u` the exact image of
+//!   `z` in the pursuer's frame after it drives a step `h` at constant `u ∈ {−1, 0, 1}`
+//!   (`u = 0` makes the straight singular arcs exact); the evader's maximum over its reachable disc
+//!   is taken along the interpolated gradient at `Z_u(z)`; bilinear interpolation;
+//! * `h = sl_courant·Δx/w1` (error `O(Δx²/h + h)`: first to second order for `h ∝ Δx`, less where
+//!   `T` has kinks and the barrier's jump); `h` is rounded to divide the snapshot interval;
 //! * the arrival time is interpolated linearly inside the step at which `φ` crosses 0;
-//! * the symmetry `T(x, y) = T(x, −y)` is built in: only `y ≥ 0` is computed, with a mirror row
-//!   at `y = −Δy`; at the outer edges, linear extrapolation;
+//! * the symmetry `T(x, y) = T(x, −y)` is built in: only `y ≥ 0` is computed, the mirror image is
+//!   read for `y < 0`; beyond the outer edges values are clamped, which perturbs `T` within about
+//!   3 m of the edge (measured: 8 ms on the universal line 2 m from the edge of a ±8 m grid,
+//!   13 ms at the paper's start against a ±12 m grid);
 //! * snapshots of `φ(·, τk)` every [`SolverSettings::snapshot_interval`] are kept (as `f32`) for
 //!   the feedback strategies ([`super::strategy`]).
+//!
+//! Eulerian level-set schemes (local Lax–Friedrichs, and an upwind min–max flux) were tried first:
+//! monotone, but their numerical diffusion left `T` at the paper's start 10 % (LLF) and 5 %
+//! (upwind) high on 401² nodes, against 0.3 % for this scheme.
 //!
 //! The grid must hold the whole optimal play: for the paper's parameters the relative state
 //! reaches about 6.7 m, so the default extent is ±8 m.
 //!
-//! Rows are updated in parallel with rayon; the cost is `O(N² · τmax/Δτ) = O(N³)` for `N` nodes a
-//! side (`Δτ ∝ Δx`).
+//! Rows are updated in parallel with rayon; the cost is `O(N² · τmax/h) = O(N³)` for `N` nodes a
+//! side (`h ∝ Δx`).
 
 use super::GameParams;
 use rayon::prelude::*;
@@ -44,34 +52,14 @@ pub struct SolverSettings {
     pub extent: f64,
     /// Nodes per side (odd, so that the axes are grid lines). Default 401.
     pub nodes: usize,
-    /// Courant number in (0, 1]. Default 0.9.
-    pub cfl: f64,
     /// Largest capture time computed, s; nodes not reached by then get `T = ∞`. Default 40.
     pub t_max: f64,
     /// Time between stored snapshots of `φ`, s. Default 0.05.
     pub snapshot_interval: f64,
-    /// Numerical scheme. Default `semi-lagrangian`.
-    pub scheme: Scheme,
     /// Courant number `w1·h/Δx` of the semi-Lagrangian scheme's step `h` (> 0; the step is then
     /// rounded down to divide `snapshot_interval`). Its error goes as `Δx²/h + h`, so `h ∝ Δx`
     /// keeps the convergence order. Default 1.25 (`h` = 25 ms at 401 nodes).
     pub sl_courant: f64,
-}
-
-/// The monotone numerical Hamiltonian.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Scheme {
-    /// Upwind min–max: the pursuer's term `min_u p·g_u` upwinded per control, `u ∈ {−1, 0, 1}`,
-    /// plus the Rouy–Tourin upwind form of the evader's `w2·|p|`. Least dissipative.
-    Upwind,
-    /// Semi-Lagrangian: the pursuer's motion over a step `h` traced exactly for
-    /// `u ∈ {−1, 0, 1}`, the evader's best displacement `h·w2` taken along the interpolated
-    /// gradient at the foot; bilinear interpolation. Large steps, little diffusion.
-    SemiLagrangian,
-    /// Local Lax–Friedrichs: `H` at the central gradient plus `α·(p⁺ − p⁻)/2`. Robust, more
-    /// diffusive (kept as a cross-check).
-    LaxFriedrichs,
 }
 
 impl Default for SolverSettings {
@@ -103,10 +91,8 @@ impl SolverSettings {
         Self {
             extent: 8.0,
             nodes,
-            cfl: 0.9,
             t_max: 40.0,
             snapshot_interval: 0.05,
-            scheme: Scheme::SemiLagrangian,
             sl_courant: 1.25,
         }
     }
@@ -180,7 +166,6 @@ pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError
         s.nodes as f64,
         "an odd whole number in [11, 4001]",
     )?;
-    check(s.cfl > 0.0 && s.cfl <= 1.0, "solver.cfl", s.cfl, "a number in (0, 1]")?;
     check(
         pos(s.sl_courant) && s.sl_courant <= 100.0,
         "solver.sl_courant",
@@ -288,8 +273,7 @@ impl ValueFunction {
             dx,
             extent: settings.extent,
         };
-        let (w1, w2, l) = (game.pursuer_speed, game.evader_speed, game.capture_radius);
-        let om = game.max_turn_rate();
+        let (w1, l) = (game.pursuer_speed, game.capture_radius);
         let mut phi = vec![0.0f64; nx * ny];
         let mut t = vec![f64::INFINITY; nx * ny];
         for j in 0..ny {
@@ -301,15 +285,8 @@ impl ValueFunction {
                 }
             }
         }
-        // Largest αx/Δx + αy/Δy over the grid: at the corner.
-        let l_ext = settings.extent;
-        // Both schemes: Σ_d (coefficient of the neighbours) ≤ (w1 + ω(|x| + |y|) + 2·w2)/Δx.
-        let alpha_max = (w1 + om * l_ext + w2) / dx + (om * l_ext + w2) / dx;
-        let dt_cfl = match settings.scheme {
-            Scheme::SemiLagrangian => settings.sl_courant * dx / w1,
-            _ => settings.cfl / alpha_max,
-        };
-        let per_snapshot = (settings.snapshot_interval / dt_cfl).ceil().max(1.0) as usize;
+        let dt_target = settings.sl_courant * dx / w1;
+        let per_snapshot = (settings.snapshot_interval / dt_target).ceil().max(1.0) as usize;
         let dt = settings.snapshot_interval / per_snapshot as f64;
         let mut snapshots = vec![phi.iter().map(|&v| v as f32).collect::<Vec<f32>>()];
         let mut next = phi.clone();
@@ -317,10 +294,7 @@ impl ValueFunction {
         let mut steps = 0usize;
         let max_steps = (settings.t_max / dt).ceil() as usize;
         loop {
-            let (changed, unreached) = match settings.scheme {
-                Scheme::SemiLagrangian => sl_step(&grid, game, dt, tau, &phi, &mut next, &mut t),
-                scheme => step(&grid, game, scheme, dt, tau, &phi, &mut next, &mut t),
-            };
+            let (changed, unreached) = sl_step(&grid, game, dt, tau, &phi, &mut next, &mut t);
             std::mem::swap(&mut phi, &mut next);
             steps += 1;
             tau = steps as f64 * dt;
@@ -401,87 +375,14 @@ impl ValueFunction {
     }
 }
 
-/// One monotone time step on all rows in parallel. Returns (any node changed, nodes unreached).
-#[allow(clippy::too_many_arguments)]
-fn step(
-    grid: &HalfGrid,
-    game: &GameParams,
-    scheme: Scheme,
-    dt: f64,
-    tau: f64,
-    phi: &[f64],
-    next: &mut [f64],
-    t: &mut [f64],
-) -> (bool, usize) {
-    let (nx, ny, dx) = (grid.nx, grid.ny, grid.dx);
-    let (w1, w2) = (game.pursuer_speed, game.evader_speed);
-    let om = game.max_turn_rate();
-    let inv = 1.0 / dx;
-    next.par_chunks_mut(nx)
-        .zip(t.par_chunks_mut(nx))
-        .enumerate()
-        .map(|(j, (out, trow))| {
-            let y = grid.y(j);
-            let row = &phi[j * nx..(j + 1) * nx];
-            // Mirror below the axis, extrapolate at the top.
-            let below: &[f64] = if j > 0 {
-                &phi[(j - 1) * nx..j * nx]
-            } else {
-                &phi[nx..2 * nx]
-            };
-            let above: Option<&[f64]> = if j + 1 < ny {
-                Some(&phi[(j + 1) * nx..(j + 2) * nx])
-            } else {
-                None
-            };
-            let ax = w1 + om * y + w2;
-            let mut changed = false;
-            let mut unreached = 0usize;
-            for i in 0..nx {
-                let c = row[i];
-                let left = if i > 0 { row[i - 1] } else { 2.0 * c - row[i + 1] };
-                let right = if i + 1 < nx { row[i + 1] } else { 2.0 * c - row[i - 1] };
-                let down = below[i];
-                let up = match above {
-                    Some(a) => a[i],
-                    None => 2.0 * c - down,
-                };
-                let (pxp, pxm) = ((right - c) * inv, (c - left) * inv);
-                let (pyp, pym) = ((up - c) * inv, (c - down) * inv);
-                let x = grid.x(i);
-                let hh = match scheme {
-                    Scheme::Upwind => upwind_hamiltonian(w1, w2, om, x, y, pxp, pxm, pyp, pym),
-                    Scheme::LaxFriedrichs | Scheme::SemiLagrangian => {
-                        let (px, py) = (0.5 * (pxp + pxm), 0.5 * (pyp + pym));
-                        let sigma = px * y - py * x;
-                        let h = -w1 * px - om * sigma.abs() + w2 * px.hypot(py);
-                        let ay = om * x.abs() + w2;
-                        h + 0.5 * ax * (pxp - pxm) + 0.5 * ay * (pyp - pym)
-                    }
-                };
-                let v = if hh < 0.0 { c + dt * hh } else { c };
-                out[i] = v;
-                if v < c {
-                    changed = true;
-                }
-                if trow[i].is_infinite() {
-                    if v <= 0.0 {
-                        trow[i] = tau + dt * c / (c - v);
-                    } else {
-                        unreached += 1;
-                    }
-                }
-            }
-            (changed, unreached)
-        })
-        .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1))
-}
-
 /// Value and gradient of the bilinear interpolant of a half-grid field at `z` (mirrored for
 /// `y < 0`, clamped to the grid).
 #[inline(always)]
 fn interp_with_gradient(grid: &HalfGrid, f: &[f64], z: [f64; 2]) -> (f64, [f64; 2]) {
     let mirror = if z[1] < 0.0 { -1.0 } else { 1.0 };
+    // Beyond the edges the edge value holds (clamped). Linear extrapolation was tried: it lets
+    // decreasing edge values run negative outside, a spurious front enters from the boundary and
+    // fills the escape region of the game of kind.
     let fx = ((z[0] + grid.extent) / grid.dx).clamp(0.0, (grid.nx - 1) as f64);
     let fy = (z[1].abs() / grid.dx).clamp(0.0, (grid.ny - 1) as f64);
     let i = (fx as usize).min(grid.nx - 2);
@@ -569,32 +470,6 @@ fn sl_step(
         .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1))
 }
 
-/// Upwind flux of `p·g` for a velocity `g`: forward differences where `g > 0` (the tube looks
-/// ahead along the flow), backward where `g < 0`.
-#[inline(always)]
-fn upwind_linear(gx: f64, gy: f64, pxp: f64, pxm: f64, pyp: f64, pym: f64) -> f64 {
-    gx.max(0.0) * pxp + gx.min(0.0) * pxm + gy.max(0.0) * pyp + gy.min(0.0) * pym
-}
-
-/// The upwind min–max numerical Hamiltonian. `H = min_u p·g_u + w2·|p|` separates the players;
-/// each part gets a monotone flux and the sum of monotone fluxes is monotone:
-///
-/// * pursuer: `min_{u ∈ {−1, 0, 1}}` of the upwind flux of `g_u = (−w1 + ω u y, −ω u x)`. The
-///   minimum of `p·g_u` over `[−1, 1]` is at `u = ±1`, so the set is consistent; `u = 0` makes
-///   straight (singular) arcs exact instead of an average of two turns;
-/// * evader: `w2·√(max(p⁺x, −p⁻x, 0)² + max(p⁺y, −p⁻y, 0)²)` (Rouy–Tourin), the upwind form of
-///   `max_ψ w2·p·(cos ψ, sin ψ)`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn upwind_hamiltonian(w1: f64, w2: f64, om: f64, x: f64, y: f64, pxp: f64, pxm: f64, pyp: f64, pym: f64) -> f64 {
-    let straight = upwind_linear(-w1, 0.0, pxp, pxm, pyp, pym);
-    let left = upwind_linear(-w1 + om * y, -om * x, pxp, pxm, pyp, pym);
-    let right = upwind_linear(-w1 - om * y, om * x, pxp, pxm, pyp, pym);
-    let ex = pxp.max(-pxm).max(0.0);
-    let ey = pyp.max(-pym).max(0.0);
-    straight.min(left).min(right) + w2 * ex.hypot(ey)
-}
-
 /// A value at a point from two or three grids, with its Richardson error estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RichardsonEstimate {
@@ -627,5 +502,30 @@ pub fn richardson(values: [f64; 3], spacings: [f64; 3]) -> RichardsonEstimate {
         order,
         extrapolated,
         error: (c - extrapolated).abs(),
+    }
+}
+
+impl ValueFunction {
+    /// Midpoints of neighbouring node pairs (full plane) across which `T` jumps by more than
+    /// `jump` seconds, or between a reached and an unreached node: the barrier, as points.
+    pub fn barrier_points(&self, jump: f64) -> Vec<[f64; 2]> {
+        let g = &self.grid;
+        let mut out = Vec::new();
+        let t = |i: usize, j: usize| self.capture_time[g.index(i, j)];
+        let is_jump = |a: f64, b: f64| (a.is_finite() != b.is_finite()) || (a.is_finite() && (a - b).abs() > jump);
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let (x, y) = (g.x(i), g.y(j));
+                if i + 1 < g.nx && is_jump(t(i, j), t(i + 1, j)) {
+                    out.push([x + 0.5 * g.dx, y]);
+                }
+                if j + 1 < g.ny && is_jump(t(i, j), t(i, j + 1)) {
+                    out.push([x, y + 0.5 * g.dx]);
+                }
+            }
+        }
+        let mirrored: Vec<[f64; 2]> = out.iter().filter(|p| p[1] > 0.0).map(|p| [p[0], -p[1]]).collect();
+        out.extend(mirrored);
+        out
     }
 }
