@@ -180,3 +180,43 @@ fn traction_figure_is_written() {
     let svg = std::fs::read_to_string(out.join("fig3_traction.svg")).unwrap();
     assert!(svg.contains("<svg") && svg.contains("slip angle"));
 }
+
+#[test]
+fn classical_run_writes_fig1_and_the_phases() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("classical");
+    let o = chauffeur(&["run", "classical", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["trajectory.csv", "summary.json", "fig1_paths.svg", "fig1_paths.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (tc, t0) = (s["capture_time"].as_f64().unwrap(), s["details"]["game_value_at_start"].as_f64().unwrap());
+    assert!((tc - t0).abs() < 0.01 * t0);
+    assert_eq!(s["details"]["turn_direction"], "right");
+    assert!(s["details"]["straight_run_time"].as_f64().unwrap() > 1.0);
+    // The segment column is filled for a guided run.
+    let mut r = csv::Reader::from_path(out.join("trajectory.csv")).unwrap();
+    assert!(r.records().all(|x| matches!(&x.unwrap()[22], "straight" | "curve")));
+}
+
+#[test]
+fn value_command_writes_a_readable_grid() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("v");
+    let o = chauffeur(&["value", "--accuracy", "coarse", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut r = csv::Reader::from_path(out.join("value.csv")).unwrap();
+    assert_eq!(r.headers().unwrap().iter().collect::<Vec<_>>(), ["x", "y", "T"]);
+    let n = r.records().map(|x| x.unwrap()[2].parse::<f64>().unwrap()).filter(|t| t.is_finite()).count();
+    assert_eq!(n, 201 * 201, "capture guaranteed everywhere for the paper's game");
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("value.json")).unwrap()).unwrap();
+    assert_eq!(j["isaacs_capture_guaranteed"], true);
+    assert!(j["barrier_points"].as_u64().unwrap() > 100);
+    assert!(out.join("value.png").exists() && out.join("value.svg").exists() && out.join("barrier.csv").exists());
+    // Bad parameters are refused, naming the key.
+    let o = chauffeur(&["value", "--w2", "3", "--out", tmp.path().join("bad").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("evader_speed"));
+    assert!(!tmp.path().join("bad").exists());
+}
