@@ -62,11 +62,7 @@ pub fn traction_figure() -> Chart {
         chart = chart.with(Series::new(format!("μ = {mu}"), pts, color, Stroke::Solid));
         let sp = mf.peak_slip();
         chart = chart.with(Series::new(
-            if mu == 0.7 {
-                "peak (μ·M·g)".to_string()
-            } else {
-                String::new()
-            },
+            if mu == 0.7 { "peak (μ·M·g)".to_string() } else { String::new() },
             vec![(sp.to_degrees(), mf.peak_force(d))],
             palette::GREY,
             Stroke::Points,

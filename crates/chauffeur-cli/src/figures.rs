@@ -46,12 +46,7 @@ pub struct Series {
 impl Series {
     /// A series from its parts.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor, stroke: Stroke) -> Self {
-        Self {
-            label: label.into(),
-            points,
-            color,
-            stroke,
-        }
+        Self { label: label.into(), points, color, stroke }
     }
 }
 
@@ -105,11 +100,7 @@ impl Chart {
     }
 
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
-        let pts = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|p| p.0.is_finite() && p.1.is_finite());
+        let pts = self.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
         let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
         for &(x, y) in pts {
             x0 = x0.min(x);
@@ -165,22 +156,16 @@ impl Chart {
             .map_err(e)?;
         for s in &self.series {
             let color = s.color;
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .collect();
+            let pts: Vec<(f64, f64)> =
+                s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
             let anno = match s.stroke {
-                Stroke::Solid => chart
-                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                    .map_err(e)?,
-                Stroke::Dashed => chart
-                    .draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))
-                    .map_err(e)?,
-                Stroke::Points => chart
-                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
-                    .map_err(e)?,
+                Stroke::Solid => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))).map_err(e)?,
+                Stroke::Dashed => {
+                    chart.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2))).map_err(e)?
+                }
+                Stroke::Points => {
+                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled()))).map_err(e)?
+                }
             };
             if !s.label.is_empty() {
                 anno.label(s.label.clone())
@@ -254,10 +239,7 @@ impl HeatMap {
         root.fill(&WHITE).map_err(e)?;
         let (main, bar) = root.split_horizontally(WIDTH - 110);
         let (x0, y0) = self.origin;
-        let (x1, y1) = (
-            x0 + (self.nx - 1) as f64 * self.spacing,
-            y0 + (self.ny - 1) as f64 * self.spacing,
-        );
+        let (x1, y1) = (x0 + (self.nx - 1) as f64 * self.spacing, y0 + (self.ny - 1) as f64 * self.spacing);
         let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, ("sans-serif", 20))
             .margin(10)
@@ -280,16 +262,10 @@ impl HeatMap {
         for j in (0..self.ny).step_by(stride) {
             for i in (0..self.nx).step_by(stride) {
                 let v = self.values[j * self.nx + i];
-                let color = if v.is_finite() {
-                    viridis(v / self.vmax)
-                } else {
-                    NOT_REACHED
-                };
+                let color = if v.is_finite() { viridis(v / self.vmax) } else { NOT_REACHED };
                 let (cx, cy) = (x0 + i as f64 * self.spacing, y0 + j as f64 * self.spacing);
-                cells.push(Rectangle::new(
-                    [(cx - h / 2.0, cy - h / 2.0), (cx + h / 2.0, cy + h / 2.0)],
-                    color.filled(),
-                ));
+                cells
+                    .push(Rectangle::new([(cx - h / 2.0, cy - h / 2.0), (cx + h / 2.0, cy + h / 2.0)], color.filled()));
             }
         }
         chart.draw_series(cells).map_err(e)?;
@@ -297,9 +273,7 @@ impl HeatMap {
             let color = s.color;
             let pts: Vec<(f64, f64)> = s.points.clone();
             let anno = match s.stroke {
-                Stroke::Solid => chart
-                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                    .map_err(e)?,
+                Stroke::Solid => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))).map_err(e)?,
                 Stroke::Dashed => {
                     // Pairs of points: independent segments (contours).
                     chart
@@ -310,9 +284,9 @@ impl HeatMap {
                         )
                         .map_err(e)?
                 }
-                Stroke::Points => chart
-                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 1, color.filled())))
-                    .map_err(e)?,
+                Stroke::Points => {
+                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 1, color.filled()))).map_err(e)?
+                }
             };
             if !s.label.is_empty() {
                 anno.label(s.label.clone())
@@ -336,12 +310,7 @@ impl HeatMap {
             .caption(&self.value_label, ("sans-serif", 14))
             .build_cartesian_2d(0.0..1.0, 0.0..self.vmax)
             .map_err(e)?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(e)?;
+        cb.configure_mesh().disable_mesh().disable_x_axis().label_style(("sans-serif", 13)).draw().map_err(e)?;
         let n = 100;
         cb.draw_series((0..n).map(|k| {
             let (a, b) = (k as f64 / n as f64 * self.vmax, (k + 1) as f64 / n as f64 * self.vmax);
@@ -374,18 +343,11 @@ pub fn contour_segments(map: &HeatMap, level: f64, max_jump: f64) -> Vec<(f64, f
     for j in 0..map.ny - 1 {
         for i in 0..map.nx - 1 {
             let k = j * map.nx + i;
-            let c = [
-                map.values[k],
-                map.values[k + 1],
-                map.values[k + map.nx + 1],
-                map.values[k + map.nx],
-            ];
+            let c = [map.values[k], map.values[k + 1], map.values[k + map.nx + 1], map.values[k + map.nx]];
             if c.iter().any(|v| !v.is_finite()) {
                 continue;
             }
-            let (lo, hi) = c
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
             if hi - lo > max_jump || level < lo || level >= hi {
                 continue;
             }
@@ -396,10 +358,7 @@ pub fn contour_segments(map: &HeatMap, level: f64, max_jump: f64) -> Vec<(f64, f
                 let b = (a + 1) % 4;
                 if (c[a] < level) != (c[b] < level) {
                     let w = (level - c[a]) / (c[b] - c[a]);
-                    let (px, py) = (
-                        pos[a].0 + w * (pos[b].0 - pos[a].0),
-                        pos[a].1 + w * (pos[b].1 - pos[a].1),
-                    );
+                    let (px, py) = (pos[a].0 + w * (pos[b].0 - pos[a].0), pos[a].1 + w * (pos[b].1 - pos[a].1));
                     pts.push((x0 + (i as f64 + px) * h, y0 + (j as f64 + py) * h));
                 }
             }

@@ -13,10 +13,7 @@ pub fn load_scenario(spec: &str) -> Result<Scenario, String> {
         let path = Path::new(spec);
         if !path.exists() {
             let names: Vec<&str> = scenario::PRESETS.iter().map(|p| p.0).collect();
-            return Err(format!(
-                "`{spec}` is neither a preset nor an existing file (presets: {})",
-                names.join(", ")
-            ));
+            return Err(format!("`{spec}` is neither a preset nor an existing file (presets: {})", names.join(", ")));
         }
         let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {spec}: {e}"))?;
         let mut s = parse_scenario(&text).map_err(|e| format!("{spec}: {e}"))?;
@@ -39,11 +36,7 @@ pub fn parse_scenario(text: &str) -> Result<Scenario, String> {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let msg = inner.message().trim().to_string();
-        if path == "." || path.is_empty() {
-            msg
-        } else {
-            format!("key `{path}`: {msg}")
-        }
+        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
     })
 }
 
@@ -63,9 +56,7 @@ pub fn read_torque_csv(path: &Path) -> Result<TorqueTable, String> {
         let rec = rec.map_err(|e| e.to_string())?;
         let get = |i: usize, name: &str| -> Result<f64, String> {
             let field = rec.get(i).unwrap_or("").trim();
-            field
-                .parse::<f64>()
-                .map_err(|_| format!("row {}: `{name}` = \"{field}\" is not a number", row + 2))
+            field.parse::<f64>().map_err(|_| format!("row {}: `{name}` = \"{field}\" is not a number", row + 2))
         };
         tab.t.push(get(it, "t")?);
         tab.tau1.push(get(i1, "tau1")?);

@@ -78,10 +78,7 @@ fn main() -> ExitCode {
         Command::Run { scenario, out } => runs::run(&scenario, &out),
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
         Command::Value(a) => value_cmd::value(&a),
-        Command::Plot {
-            what: PlotKind::Traction,
-            out,
-        } => commands::plot_traction(&out),
+        Command::Plot { what: PlotKind::Traction, out } => commands::plot_traction(&out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

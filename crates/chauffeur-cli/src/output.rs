@@ -35,10 +35,7 @@ impl OutputDir {
             .prefix(".chauffeur-staging-")
             .tempdir_in(&parent)
             .map_err(|e| format!("cannot create a staging folder in {}: {e}", parent.display()))?;
-        Ok(Self {
-            target: target.to_path_buf(),
-            staging,
-        })
+        Ok(Self { target: target.to_path_buf(), staging })
     }
 
     /// The folder to write into.

@@ -64,11 +64,7 @@ fn phases(samples: &[Sample], end: f64) -> Vec<Phase> {
             if let Some(p) = out.last_mut() {
                 p.end = s.t;
             }
-            out.push(Phase {
-                segment: seg.as_str(),
-                start: s.t,
-                end,
-            });
+            out.push(Phase { segment: seg.as_str(), start: s.t, end });
         }
     }
     out
@@ -91,36 +87,20 @@ pub fn execute(scenario: Scenario, value: Option<Arc<ValueFunction>>) -> Result<
     if let Some(i) = details.phases.iter().position(|p| p.segment == Segment::Curve.as_str()) {
         let p = &details.phases[i];
         details.turn_time = Some(p.end - p.start);
-        let yaw = samples
-            .iter()
-            .find(|s| s.t >= p.start)
-            .map(|s| s.curvature.unwrap_or(s.phidot));
+        let yaw = samples.iter().find(|s| s.t >= p.start).map(|s| s.curvature.unwrap_or(s.phidot));
         details.turn_direction = yaw.map(|k| if k > 0.0 { "left" } else { "right" });
         if i == 1 {
             details.straight_run_time = Some(details.phases[0].end - details.phases[0].start);
         }
     }
-    Ok(RunOutput {
-        scenario,
-        samples,
-        summary,
-        details,
-    })
+    Ok(RunOutput { scenario, samples, summary, details })
 }
 
 /// Writes a run's files into `dir`: trajectory.csv, summary.json and the paths figure.
 pub fn write_run(dir: &Path, run: &RunOutput, figure_stem: &str, title: &str) -> Result<(), Failure> {
     write_trajectory(&dir.join("trajectory.csv"), &run.samples).map_err(runtime)?;
-    write_summary(
-        &dir.join("summary.json"),
-        &run.summary,
-        &run.scenario,
-        Some(&run.details),
-    )
-    .map_err(runtime)?;
-    paths_figure(title, &run.scenario, &run.samples)
-        .save(dir, figure_stem)
-        .map_err(runtime)?;
+    write_summary(&dir.join("summary.json"), &run.summary, &run.scenario, Some(&run.details)).map_err(runtime)?;
+    paths_figure(title, &run.scenario, &run.samples).save(dir, figure_stem).map_err(runtime)?;
     Ok(())
 }
 
@@ -133,10 +113,7 @@ pub fn run(spec: &str, out: &Path) -> Result<(), Failure> {
     let run = execute(scenario, None)?;
     let dir = OutputDir::new(out).map_err(runtime)?;
     let (stem, title) = match run.scenario.name.as_str() {
-        "classical" => (
-            "fig1_paths",
-            "Fig. 1: classical pursuit–evasion paths (Stage 1)".to_string(),
-        ),
+        "classical" => ("fig1_paths", "Fig. 1: classical pursuit–evasion paths (Stage 1)".to_string()),
         name => ("paths", format!("Paths: {name}")),
     };
     write_run(dir.path(), &run, stem, &title)?;
@@ -146,11 +123,7 @@ pub fn run(spec: &str, out: &Path) -> Result<(), Failure> {
         println!("{}: game value at the start T = {t:.4} s", scenario.name);
     }
     match summary.capture_time {
-        Some(t) => println!(
-            "{}: captured at {t:.4} s; outputs in {}",
-            scenario.name,
-            target.display()
-        ),
+        Some(t) => println!("{}: captured at {t:.4} s; outputs in {}", scenario.name, target.display()),
         None => println!(
             "{}: not captured ({}), final distance {:.3} m; outputs in {}",
             scenario.name,
@@ -171,20 +144,11 @@ pub fn paths_figure(title: &str, scenario: &Scenario, samples: &[Sample]) -> Cha
         Stroke::Dashed,
     ));
     if scenario.evader.speed > 0.0 {
-        c = c.with(Series::new(
-            "evader",
-            samples.iter().map(|s| (s.ex, s.ey)).collect(),
-            palette::RED,
-            Stroke::Solid,
-        ));
+        c = c.with(Series::new("evader", samples.iter().map(|s| (s.ex, s.ey)).collect(), palette::RED, Stroke::Solid));
     }
     // Phase changes: where the pursuer switches between straight and curve, both players.
-    let marks: Vec<&Sample> = samples
-        .windows(2)
-        .filter(|w| w[0].segment != w[1].segment)
-        .map(|w| &w[1])
-        .chain(samples.first())
-        .collect();
+    let marks: Vec<&Sample> =
+        samples.windows(2).filter(|w| w[0].segment != w[1].segment).map(|w| &w[1]).chain(samples.first()).collect();
     if marks.len() > 1 || samples.first().is_some_and(|s| s.segment.is_some()) {
         c = c.with(Series::new(
             "start and phase changes",

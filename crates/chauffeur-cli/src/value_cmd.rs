@@ -66,11 +66,7 @@ fn parse_point(s: &str) -> Result<[f64; 2], String> {
     }
     let x: f64 = parts[0].trim().parse().map_err(|_| bad())?;
     let y: f64 = parts[1].trim().parse().map_err(|_| bad())?;
-    if x.is_finite() && y.is_finite() {
-        Ok([x, y])
-    } else {
-        Err(bad())
-    }
+    if x.is_finite() && y.is_finite() { Ok([x, y]) } else { Err(bad()) }
 }
 
 #[derive(Serialize)]
@@ -94,12 +90,7 @@ pub const BARRIER_JUMP: f64 = 0.5;
 
 /// `chauffeur value`.
 pub fn value(a: &ValueArgs) -> Result<(), Failure> {
-    let game = GameParams {
-        pursuer_speed: a.w1,
-        evader_speed: a.w2,
-        capture_radius: a.l,
-        turn_radius: a.r,
-    };
+    let game = GameParams { pursuer_speed: a.w1, evader_speed: a.w2, capture_radius: a.l, turn_radius: a.r };
     let preset = match a.accuracy {
         AccuracyArg::Coarse => Accuracy::Coarse,
         AccuracyArg::Standard => Accuracy::Standard,
@@ -114,18 +105,12 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     if let Some(z) = a.at
         && !(z[0].abs() <= a.extent && z[1].abs() <= a.extent)
     {
-        return Err(Failure::Input(format!(
-            "--at {},{} lies outside the grid ±{} m",
-            z[0], z[1], a.extent
-        )));
+        return Err(Failure::Input(format!("--at {},{} lies outside the grid ±{} m", z[0], z[1], a.extent)));
     }
     let t0 = Instant::now();
     let v = Arc::new(ValueFunction::solve(&game, &settings).map_err(|e| Failure::Input(e.to_string()))?);
     let solve_seconds = t0.elapsed().as_secs_f64();
-    eprintln!(
-        "solved {}² nodes in {solve_seconds:.2} s ({} steps)",
-        settings.nodes, v.steps
-    );
+    eprintln!("solved {}² nodes in {solve_seconds:.2} s ({} steps)", settings.nodes, v.steps);
     let at = match a.at {
         Some(z) => {
             let coarse = |n: usize| {
@@ -144,13 +129,10 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     let dir = OutputDir::new(&a.out).map_err(runtime)?;
     write_value_csv(&dir.path().join("value.csv"), &v).map_err(runtime)?;
     let barrier = v.barrier_points(BARRIER_JUMP);
-    let mut w = csv::Writer::from_path(dir.path().join("barrier.csv"))
-        .map_err(|e| e.to_string())
-        .map_err(runtime)?;
+    let mut w = csv::Writer::from_path(dir.path().join("barrier.csv")).map_err(|e| e.to_string()).map_err(runtime)?;
     w.write_record(["x", "y"]).map_err(|e| runtime(e.to_string()))?;
     for p in &barrier {
-        w.write_record([p[0].to_string(), p[1].to_string()])
-            .map_err(|e| runtime(e.to_string()))?;
+        w.write_record([p[0].to_string(), p[1].to_string()]).map_err(|e| runtime(e.to_string()))?;
     }
     w.flush().map_err(|e| runtime(e.to_string()))?;
     let full = v.full_grid();
@@ -233,23 +215,13 @@ pub fn value_map(v: &Arc<ValueFunction>, barrier: &[[f64; 2]], max_t: f64) -> He
         contours.extend(contour_segments(&map, level, BARRIER_JUMP));
         level += 1.0;
     }
-    map.overlays.push(Series::new(
-        "iso-T every 1 s",
-        contours,
-        RGBColor(255, 255, 255),
-        Stroke::Dashed,
-    ));
+    map.overlays.push(Series::new("iso-T every 1 s", contours, RGBColor(255, 255, 255), Stroke::Dashed));
     let l = game.capture_radius;
     let circle = (0..=120).map(|k| {
         let a = k as f64 / 120.0 * std::f64::consts::TAU;
         (l * a.cos(), l * a.sin())
     });
-    map.overlays.push(Series::new(
-        "capture circle",
-        circle.collect(),
-        palette::RED,
-        Stroke::Solid,
-    ));
+    map.overlays.push(Series::new("capture circle", circle.collect(), palette::RED, Stroke::Solid));
     map.overlays.push(Series::new(
         "barrier (jump > 0.5 s)",
         barrier.iter().map(|p| (p[0], p[1])).collect(),
@@ -264,11 +236,7 @@ pub fn value_map(v: &Arc<ValueFunction>, barrier: &[[f64; 2]], max_t: f64) -> He
         }
         let p = play_out(&guidance, *z0, 1e-3, 4.0 * max_t.max(1.0));
         map.overlays.push(Series::new(
-            if k == 0 {
-                "optimal play (evader in pursuer frame)"
-            } else {
-                ""
-            },
+            if k == 0 { "optimal play (evader in pursuer frame)" } else { "" },
             p.reduced.iter().step_by(10).map(|z| (z[0], z[1])).collect(),
             palette::ORANGE,
             Stroke::Solid,

@@ -4,10 +4,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn chauffeur(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_chauffeur"))
-        .args(args)
-        .output()
-        .expect("the program runs")
+    Command::new(env!("CARGO_BIN_EXE_chauffeur")).args(args).output().expect("the program runs")
 }
 
 fn stderr(o: &Output) -> String {
@@ -29,10 +26,7 @@ fn open_loop_turn_writes_its_files() {
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
     // 6 s at 1 ms: one row per control sample.
     assert_eq!(rows.len(), 6000);
-    assert!(
-        rows.iter()
-            .all(|x| x.len() == 23 && x[14].is_empty() && x[22].is_empty())
-    );
+    assert!(rows.iter().all(|x| x.len() == 23 && x[14].is_empty() && x[22].is_empty()));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["captured"], false);
@@ -53,20 +47,9 @@ fn printed_preset_round_trips_through_a_file() {
     std::fs::write(&file, &o.stdout).unwrap();
     let a = tmp.path().join("a");
     let b = tmp.path().join("b");
-    assert!(
-        chauffeur(&["run", file.to_str().unwrap(), "--out", a.to_str().unwrap()])
-            .status
-            .success()
-    );
-    assert!(
-        chauffeur(&["run", "open-loop-turn", "--out", b.to_str().unwrap()])
-            .status
-            .success()
-    );
-    assert_eq!(
-        std::fs::read(a.join("trajectory.csv")).unwrap(),
-        std::fs::read(b.join("trajectory.csv")).unwrap()
-    );
+    assert!(chauffeur(&["run", file.to_str().unwrap(), "--out", a.to_str().unwrap()]).status.success());
+    assert!(chauffeur(&["run", "open-loop-turn", "--out", b.to_str().unwrap()]).status.success());
+    assert_eq!(std::fs::read(a.join("trajectory.csv")).unwrap(), std::fs::read(b.join("trajectory.csv")).unwrap());
 }
 
 fn refused(toml: &str, must_name: &[&str]) {
@@ -82,21 +65,14 @@ fn refused(toml: &str, must_name: &[&str]) {
     }
     assert!(!msg.contains("panicked"));
     assert!(!out.exists(), "no output folder on bad input");
-    assert_eq!(
-        std::fs::read_dir(tmp.path()).unwrap().count(),
-        1,
-        "nothing staged is left behind"
-    );
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1, "nothing staged is left behind");
 }
 
 const SCHEDULE: &str = "[pursuer.schedule]\nt = [0.0]\ntau1 = [0.5]\ntau2 = [0.5]\n";
 
 #[test]
 fn negative_mass_is_refused_naming_the_key() {
-    refused(
-        &format!("[robot]\nmass = -3.0\n{SCHEDULE}"),
-        &["robot.mass", "-3", "> 0"],
-    );
+    refused(&format!("[robot]\nmass = -3.0\n{SCHEDULE}"), &["robot.mass", "-3", "> 0"]);
 }
 
 #[test]
@@ -106,20 +82,14 @@ fn unknown_key_is_refused_naming_it() {
 
 #[test]
 fn wrong_type_is_refused_naming_the_key() {
-    refused(
-        &format!("[surface]\nmu = \"slippery\"\n{SCHEDULE}"),
-        &["surface.mu", "string"],
-    );
+    refused(&format!("[surface]\nmu = \"slippery\"\n{SCHEDULE}"), &["surface.mu", "string"]);
 }
 
 #[test]
 fn non_finite_and_out_of_range_values_are_refused() {
     refused(&format!("[surface]\nmu = nan\n{SCHEDULE}"), &["surface.mu", "NaN"]);
     refused(&format!("[surface]\nmu = 2.5\n{SCHEDULE}"), &["surface.mu", "(0, 2]"]);
-    refused(
-        &format!("[numerics]\nplant_step = 0.0003\n{SCHEDULE}"),
-        &["numerics.plant_step", "whole fraction"],
-    );
+    refused(&format!("[numerics]\nplant_step = 0.0003\n{SCHEDULE}"), &["numerics.plant_step", "whole fraction"]);
     refused("[pursuer]\nkind = \"open-loop\"\n", &["pursuer.schedule"]);
     refused(
         "[pursuer.schedule]\nt = [0.0, 1.0]\ntau1 = [0.5]\ntau2 = [0.5, 0.5]\n",
@@ -139,18 +109,10 @@ fn missing_scenario_file_is_refused() {
 fn schedule_file_is_loaded_relative_to_the_scenario() {
     let tmp = tempfile::tempdir().unwrap();
     std::fs::write(tmp.path().join("tau.csv"), "t,tau1,tau2\n0,0.5,0.5\n1,0.5,0.3\n").unwrap();
-    std::fs::write(
-        tmp.path().join("s.toml"),
-        "[pursuer]\nschedule_file = \"tau.csv\"\n[game]\ntime_limit = 1.0\n",
-    )
-    .unwrap();
+    std::fs::write(tmp.path().join("s.toml"), "[pursuer]\nschedule_file = \"tau.csv\"\n[game]\ntime_limit = 1.0\n")
+        .unwrap();
     let out = tmp.path().join("out");
-    let o = chauffeur(&[
-        "run",
-        tmp.path().join("s.toml").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = chauffeur(&["run", tmp.path().join("s.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -170,11 +132,7 @@ fn schedule_file_is_loaded_relative_to_the_scenario() {
 fn traction_figure_is_written() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("fig");
-    assert!(
-        chauffeur(&["plot", "traction", "--out", out.to_str().unwrap()])
-            .status
-            .success()
-    );
+    assert!(chauffeur(&["plot", "traction", "--out", out.to_str().unwrap()]).status.success());
     let png = std::fs::read(out.join("fig3_traction.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let svg = std::fs::read_to_string(out.join("fig3_traction.svg")).unwrap();
@@ -190,7 +148,8 @@ fn classical_run_writes_fig1_and_the_phases() {
     for f in ["trajectory.csv", "summary.json", "fig1_paths.svg", "fig1_paths.png"] {
         assert!(out.join(f).exists(), "{f}");
     }
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let (tc, t0) = (s["capture_time"].as_f64().unwrap(), s["details"]["game_value_at_start"].as_f64().unwrap());
     assert!((tc - t0).abs() < 0.01 * t0);
     assert_eq!(s["details"]["turn_direction"], "right");

@@ -8,31 +8,15 @@ use chauffeur::sim::{SimulationSettings, SlipPlant, Vehicle, simulate};
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 
 fn derivative(c: &mut Criterion) {
-    let p = SlipPlant {
-        model: SlipRobot::default(),
-        torque_limit: 1.24,
-    };
-    let s = RobotState {
-        vx: 1.9,
-        vy: 0.3,
-        phi: 0.4,
-        phidot: 1.1,
-        omega1: 22.0,
-        omega2: 19.0,
-        ..Default::default()
-    }
-    .to_array();
+    let p = SlipPlant { model: SlipRobot::default(), torque_limit: 1.24 };
+    let s = RobotState { vx: 1.9, vy: 0.3, phi: 0.4, phidot: 1.1, omega1: 22.0, omega2: 19.0, ..Default::default() }
+        .to_array();
     let tau = Torques { tau1: 1.0, tau2: 0.4 };
-    c.bench_function("plant_derivative", |b| {
-        b.iter(|| p.derivative(black_box(&s), black_box(&tau)))
-    });
+    c.bench_function("plant_derivative", |b| b.iter(|| p.derivative(black_box(&s), black_box(&tau))));
 }
 
 fn open_loop_run(c: &mut Criterion) {
-    let p = SlipPlant {
-        model: SlipRobot::default(),
-        torque_limit: 1.24,
-    };
+    let p = SlipPlant { model: SlipRobot::default(), torque_limit: 1.24 };
     let table = TorqueTable {
         t: vec![0.0, 2.0, 2.0, 2.9, 2.9, 10.0],
         tau1: vec![0.8, 0.8, 1.24, 1.24, 0.3, 0.3],
@@ -51,15 +35,7 @@ fn open_loop_run(c: &mut Criterion) {
         b.iter(|| {
             let mut pursuer = OpenLoop { table: table.clone() };
             let x0 = RobotState::default().to_array();
-            simulate(
-                &p,
-                &mut pursuer,
-                &mut FixedHeading(0.0),
-                &settings,
-                x0,
-                Point::new(1e3, 1e3),
-                &mut (),
-            )
+            simulate(&p, &mut pursuer, &mut FixedHeading(0.0), &settings, x0, Point::new(1e3, 1e3), &mut ())
         })
     });
     g.finish();

@@ -10,19 +10,11 @@ use std::time::Instant;
 fn main() {
     let game = GameParams::default();
     for nodes in [101, 201, 401] {
-        let s = SolverSettings {
-            nodes,
-            ..SolverSettings::default()
-        };
+        let s = SolverSettings { nodes, ..SolverSettings::default() };
         let t0 = Instant::now();
         let v = ValueFunction::solve(&game, &s).expect("valid settings");
         let el = t0.elapsed().as_secs_f64();
-        let tmax = v
-            .capture_time
-            .iter()
-            .cloned()
-            .filter(|t| t.is_finite())
-            .fold(0.0, f64::max);
+        let tmax = v.capture_time.iter().cloned().filter(|t| t.is_finite()).fold(0.0, f64::max);
         println!(
             "nodes {nodes}: T(-1,0) = {:.4} s, T(3,0) = {:.4} (exact {:.4}), steps {}, max T {:.2}, all captured {}, {:.2} s",
             v.value([-1.0, 0.0]),

@@ -24,10 +24,6 @@ impl EvaderPolicy for Flee {
     fn heading(&mut self, _t: f64, evader: Point, pursuer: &Pose) -> f64 {
         let dx = evader.x - pursuer.position.x;
         let dy = evader.y - pursuer.position.y;
-        if dx == 0.0 && dy == 0.0 {
-            pursuer.heading
-        } else {
-            dy.atan2(dx)
-        }
+        if dx == 0.0 && dy == 0.0 { pursuer.heading } else { dy.atan2(dx) }
     }
 }

@@ -166,10 +166,7 @@ mod tests {
 
     #[test]
     fn right_wheel_is_faster_in_a_left_turn() {
-        let g = AxleGeometry {
-            half_track: 0.24,
-            axle_offset: 0.047,
-        };
+        let g = AxleGeometry { half_track: 0.24, axle_offset: 0.047 };
         let k = g.kinematics(0.3, 2.0 * 0.3f64.cos(), 2.0 * 0.3f64.sin(), 1.0);
         assert!(k.v1 > k.v2);
         assert_relative_eq!(k.v, 2.0, epsilon = 1e-14);

@@ -52,13 +52,7 @@ impl Guidance {
             Segment::Straight => None,
             Segment::Curve => Some(if play.turn > 0.0 { Turn::Left } else { Turn::Right }),
         };
-        Advice {
-            play,
-            segment: play.segment,
-            turn,
-            yaw_rate: self.game().max_turn_rate() * play.turn,
-            reduced: z,
-        }
+        Advice { play, segment: play.segment, turn, yaw_rate: self.game().max_turn_rate() * play.turn, reduced: z }
     }
 }
 
@@ -80,11 +74,7 @@ pub struct ClassicalPursuer(pub Guidance);
 impl Pursuer<f64> for ClassicalPursuer {
     fn act(&mut self, m: &Measurement, evader: Point) -> Action<f64> {
         let a = self.0.advise(&m.pose, evader);
-        Action {
-            input: a.play.turn / self.0.game().turn_radius,
-            segment: Some(a.segment),
-            f3_hat: None,
-        }
+        Action { input: a.play.turn / self.0.game().turn_radius, segment: Some(a.segment), f3_hat: None }
     }
 }
 
@@ -104,10 +94,7 @@ pub struct PlayOut {
 pub fn play_out(guidance: &Guidance, z0: [f64; 2], control_period: f64, time_limit: f64) -> PlayOut {
     use crate::sim::{SimulationSettings, Unicycle, simulate};
     let g = *guidance.game();
-    let body = Unicycle {
-        speed: g.pursuer_speed,
-        min_radius: g.turn_radius,
-    };
+    let body = Unicycle { speed: g.pursuer_speed, min_radius: g.turn_radius };
     let settings = SimulationSettings {
         control_period,
         plant_step: control_period,
@@ -118,28 +105,13 @@ pub fn play_out(guidance: &Guidance, z0: [f64; 2], control_period: f64, time_lim
     let mut rows = Vec::new();
     let mut pursuer = ClassicalPursuer(guidance.clone());
     let mut evader = OptimalEvasion(guidance.clone());
-    let r = simulate(
-        &body,
-        &mut pursuer,
-        &mut evader,
-        &settings,
-        [0.0, 0.0, 0.0],
-        Point::new(z0[0], z0[1]),
-        &mut rows,
-    );
+    let r = simulate(&body, &mut pursuer, &mut evader, &settings, [0.0, 0.0, 0.0], Point::new(z0[0], z0[1]), &mut rows);
     let reduced = rows
         .iter()
         .map(|s| {
-            let pose = Pose {
-                position: Point::new(s.px, s.py),
-                heading: s.phi,
-            };
+            let pose = Pose { position: Point::new(s.px, s.py), heading: s.phi };
             crate::game::reduced(&pose, Point::new(s.ex, s.ey))
         })
         .collect();
-    PlayOut {
-        t: rows.iter().map(|s| s.t).collect(),
-        reduced,
-        capture_time: r.capture_time(),
-    }
+    PlayOut { t: rows.iter().map(|s| s.t).collect(), reduced, capture_time: r.capture_time() }
 }

@@ -88,10 +88,7 @@ impl RobotParams {
 
     /// The axle geometry.
     pub fn geometry(&self) -> AxleGeometry {
-        AxleGeometry {
-            half_track: self.half_track,
-            axle_offset: self.axle_offset,
-        }
+        AxleGeometry { half_track: self.half_track, axle_offset: self.axle_offset }
     }
 }
 
@@ -109,11 +106,7 @@ pub struct Surface {
 
 impl Default for Surface {
     fn default() -> Self {
-        Self {
-            mu: 0.3,
-            lateral: MagicFormula::LATERAL,
-            longitudinal: MagicFormula::LONGITUDINAL,
-        }
+        Self { mu: 0.3, lateral: MagicFormula::LATERAL, longitudinal: MagicFormula::LONGITUDINAL }
     }
 }
 
@@ -141,46 +134,19 @@ pub struct RobotState {
 impl RobotState {
     /// The state as the integrator's vector.
     pub fn to_array(&self) -> [f64; 8] {
-        [
-            self.x,
-            self.y,
-            self.phi,
-            self.vx,
-            self.vy,
-            self.phidot,
-            self.omega1,
-            self.omega2,
-        ]
+        [self.x, self.y, self.phi, self.vx, self.vy, self.phidot, self.omega1, self.omega2]
     }
 
     /// The state from the integrator's vector.
     pub fn from_array(a: &[f64; 8]) -> Self {
-        Self {
-            x: a[0],
-            y: a[1],
-            phi: a[2],
-            vx: a[3],
-            vy: a[4],
-            phidot: a[5],
-            omega1: a[6],
-            omega2: a[7],
-        }
+        Self { x: a[0], y: a[1], phi: a[2], vx: a[3], vy: a[4], phidot: a[5], omega1: a[6], omega2: a[7] }
     }
 
     /// Rolling without slip at forward speed `speed` (m/s) along heading `phi` from `(x, y)`.
     pub fn rolling(x: f64, y: f64, phi: f64, speed: f64, wheel_radius: f64) -> Self {
         let (vx, vy) = crate::frame::to_world(phi, speed, 0.0);
         let omega = speed / wheel_radius;
-        Self {
-            x,
-            y,
-            phi,
-            vx,
-            vy,
-            phidot: 0.0,
-            omega1: omega,
-            omega2: omega,
-        }
+        Self { x, y, phi, vx, vy, phidot: 0.0, omega1: omega, omega2: omega }
     }
 }
 
@@ -284,11 +250,7 @@ impl SlipRobot {
     pub fn contact(&self, s: &RobotState) -> Contact {
         let kinematics = self.params.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
         let slip = self.slip(&kinematics, s.omega1, s.omega2);
-        Contact {
-            kinematics,
-            slip,
-            forces: self.forces(&slip),
-        }
+        Contact { kinematics, slip, forces: self.forces(&slip) }
     }
 
     /// Time derivative of the state under held torques (eqs. 1.1–1.2), with the contact used.
@@ -363,13 +325,8 @@ mod tests {
         let m = robot();
         for speed in [2.0, -2.0, 0.0] {
             // Slide to the left (+e_lat) at heading 0.
-            let s = RobotState {
-                vx: speed,
-                vy: 0.3,
-                omega1: speed / 0.095,
-                omega2: speed / 0.095,
-                ..Default::default()
-            };
+            let s =
+                RobotState { vx: speed, vy: 0.3, omega1: speed / 0.095, omega2: speed / 0.095, ..Default::default() };
             assert!(m.contact(&s).forces.f3 < 0.0, "speed {speed}");
         }
     }
@@ -377,17 +334,10 @@ mod tests {
     #[test]
     fn locked_and_spinning_wheels_give_bounded_forces_of_the_right_sign() {
         let m = robot();
-        let locked = RobotState {
-            vx: 2.0,
-            ..Default::default()
-        };
+        let locked = RobotState { vx: 2.0, ..Default::default() };
         let c = m.contact(&locked);
         assert!(c.forces.f1 < 0.0 && c.forces.f1.abs() <= m.wheel_peak());
-        let spinning = RobotState {
-            omega1: 50.0,
-            omega2: 50.0,
-            ..Default::default()
-        };
+        let spinning = RobotState { omega1: 50.0, omega2: 50.0, ..Default::default() };
         let c = m.contact(&spinning);
         assert!(c.forces.f1 > 0.0 && c.forces.f1 <= m.wheel_peak());
     }

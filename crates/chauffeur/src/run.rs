@@ -1,7 +1,8 @@
 //! Turning a validated [`Scenario`] into a run: builds the plant, the pursuer and the evader,
 //! and drives the engine.
 
-use crate::control::OpenLoop;
+use crate::control::feedback::IoController;
+use crate::control::{FeedbackPursuer, OpenLoop};
 use crate::evader::{FixedHeading, Flee};
 use crate::frame::{Point, Pose};
 use crate::game::solver::ValueFunction;
@@ -33,13 +34,11 @@ pub fn evader_policy(s: &Scenario, guidance: Option<&Guidance>) -> Box<dyn Evade
 
 /// Solves the scenario's classical game (the expensive part of guidance: share the result).
 pub fn solve_game(s: &Scenario) -> Result<Arc<ValueFunction>, ScenarioError> {
-    ValueFunction::solve(&s.game_params(), &s.solver)
-        .map(Arc::new)
-        .map_err(|e| ScenarioError {
-            key: e.key.to_string(),
-            value: e.value,
-            allowed: e.allowed.to_string(),
-        })
+    ValueFunction::solve(&s.game_params(), &s.solver).map(Arc::new).map_err(|e| ScenarioError {
+        key: e.key.to_string(),
+        value: e.value,
+        allowed: e.allowed.to_string(),
+    })
 }
 
 /// The guidance of a scenario from its solved game.
@@ -49,14 +48,8 @@ pub fn guidance(s: &Scenario, value: Arc<ValueFunction>) -> Guidance {
 
 /// The value of the classical game at the scenario's start, `T(z0)`, s.
 pub fn value_at_start(s: &Scenario, value: &ValueFunction) -> f64 {
-    let pose = Pose {
-        position: Point::new(s.start.pursuer[0], s.start.pursuer[1]),
-        heading: s.start.heading,
-    };
-    value.value(crate::game::reduced(
-        &pose,
-        Point::new(s.start.evader[0], s.start.evader[1]),
-    ))
+    let pose = Pose { position: Point::new(s.start.pursuer[0], s.start.pursuer[1]), heading: s.start.heading };
+    value.value(crate::game::reduced(&pose, Point::new(s.start.evader[0], s.start.evader[1])))
 }
 
 /// What a run reports, beside its trajectory.
@@ -98,13 +91,7 @@ pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
     let model = SlipRobot::new(s.robot, s.surface);
     let st = &s.start;
     let x0 = RobotState::rolling(st.pursuer[0], st.pursuer[1], st.heading, st.speed, s.robot.wheel_radius);
-    (
-        SlipPlant {
-            model,
-            torque_limit: s.pursuer.torque_limit,
-        },
-        x0,
-    )
+    (SlipPlant { model, torque_limit: s.pursuer.torque_limit }, x0)
 }
 
 /// Validates and runs a scenario, sending each control sample to `recorder`. The solved game
@@ -127,12 +114,21 @@ pub fn run_scenario(
     };
     let mut policy = evader_policy(s, guide.as_ref());
     match s.pursuer.kind {
+        PursuerKind::Feedback => {
+            let g = guide.expect("the feedback pursuer needs the game");
+            let (plant, x0) = slip_plant(s);
+            let controller = IoController {
+                model: s.controller_model(),
+                gains: s.pursuer.gains,
+                torque_limit: s.pursuer.torque_limit,
+            };
+            let mut pursuer = FeedbackPursuer::new(controller, g, s.game.pursuer_speed);
+            let r = simulate(&plant, &mut pursuer, policy.as_mut(), &settings(s), x0.to_array(), evader, recorder);
+            Ok(RunSummary::from(&r))
+        }
         PursuerKind::Classical => {
             let g = guide.expect("the classical pursuer needs the game");
-            let body = Unicycle {
-                speed: s.game.pursuer_speed,
-                min_radius: s.game.turn_radius,
-            };
+            let body = Unicycle { speed: s.game.pursuer_speed, min_radius: s.game.turn_radius };
             let st = &s.start;
             let x0 = [st.pursuer[0], st.pursuer[1], st.heading];
             let mut pursuer = ClassicalPursuer(g);
@@ -143,15 +139,7 @@ pub fn run_scenario(
             let (plant, x0) = slip_plant(s);
             let table = s.pursuer.schedule.clone().unwrap_or_default();
             let mut pursuer = OpenLoop { table };
-            let r = simulate(
-                &plant,
-                &mut pursuer,
-                policy.as_mut(),
-                &settings(s),
-                x0.to_array(),
-                evader,
-                recorder,
-            );
+            let r = simulate(&plant, &mut pursuer, policy.as_mut(), &settings(s), x0.to_array(), evader, recorder);
             Ok(RunSummary::from(&r))
         }
     }

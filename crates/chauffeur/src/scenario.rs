@@ -5,10 +5,11 @@
 //! and [`Scenario::validate`] range-checks every value, naming the dotted key, the value and
 //! what is allowed. Parsing text is the program's job; this module holds only data.
 
-use crate::control::TorqueTable;
+use crate::control::{IoGains, TorqueTable};
 use crate::game::GameParams;
 use crate::game::solver::{SolverSettings, validate as validate_solver};
 use crate::game::strategy::StrategySettings;
+use crate::robot::SlipRobot;
 use crate::robot::{RobotParams, Surface};
 use crate::tire::MagicFormula;
 use serde::{Deserialize, Serialize};
@@ -72,6 +73,14 @@ impl Scenario {
         }
     }
 
+    /// The controller's model: the plant's robot and surface unless the scenario gives its own.
+    pub fn controller_model(&self) -> SlipRobot {
+        SlipRobot::new(
+            self.pursuer.model.robot.unwrap_or(self.robot),
+            self.pursuer.model.surface.unwrap_or(self.surface),
+        )
+    }
+
     /// Whether a run needs the solved game (guidance or optimal evasion).
     pub fn needs_game(&self) -> bool {
         self.pursuer.kind != PursuerKind::OpenLoop || self.evader.policy == EvaderPolicyKind::Optimal
@@ -94,12 +103,7 @@ pub struct Start {
 
 impl Default for Start {
     fn default() -> Self {
-        Self {
-            pursuer: [0.0, 1.0],
-            heading: std::f64::consts::FRAC_PI_2,
-            speed: 0.0,
-            evader: [0.0, 0.0],
-        }
+        Self { pursuer: [0.0, 1.0], heading: std::f64::consts::FRAC_PI_2, speed: 0.0, evader: [0.0, 0.0] }
     }
 }
 
@@ -113,14 +117,22 @@ pub enum PursuerKind {
     /// Stage 1: the kinematic pursuer (constant speed `game.pursuer_speed`, turning radius
     /// ≥ `game.turn_radius`) with the game's optimal strategy.
     Classical,
+    /// Stage 2: the slip model following the game's guidance by input–output linearization,
+    /// desired speed `game.pursuer_speed`.
+    Feedback,
 }
 
 /// The pursuer's controller and actuators.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PursuerSpec {
-    /// Controller kind: `"open-loop"` or `"classical"`.
+    /// Controller kind: `"open-loop"`, `"classical"` or `"feedback"`.
     pub kind: PursuerKind,
+    /// Gains of the input–output linearizing controller (`feedback`).
+    pub gains: IoGains,
+    /// The controller's model of the plant; omitted parts are the plant's own (`robot`,
+    /// `surface`). A given table starts from the defaults, not from the plant's values.
+    pub model: ControllerModel,
     /// Actuator bound `|τi|`, N·m (> 0). Default 1.24 (the paper's).
     pub torque_limit: f64,
     /// Open loop: the torque schedule inline.
@@ -136,11 +148,25 @@ impl Default for PursuerSpec {
     fn default() -> Self {
         Self {
             kind: PursuerKind::OpenLoop,
+            gains: IoGains::default(),
+            model: ControllerModel::default(),
             torque_limit: 1.24,
             schedule: None,
             schedule_file: None,
         }
     }
+}
+
+/// The controller's model of the plant: `None` parts are the plant's own.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerModel {
+    /// The robot the controller believes in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<RobotParams>,
+    /// The surface the controller believes in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub surface: Option<Surface>,
 }
 
 /// The evader's heading policy.
@@ -170,11 +196,7 @@ pub struct EvaderSpec {
 
 impl Default for EvaderSpec {
     fn default() -> Self {
-        Self {
-            speed: 0.5,
-            policy: EvaderPolicyKind::Flee,
-            heading: 0.0,
-        }
+        Self { speed: 0.5, policy: EvaderPolicyKind::Flee, heading: 0.0 }
     }
 }
 
@@ -195,12 +217,7 @@ pub struct GameSpec {
 
 impl Default for GameSpec {
     fn default() -> Self {
-        Self {
-            capture_radius: 0.5,
-            time_limit: 20.0,
-            pursuer_speed: 2.0,
-            turn_radius: 2.0,
-        }
+        Self { capture_radius: 0.5, time_limit: 20.0, pursuer_speed: 2.0, turn_radius: 2.0 }
     }
 }
 
@@ -217,10 +234,7 @@ pub struct Numerics {
 
 impl Default for Numerics {
     fn default() -> Self {
-        Self {
-            control_period: 1e-3,
-            plant_step: 1e-4,
-        }
+        Self { control_period: 1e-3, plant_step: 1e-4 }
     }
 }
 
@@ -237,88 +251,61 @@ pub struct ScenarioError {
 }
 
 fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioError {
-    ScenarioError {
-        key: key.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
+    ScenarioError { key: key.into(), value: value.to_string(), allowed: allowed.into() }
 }
 
 fn positive(key: &str, x: f64) -> Result<(), ScenarioError> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(err(key, x, "a finite number > 0"))
-    }
+    if x.is_finite() && x > 0.0 { Ok(()) } else { Err(err(key, x, "a finite number > 0")) }
 }
 
 fn non_negative(key: &str, x: f64) -> Result<(), ScenarioError> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(())
-    } else {
-        Err(err(key, x, "a finite number ≥ 0"))
-    }
+    if x.is_finite() && x >= 0.0 { Ok(()) } else { Err(err(key, x, "a finite number ≥ 0")) }
 }
 
 fn finite(key: &str, x: f64) -> Result<(), ScenarioError> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(err(key, x, "a finite number"))
-    }
+    if x.is_finite() { Ok(()) } else { Err(err(key, x, "a finite number")) }
 }
 
 fn in_range(key: &str, x: f64, lo: f64, hi: f64, lo_open: bool, allowed: &str) -> Result<(), ScenarioError> {
     let above = if lo_open { x > lo } else { x >= lo };
-    if x.is_finite() && above && x <= hi {
-        Ok(())
-    } else {
-        Err(err(key, x, allowed))
-    }
+    if x.is_finite() && above && x <= hi { Ok(()) } else { Err(err(key, x, allowed)) }
 }
 
 fn check_magic_formula(key: &str, mf: &MagicFormula) -> Result<(), ScenarioError> {
     positive(&format!("{key}.B"), mf.b)?;
     if !(mf.c.is_finite() && mf.c > 1.0 && mf.c < 2.0) {
-        return Err(err(
-            &format!("{key}.C"),
-            mf.c,
-            "a number in (1, 2): the curve must have a peak and stay positive",
-        ));
+        return Err(err(&format!("{key}.C"), mf.c, "a number in (1, 2): the curve must have a peak and stay positive"));
     }
     if !(mf.e.is_finite() && mf.e < 1.0 && mf.e >= -10.0) {
-        return Err(err(
-            &format!("{key}.E"),
-            mf.e,
-            "a number in [-10, 1): the curve must be single-peaked",
-        ));
+        return Err(err(&format!("{key}.E"), mf.e, "a number in [-10, 1): the curve must be single-peaked"));
     }
     finite(&format!("{key}.Sv"), mf.sv)
+}
+
+fn check_robot(key: &str, r: &RobotParams) -> Result<(), ScenarioError> {
+    let k = |f: &str| format!("{key}.{f}");
+    positive(&k("mass"), r.mass)?;
+    positive(&k("yaw_inertia"), r.yaw_inertia)?;
+    positive(&k("wheel_inertia"), r.wheel_inertia)?;
+    positive(&k("wheel_radius"), r.wheel_radius)?;
+    positive(&k("half_track"), r.half_track)?;
+    non_negative(&k("axle_offset"), r.axle_offset)?;
+    in_range(&k("drive_load_fraction"), r.drive_load_fraction, 0.0, 1.0, true, "a number in (0, 1]")?;
+    positive(&k("gravity"), r.gravity)?;
+    positive(&k("slip_speed_epsilon"), r.slip_speed_epsilon)
+}
+
+fn check_surface(key: &str, s: &Surface) -> Result<(), ScenarioError> {
+    in_range(&format!("{key}.mu"), s.mu, 0.0, 2.0, true, "a number in (0, 2]")?;
+    check_magic_formula(&format!("{key}.lateral"), &s.lateral)?;
+    check_magic_formula(&format!("{key}.longitudinal"), &s.longitudinal)
 }
 
 impl Scenario {
     /// Checks every value; the first problem found is returned.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let r = &self.robot;
-        positive("robot.mass", r.mass)?;
-        positive("robot.yaw_inertia", r.yaw_inertia)?;
-        positive("robot.wheel_inertia", r.wheel_inertia)?;
-        positive("robot.wheel_radius", r.wheel_radius)?;
-        positive("robot.half_track", r.half_track)?;
-        non_negative("robot.axle_offset", r.axle_offset)?;
-        in_range(
-            "robot.drive_load_fraction",
-            r.drive_load_fraction,
-            0.0,
-            1.0,
-            true,
-            "a number in (0, 1]",
-        )?;
-        positive("robot.gravity", r.gravity)?;
-        positive("robot.slip_speed_epsilon", r.slip_speed_epsilon)?;
-        in_range("surface.mu", self.surface.mu, 0.0, 2.0, true, "a number in (0, 2]")?;
-        check_magic_formula("surface.lateral", &self.surface.lateral)?;
-        check_magic_formula("surface.longitudinal", &self.surface.longitudinal)?;
+        check_robot("robot", &self.robot)?;
+        check_surface("surface", &self.surface)?;
         let s = &self.start;
         for (i, x) in s.pursuer.iter().enumerate() {
             finite(&format!("start.pursuer[{i}]"), *x)?;
@@ -349,14 +336,7 @@ impl Scenario {
                 allowed: e.allowed.to_string(),
             })?;
             let st = &self.strategy;
-            in_range(
-                "strategy.boundary_layer",
-                st.boundary_layer,
-                0.0,
-                1.0,
-                true,
-                "a number in (0, 1]",
-            )?;
+            in_range("strategy.boundary_layer", st.boundary_layer, 0.0, 1.0, true, "a number in (0, 1]")?;
             in_range(
                 "strategy.dispersal_band",
                 st.dispersal_band,
@@ -365,14 +345,7 @@ impl Scenario {
                 false,
                 "a number in [1, 100] grid spacings",
             )?;
-            in_range(
-                "strategy.chase_cone",
-                st.chase_cone,
-                0.0,
-                1.5,
-                true,
-                "a number in (0, 1.5] rad",
-            )?;
+            in_range("strategy.chase_cone", st.chase_cone, 0.0, 1.5, true, "a number in (0, 1.5] rad")?;
             in_range(
                 "strategy.chase_linear",
                 st.chase_linear,
@@ -387,14 +360,7 @@ impl Scenario {
             return Err(err("game.time_limit", self.game.time_limit, "at most 3600 s"));
         }
         let n = &self.numerics;
-        in_range(
-            "numerics.control_period",
-            n.control_period,
-            0.0,
-            0.1,
-            true,
-            "a number in (0, 0.1] s",
-        )?;
+        in_range("numerics.control_period", n.control_period, 0.0, 0.1, true, "a number in (0, 0.1] s")?;
         positive("numerics.plant_step", n.plant_step)?;
         let ratio = n.control_period / n.plant_step;
         if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) {
@@ -414,16 +380,31 @@ impl Scenario {
         Ok(())
     }
 
+    fn validate_controller(&self) -> Result<(), ScenarioError> {
+        let g = &self.pursuer.gains;
+        positive("pursuer.gains.speed_pole", g.speed_pole)?;
+        positive("pursuer.gains.yaw_rate_pole", g.yaw_rate_pole)?;
+        positive("pursuer.gains.heading_pole", g.heading_pole)?;
+        in_range("pursuer.gains.gain_floor", g.gain_floor, 0.0, 1.0, true, "a number in (0, 1)")?;
+        if g.gain_floor >= 1.0 {
+            return Err(err("pursuer.gains.gain_floor", g.gain_floor, "a number in (0, 1)"));
+        }
+        if let Some(r) = &self.pursuer.model.robot {
+            check_robot("pursuer.model.robot", r)?;
+        }
+        if let Some(s) = &self.pursuer.model.surface {
+            check_surface("pursuer.model.surface", s)?;
+        }
+        Ok(())
+    }
+
     fn validate_pursuer(&self) -> Result<(), ScenarioError> {
         match self.pursuer.kind {
             PursuerKind::Classical => Ok(()),
+            PursuerKind::Feedback => self.validate_controller(),
             PursuerKind::OpenLoop => {
                 let Some(tab) = &self.pursuer.schedule else {
-                    return Err(err(
-                        "pursuer.schedule",
-                        "missing",
-                        "a table {t, tau1, tau2} or pursuer.schedule_file",
-                    ));
+                    return Err(err("pursuer.schedule", "missing", "a table {t, tau1, tau2} or pursuer.schedule_file"));
                 };
                 if tab.t.is_empty() {
                     return Err(err("pursuer.schedule.t", "[]", "at least one knot"));
@@ -431,22 +412,13 @@ impl Scenario {
                 if tab.tau1.len() != tab.t.len() || tab.tau2.len() != tab.t.len() {
                     return Err(err(
                         "pursuer.schedule",
-                        format!(
-                            "t: {}, tau1: {}, tau2: {} values",
-                            tab.t.len(),
-                            tab.tau1.len(),
-                            tab.tau2.len()
-                        ),
+                        format!("t: {}, tau1: {}, tau2: {} values", tab.t.len(), tab.tau1.len(), tab.tau2.len()),
                         "columns t, tau1 and tau2 of equal length",
                     ));
                 }
                 for (i, w) in tab.t.windows(2).enumerate() {
                     if w[1] < w[0] {
-                        return Err(err(
-                            &format!("pursuer.schedule.t[{}]", i + 1),
-                            w[1],
-                            "non-decreasing times",
-                        ));
+                        return Err(err(&format!("pursuer.schedule.t[{}]", i + 1), w[1], "non-decreasing times"));
                     }
                 }
                 for (col, v) in [("t", &tab.t), ("tau1", &tab.tau1), ("tau2", &tab.tau2)] {
@@ -462,21 +434,21 @@ impl Scenario {
 
 /// The names of the presets, with a one-line description each.
 pub const PRESETS: &[(&str, &str)] = &[
-    (
-        "open-loop-turn",
-        "open-loop torques on μ = 0.3: accelerate, turn hard enough to slide, straighten",
-    ),
-    (
-        "classical",
-        "Stage 1: the classical Homicidal Chauffeur, both players optimal (paper: 8.7 s)",
-    ),
+    ("open-loop-turn", "open-loop torques on μ = 0.3: accelerate, turn hard enough to slide, straighten"),
+    ("classical", "Stage 1: the classical Homicidal Chauffeur, both players optimal (paper: 8.7 s)"),
+    ("feedback", "Stage 2: the slipping robot on μ = 0.3 follows the guidance by I/O linearization (paper: 10.12 s)"),
 ];
+
+fn describe(name: &str) -> String {
+    PRESETS.iter().find(|p| p.0 == name).map(|p| p.1).unwrap_or_default().to_string()
+}
 
 /// A preset scenario by name.
 pub fn preset(name: &str) -> Option<Scenario> {
     match name {
         "open-loop-turn" => Some(open_loop_turn()),
         "classical" => Some(classical()),
+        "feedback" => Some(feedback()),
         _ => None,
     }
 }
@@ -484,13 +456,8 @@ pub fn preset(name: &str) -> Option<Scenario> {
 fn open_loop_turn() -> Scenario {
     Scenario {
         name: "open-loop-turn".into(),
-        description: PRESETS[0].1.into(),
-        start: Start {
-            pursuer: [0.0, 0.0],
-            heading: 0.0,
-            speed: 0.0,
-            evader: [40.0, 40.0],
-        },
+        description: describe("open-loop-turn"),
+        start: Start { pursuer: [0.0, 0.0], heading: 0.0, speed: 0.0, evader: [40.0, 40.0] },
         pursuer: PursuerSpec {
             schedule: Some(TorqueTable {
                 t: vec![0.0, 2.0, 2.0, 2.9, 2.9, 6.0],
@@ -499,15 +466,8 @@ fn open_loop_turn() -> Scenario {
             }),
             ..PursuerSpec::default()
         },
-        evader: EvaderSpec {
-            speed: 0.0,
-            policy: EvaderPolicyKind::Fixed,
-            heading: 0.0,
-        },
-        game: GameSpec {
-            time_limit: 6.0,
-            ..GameSpec::default()
-        },
+        evader: EvaderSpec { speed: 0.0, policy: EvaderPolicyKind::Fixed, heading: 0.0 },
+        game: GameSpec { time_limit: 6.0, ..GameSpec::default() },
         ..Scenario::default()
     }
 }
@@ -517,16 +477,25 @@ fn open_loop_turn() -> Scenario {
 fn classical() -> Scenario {
     Scenario {
         name: "classical".into(),
-        description: PRESETS[1].1.into(),
-        pursuer: PursuerSpec {
-            kind: PursuerKind::Classical,
-            ..PursuerSpec::default()
-        },
-        evader: EvaderSpec {
-            speed: 0.5,
-            policy: EvaderPolicyKind::Optimal,
-            heading: 0.0,
-        },
+        description: describe("classical"),
+        pursuer: PursuerSpec { kind: PursuerKind::Classical, ..PursuerSpec::default() },
+        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0 },
+        ..Scenario::default()
+    }
+}
+
+/// Stage 2 (Section VI): the paper's robot on μ = 0.3 at the Stage 1 start, rolling at the
+/// desired speed (the paper gives no initial speed: starting as the Stage 1 pursuer does makes
+/// the stages differ only in the pursuer's model), torques
+/// bounded by 1.24 N·m, desired speed 2 m/s; the evader plays the optimal evasion against the
+/// pursuer's actual pose.
+fn feedback() -> Scenario {
+    Scenario {
+        name: "feedback".into(),
+        description: describe("feedback"),
+        start: Start { speed: 2.0, ..Start::default() },
+        pursuer: PursuerSpec { kind: PursuerKind::Feedback, ..PursuerSpec::default() },
+        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0 },
         ..Scenario::default()
     }
 }

@@ -48,19 +48,9 @@ pub struct MagicFormula {
 
 impl MagicFormula {
     /// Default lateral coefficients (see the module docs for the reasoning).
-    pub const LATERAL: MagicFormula = MagicFormula {
-        b: 12.0,
-        c: 1.3,
-        e: -0.5,
-        sv: 0.0,
-    };
+    pub const LATERAL: MagicFormula = MagicFormula { b: 12.0, c: 1.3, e: -0.5, sv: 0.0 };
     /// Default longitudinal coefficients (see the module docs for the reasoning).
-    pub const LONGITUDINAL: MagicFormula = MagicFormula {
-        b: 12.0,
-        c: 1.5,
-        e: 0.0,
-        sv: 0.0,
-    };
+    pub const LONGITUDINAL: MagicFormula = MagicFormula { b: 12.0, c: 1.5, e: 0.0, sv: 0.0 };
 
     /// The peak factor `D = μ·Fz`, N, for friction coefficient `mu` and normal load `fz` (N).
     pub fn peak_factor(mu: f64, fz: f64) -> f64 {

@@ -16,23 +16,12 @@ fn paper() -> &'static Arc<ValueFunction> {
 }
 
 fn solve(nodes: usize) -> ValueFunction {
-    ValueFunction::solve(
-        &GameParams::default(),
-        &SolverSettings {
-            nodes,
-            ..SolverSettings::default()
-        },
-    )
-    .unwrap()
+    ValueFunction::solve(&GameParams::default(), &SolverSettings { nodes, ..SolverSettings::default() }).unwrap()
 }
 
 /// `T` at the paper's start (evader 1 m behind) on 101², 201², 401² grids.
 fn start_values() -> [f64; 3] {
-    [
-        solve(101).value([-1.0, 0.0]),
-        solve(201).value([-1.0, 0.0]),
-        paper().value([-1.0, 0.0]),
-    ]
+    [solve(101).value([-1.0, 0.0]), solve(201).value([-1.0, 0.0]), paper().value([-1.0, 0.0])]
 }
 
 #[test]
@@ -56,19 +45,13 @@ fn straight_ahead_the_capture_time_is_distance_over_closing_speed() {
     for k in 0..=8 {
         let x = 1.0 + 0.5 * k as f64;
         let exact = (x - 0.5) / (2.0 - 0.5);
-        let (e_fine, e_coarse) = (
-            (fine.value([x, 0.0]) - exact).abs(),
-            (coarse.value([x, 0.0]) - exact).abs(),
-        );
+        let (e_fine, e_coarse) = ((fine.value([x, 0.0]) - exact).abs(), (coarse.value([x, 0.0]) - exact).abs());
         // On the universal line the straight control transports φ exactly; what remains is the
         // interpolation of the arrival time and of the neighbouring feet, measured at 0.2 ms on
         // 401²: allow 1 ms, and require convergence where the coarse error is resolvable.
         assert!(e_fine < 1e-3, "x = {x}: error {e_fine} s of {exact}");
         if e_coarse > 1e-3 {
-            assert!(
-                e_fine < 0.7 * e_coarse,
-                "x = {x}: no convergence ({e_coarse} → {e_fine})"
-            );
+            assert!(e_fine < 0.7 * e_coarse, "x = {x}: no convergence ({e_coarse} → {e_fine})");
         }
     }
 }
@@ -100,20 +83,9 @@ fn capture_is_guaranteed_for_the_paper_parameters_with_a_barrier() {
             .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a })
     };
     let (y_end, j_end) = max_jump(-1.3);
-    assert!(
-        (4.6..5.3).contains(&y_end) && j_end > 0.5,
-        "near the free end: jump {j_end} at y = {y_end}"
-    );
-    assert!(
-        max_jump(-2.0).1 < 0.5,
-        "beyond the free end T is continuous: {:?}",
-        max_jump(-2.0)
-    );
-    assert!(
-        max_jump(2.0).1 > 5.0,
-        "several seconds near the circle: {:?}",
-        max_jump(2.0)
-    );
+    assert!((4.6..5.3).contains(&y_end) && j_end > 0.5, "near the free end: jump {j_end} at y = {y_end}");
+    assert!(max_jump(-2.0).1 < 0.5, "beyond the free end T is continuous: {:?}", max_jump(-2.0));
+    assert!(max_jump(2.0).1 > 5.0, "several seconds near the circle: {:?}", max_jump(2.0));
     // Mirror symmetry of the computed field.
     assert_eq!(v.value([1.0, 4.68]), v.value([1.0, -4.68]));
 }
@@ -131,12 +103,7 @@ fn game_of_kind_matches_isaacs_condition() {
             if lr < 0.02 {
                 continue;
             }
-            let game = GameParams {
-                pursuer_speed: 1.0,
-                evader_speed: gamma,
-                capture_radius: lr,
-                turn_radius: 1.0,
-            };
+            let game = GameParams { pursuer_speed: 1.0, evader_speed: gamma, capture_radius: lr, turn_radius: 1.0 };
             let s = SolverSettings {
                 nodes: 201,
                 extent: 5.0,
@@ -145,15 +112,8 @@ fn game_of_kind_matches_isaacs_condition() {
                 ..SolverSettings::default()
             };
             let v = ValueFunction::solve(&game, &s).unwrap();
-            let inner_escape = v
-                .full_grid()
-                .iter()
-                .any(|(x, y, t)| x.hypot(*y) < 1.0 && !t.is_finite());
-            assert_eq!(
-                !inner_escape,
-                capture_guaranteed(gamma, lr),
-                "γ = {gamma}, l/R = {lr:.4} (critical {crit:.4})"
-            );
+            let inner_escape = v.full_grid().iter().any(|(x, y, t)| x.hypot(*y) < 1.0 && !t.is_finite());
+            assert_eq!(!inner_escape, capture_guaranteed(gamma, lr), "γ = {gamma}, l/R = {lr:.4} (critical {crit:.4})");
             checked += 1;
         }
     }
@@ -187,12 +147,7 @@ const STARTS: [[f64; 2]; 22] = [
 ];
 
 fn play(z0: [f64; 2]) -> PlayOut {
-    play_out(
-        &Guidance::new(paper().clone(), StrategySettings::default()),
-        z0,
-        1e-3,
-        30.0,
-    )
+    play_out(&Guidance::new(paper().clone(), StrategySettings::default()), z0, 1e-3, 30.0)
 }
 
 #[test]
@@ -207,11 +162,7 @@ fn optimal_play_captures_from_everywhere_with_t_plus_value_constant() {
         // (from behind-beside starts) sit within a cell of a jump of seconds, where interpolated
         // T and the players' gradients are smeared: 2 % of T(z0) covers both.
         let tol = 0.02 * t0 + 0.01;
-        let dev =
-            p.t.iter()
-                .zip(&p.reduced)
-                .map(|(t, z)| (t + v.value(*z) - t0).abs())
-                .fold(0.0, f64::max);
+        let dev = p.t.iter().zip(&p.reduced).map(|(t, z)| (t + v.value(*z) - t0).abs()).fold(0.0, f64::max);
         assert!(dev < tol, "{z0:?}: max |t + T − T0| = {dev:.3} s (T0 = {t0:.3})");
         assert!((tc - t0).abs() < tol, "{z0:?}: captured at {tc:.3}, T0 = {t0:.3}");
         // The relative state stays on the grid (the extent holds the whole optimal play).
@@ -264,10 +215,6 @@ fn stage_1_capture_time_equals_the_game_value_within_one_percent() {
     let tc = r.capture_time.unwrap();
     assert!((tc - t0).abs() < 0.01 * t0, "captured at {tc}, T(start) = {t0}");
     // Fig. 1's structure: straight away (evader follows), one right turn, straight to capture.
-    let segs: Vec<_> = rows
-        .windows(2)
-        .filter(|w| w[0].segment != w[1].segment)
-        .map(|w| w[1].segment)
-        .collect();
+    let segs: Vec<_> = rows.windows(2).filter(|w| w[0].segment != w[1].segment).map(|w| w[1].segment).collect();
     assert_eq!(segs.len(), 2, "straight → curve → straight, got {segs:?}");
 }

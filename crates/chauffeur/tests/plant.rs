@@ -8,51 +8,26 @@ use chauffeur::sim::ode::{RK4, observed_order};
 use chauffeur::sim::{Sample, SimulationSettings, SlipPlant, simulate};
 
 fn plant() -> SlipPlant {
-    SlipPlant {
-        model: SlipRobot::default(),
-        torque_limit: 1.24,
-    }
+    SlipPlant { model: SlipRobot::default(), torque_limit: 1.24 }
 }
 
 fn settings(time_limit: f64) -> SimulationSettings {
-    SimulationSettings {
-        control_period: 1e-3,
-        plant_step: 1e-4,
-        capture_radius: 0.5,
-        time_limit,
-        evader_speed: 0.0,
-    }
+    SimulationSettings { control_period: 1e-3, plant_step: 1e-4, capture_radius: 0.5, time_limit, evader_speed: 0.0 }
 }
 
 fn table(t: &[f64], tau1: &[f64], tau2: &[f64]) -> TorqueTable {
-    TorqueTable {
-        t: t.to_vec(),
-        tau1: tau1.to_vec(),
-        tau2: tau2.to_vec(),
-    }
+    TorqueTable { t: t.to_vec(), tau1: tau1.to_vec(), tau2: tau2.to_vec() }
 }
 
 /// The preset's schedule: accelerate, turn hard (beyond the lateral peak), straighten.
 fn turn_table() -> TorqueTable {
-    table(
-        &[0.0, 2.0, 2.0, 2.9, 2.9, 6.0],
-        &[0.8, 0.8, 1.24, 1.24, 0.3, 0.3],
-        &[0.8, 0.8, 0.0, 0.0, 0.3, 0.3],
-    )
+    table(&[0.0, 2.0, 2.0, 2.9, 2.9, 6.0], &[0.8, 0.8, 1.24, 1.24, 0.3, 0.3], &[0.8, 0.8, 0.0, 0.0, 0.3, 0.3])
 }
 
 fn run(p: &SlipPlant, tab: TorqueTable, x0: RobotState, t_end: f64) -> Vec<Sample> {
     let mut rows = Vec::new();
     let far = Point::new(1e4, 1e4);
-    simulate(
-        p,
-        &mut OpenLoop { table: tab },
-        &mut FixedHeading(0.0),
-        &settings(t_end),
-        x0.to_array(),
-        far,
-        &mut rows,
-    );
+    simulate(p, &mut OpenLoop { table: tab }, &mut FixedHeading(0.0), &settings(t_end), x0.to_array(), far, &mut rows);
     rows
 }
 
@@ -60,12 +35,7 @@ fn run(p: &SlipPlant, tab: TorqueTable, x0: RobotState, t_end: f64) -> Vec<Sampl
 fn equal_torques_keep_a_straight_line_with_no_lateral_slip_or_yaw() {
     let p = plant();
     let phi0 = 0.8;
-    let rows = run(
-        &p,
-        table(&[0.0], &[0.9], &[0.9]),
-        RobotState::rolling(1.0, -2.0, phi0, 0.0, 0.095),
-        3.0,
-    );
+    let rows = run(&p, table(&[0.0], &[0.9], &[0.9]), RobotState::rolling(1.0, -2.0, phi0, 0.0, 0.095), 3.0);
     let last = rows.last().unwrap();
     assert!(last.v.unwrap() > 2.0, "it accelerated");
     for r in &rows {
@@ -115,14 +85,7 @@ fn translating_and_rotating_the_start_moves_the_path_rigidly() {
 fn with_no_torque_the_robot_slows_and_its_kinetic_energy_never_rises() {
     let p = plant();
     // A sliding, spinning start: lateral slip, yaw rate and mismatched wheel spins all dissipate.
-    let x0 = RobotState {
-        vx: 2.0,
-        vy: 0.8,
-        phidot: 2.0,
-        omega1: 30.0,
-        omega2: 5.0,
-        ..Default::default()
-    };
+    let x0 = RobotState { vx: 2.0, vy: 0.8, phidot: 2.0, omega1: 30.0, omega2: 5.0, ..Default::default() };
     let rows = run(&p, table(&[0.0], &[0.0], &[0.0]), x0, 4.0);
     let ke = |r: &Sample| {
         let s = RobotState {
@@ -162,10 +125,7 @@ fn rk4_on_the_plant_converges_at_fourth_order() {
     };
     let (e1, e2, e3) = (err(500), err(1000), err(2000));
     let (p1, p2) = (observed_order(e1, e2), observed_order(e2, e3));
-    assert!(
-        (p1 - 4.0).abs() < 0.3 && (p2 - 4.0).abs() < 0.3,
-        "observed orders {p1}, {p2}"
-    );
+    assert!((p1 - 4.0).abs() < 0.3 && (p2 - 4.0).abs() < 0.3, "observed orders {p1}, {p2}");
 }
 
 #[test]
@@ -241,23 +201,10 @@ fn default_steps_are_converged() {
     // under 1 mm, i.e. under 0.5 ms of travel at 2 m/s (the 1 ms criterion).
     let p = plant();
     let end = |dt: f64, h: f64| {
-        let s = SimulationSettings {
-            control_period: dt,
-            plant_step: h,
-            ..settings(6.0)
-        };
+        let s = SimulationSettings { control_period: dt, plant_step: h, ..settings(6.0) };
         let far = Point::new(1e4, 1e4);
         let x0 = RobotState::default().to_array();
-        simulate(
-            &p,
-            &mut OpenLoop { table: turn_table() },
-            &mut FixedHeading(0.0),
-            &s,
-            x0,
-            far,
-            &mut (),
-        )
-        .final_state
+        simulate(&p, &mut OpenLoop { table: turn_table() }, &mut FixedHeading(0.0), &s, x0, far, &mut ()).final_state
     };
     let a = end(1e-3, 1e-4);
     let b = end(5e-4, 5e-5);

@@ -1,6 +1,10 @@
 //! Controllers of the pursuer. Each sees a [`crate::sim::Measurement`] and the evader's position,
 //! never the plant's true forces, and returns an input held over one control period.
 
+pub mod feedback;
+pub mod io_linearization;
 pub mod open_loop;
 
+pub use feedback::FeedbackPursuer;
+pub use io_linearization::IoGains;
 pub use open_loop::{OpenLoop, TorqueTable};

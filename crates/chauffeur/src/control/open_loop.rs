@@ -28,18 +28,12 @@ impl TorqueTable {
             return Torques::default();
         }
         if t <= self.t[0] {
-            return Torques {
-                tau1: self.tau1[0],
-                tau2: self.tau2[0],
-            };
+            return Torques { tau1: self.tau1[0], tau2: self.tau2[0] };
         }
         // Last knot with time ≤ t (right-continuous at steps).
         let i = self.t.partition_point(|&ti| ti <= t);
         if i >= n {
-            return Torques {
-                tau1: self.tau1[n - 1],
-                tau2: self.tau2[n - 1],
-            };
+            return Torques { tau1: self.tau1[n - 1], tau2: self.tau2[n - 1] };
         }
         let (t0, t1) = (self.t[i - 1], self.t[i]);
         let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
@@ -69,11 +63,7 @@ mod tests {
 
     #[test]
     fn interpolates_holds_and_steps() {
-        let tab = TorqueTable {
-            t: vec![0.0, 1.0, 1.0, 2.0],
-            tau1: vec![0.0, 1.0, -1.0, -1.0],
-            tau2: vec![0.0; 4],
-        };
+        let tab = TorqueTable { t: vec![0.0, 1.0, 1.0, 2.0], tau1: vec![0.0, 1.0, -1.0, -1.0], tau2: vec![0.0; 4] };
         assert_eq!(tab.at(-1.0).tau1, 0.0);
         assert!((tab.at(0.5).tau1 - 0.5).abs() < 1e-15);
         assert_eq!(tab.at(1.0).tau1, -1.0);

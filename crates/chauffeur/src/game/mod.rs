@@ -51,12 +51,7 @@ pub struct GameParams {
 
 impl Default for GameParams {
     fn default() -> Self {
-        Self {
-            pursuer_speed: 2.0,
-            evader_speed: 0.5,
-            capture_radius: 0.5,
-            turn_radius: 2.0,
-        }
+        Self { pursuer_speed: 2.0, evader_speed: 0.5, capture_radius: 0.5, turn_radius: 2.0 }
     }
 }
 
@@ -82,20 +77,13 @@ impl GameParams {
     pub fn dynamics(&self, z: [f64; 2], u: f64, psi: f64) -> [f64; 2] {
         let omega = self.max_turn_rate() * u;
         let (s, c) = psi.sin_cos();
-        [
-            -self.pursuer_speed + omega * z[1] + self.evader_speed * c,
-            -omega * z[0] + self.evader_speed * s,
-        ]
+        [-self.pursuer_speed + omega * z[1] + self.evader_speed * c, -omega * z[0] + self.evader_speed * s]
     }
 }
 
 /// The evader's position in the pursuer's reduced frame.
 pub fn reduced(pursuer: &Pose, evader: Point) -> [f64; 2] {
-    let (x, y) = to_body(
-        pursuer.heading,
-        evader.x - pursuer.position.x,
-        evader.y - pursuer.position.y,
-    );
+    let (x, y) = to_body(pursuer.heading, evader.x - pursuer.position.x, evader.y - pursuer.position.y);
     [x, y]
 }
 
@@ -106,11 +94,7 @@ mod tests {
     #[test]
     fn hamiltonian_is_the_min_max_of_p_dot_f() {
         let g = GameParams::default();
-        for (z, p) in [
-            ([1.0, 0.5], [0.3, -0.8]),
-            ([-2.0, 1.0], [0.6, 0.1]),
-            ([0.2, -3.0], [-0.4, 0.4]),
-        ] {
+        for (z, p) in [([1.0, 0.5], [0.3, -0.8]), ([-2.0, 1.0], [0.6, 0.1]), ([0.2, -3.0], [-0.4, 0.4])] {
             let mut best = f64::INFINITY;
             for iu in 0..=20 {
                 let u = -1.0 + iu as f64 / 10.0;
@@ -123,11 +107,7 @@ mod tests {
                 best = best.min(worst);
             }
             // ψ sampled every 0.1°: the max is within |p|·w2·(1 − cos 0.05°) of exact.
-            assert!(
-                (best - g.hamiltonian(z, p)).abs() < 1e-6,
-                "{best} vs {}",
-                g.hamiltonian(z, p)
-            );
+            assert!((best - g.hamiltonian(z, p)).abs() < 1e-6, "{best} vs {}", g.hamiltonian(z, p));
         }
     }
 }

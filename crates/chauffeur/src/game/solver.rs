@@ -88,13 +88,7 @@ impl SolverSettings {
             Accuracy::Standard => 401,
             Accuracy::Fine => 801,
         };
-        Self {
-            extent: 8.0,
-            nodes,
-            t_max: 40.0,
-            snapshot_interval: 0.05,
-            sl_courant: 1.25,
-        }
+        Self { extent: 8.0, nodes, t_max: 40.0, snapshot_interval: 0.05, sl_courant: 1.25 }
     }
 
     /// Grid spacing, m.
@@ -116,68 +110,30 @@ pub struct SolverError {
 }
 
 fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Result<(), SolverError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(SolverError {
-            key,
-            value: value.to_string(),
-            allowed,
-        })
-    }
+    if ok { Ok(()) } else { Err(SolverError { key, value: value.to_string(), allowed }) }
 }
 
 /// Validates game parameters and settings.
 pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError> {
     let pos = |x: f64| x.is_finite() && x > 0.0;
-    check(
-        pos(game.pursuer_speed),
-        "game.pursuer_speed",
-        game.pursuer_speed,
-        "a finite number > 0",
-    )?;
+    check(pos(game.pursuer_speed), "game.pursuer_speed", game.pursuer_speed, "a finite number > 0")?;
     check(
         game.evader_speed.is_finite() && game.evader_speed >= 0.0 && game.evader_speed < game.pursuer_speed,
         "game.evader_speed",
         game.evader_speed,
         "a number in [0, pursuer_speed)",
     )?;
-    check(
-        pos(game.capture_radius),
-        "game.capture_radius",
-        game.capture_radius,
-        "a finite number > 0",
-    )?;
-    check(
-        pos(game.turn_radius),
-        "game.turn_radius",
-        game.turn_radius,
-        "a finite number > 0",
-    )?;
-    check(
-        pos(s.extent) && s.extent > game.capture_radius,
-        "solver.extent",
-        s.extent,
-        "a number > capture_radius",
-    )?;
+    check(pos(game.capture_radius), "game.capture_radius", game.capture_radius, "a finite number > 0")?;
+    check(pos(game.turn_radius), "game.turn_radius", game.turn_radius, "a finite number > 0")?;
+    check(pos(s.extent) && s.extent > game.capture_radius, "solver.extent", s.extent, "a number > capture_radius")?;
     check(
         s.nodes % 2 == 1 && (11..=4001).contains(&s.nodes),
         "solver.nodes",
         s.nodes as f64,
         "an odd whole number in [11, 4001]",
     )?;
-    check(
-        pos(s.sl_courant) && s.sl_courant <= 100.0,
-        "solver.sl_courant",
-        s.sl_courant,
-        "a number in (0, 100]",
-    )?;
-    check(
-        pos(s.t_max) && s.t_max <= 1e4,
-        "solver.t_max",
-        s.t_max,
-        "a number in (0, 10000] s",
-    )?;
+    check(pos(s.sl_courant) && s.sl_courant <= 100.0, "solver.sl_courant", s.sl_courant, "a number in (0, 100]")?;
+    check(pos(s.t_max) && s.t_max <= 1e4, "solver.t_max", s.t_max, "a number in (0, 10000] s")?;
     check(
         pos(s.snapshot_interval) && s.snapshot_interval <= s.t_max,
         "solver.snapshot_interval",
@@ -223,12 +179,7 @@ impl HalfGrid {
         let j = (fy.floor() as usize).min(self.ny - 2);
         let (a, b) = (fx - i as f64, fy - j as f64);
         (
-            [
-                self.index(i, j),
-                self.index(i + 1, j),
-                self.index(i, j + 1),
-                self.index(i + 1, j + 1),
-            ],
+            [self.index(i, j), self.index(i + 1, j), self.index(i, j + 1), self.index(i + 1, j + 1)],
             [(1.0 - a) * (1.0 - b), a * (1.0 - b), (1.0 - a) * b, a * b],
         )
     }
@@ -267,12 +218,7 @@ impl ValueFunction {
         let nx = settings.nodes;
         let ny = (nx - 1) / 2 + 1;
         let dx = settings.spacing();
-        let grid = HalfGrid {
-            nx,
-            ny,
-            dx,
-            extent: settings.extent,
-        };
+        let grid = HalfGrid { nx, ny, dx, extent: settings.extent };
         let (w1, l) = (game.pursuer_speed, game.capture_radius);
         let mut phi = vec![0.0f64; nx * ny];
         let mut t = vec![f64::INFINITY; nx * ny];
@@ -357,11 +303,7 @@ impl ValueFunction {
         let g = &self.grid;
         let mut out = Vec::with_capacity(g.nx * (2 * g.ny - 1));
         for jj in 0..(2 * g.ny - 1) {
-            let (j, sign) = if jj < g.ny - 1 {
-                (g.ny - 1 - jj, -1.0)
-            } else {
-                (jj - (g.ny - 1), 1.0)
-            };
+            let (j, sign) = if jj < g.ny - 1 { (g.ny - 1 - jj, -1.0) } else { (jj - (g.ny - 1), 1.0) };
             for i in 0..g.nx {
                 out.push((g.x(i), sign * g.y(j), self.capture_time[g.index(i, j)]));
             }
@@ -490,19 +432,9 @@ pub struct RichardsonEstimate {
 pub fn richardson(values: [f64; 3], spacings: [f64; 3]) -> RichardsonEstimate {
     let [a, b, c] = values;
     let ratio = (a - b) / (b - c);
-    let order = if ratio.is_finite() && ratio > 0.0 {
-        ratio.log2().clamp(0.3, 2.0)
-    } else {
-        1.0
-    };
+    let order = if ratio.is_finite() && ratio > 0.0 { ratio.log2().clamp(0.3, 2.0) } else { 1.0 };
     let extrapolated = c + (c - b) / (2f64.powf(order) - 1.0);
-    RichardsonEstimate {
-        values,
-        spacings,
-        order,
-        extrapolated,
-        error: (c - extrapolated).abs(),
-    }
+    RichardsonEstimate { values, spacings, order, extrapolated, error: (c - extrapolated).abs() }
 }
 
 impl ValueFunction {

@@ -50,12 +50,7 @@ pub struct StrategySettings {
 
 impl Default for StrategySettings {
     fn default() -> Self {
-        Self {
-            boundary_layer: 0.002,
-            dispersal_band: 2.0,
-            chase_cone: 0.2,
-            chase_linear: 0.02,
-        }
+        Self { boundary_layer: 0.002, dispersal_band: 2.0, chase_cone: 0.2, chase_linear: 0.02 }
     }
 }
 
@@ -70,6 +65,9 @@ pub struct Play {
     pub evader_heading: f64,
     /// Straight (`|u| < 1/2`) or curve.
     pub segment: Segment,
+    /// On the tail chase near the universal line ahead: the bearing of the evader, rad, which the
+    /// pursuer turns to null (a straight segment whose heading points at the evader).
+    pub chase_bearing: Option<f64>,
     /// The gradient used, `∇φ(z, τk)`.
     pub gradient: [f64; 2],
 }
@@ -82,11 +80,7 @@ impl ValueFunction {
     }
 
     fn switching(&self, z: [f64; 2], t: f64) -> (f64, [f64; 2]) {
-        let k = if t.is_finite() {
-            self.snapshot_for(t)
-        } else {
-            self.snapshots.len() - 1
-        };
+        let k = if t.is_finite() { self.snapshot_for(t) } else { self.snapshots.len() - 1 };
         let p = self.snapshot_gradient(k, z);
         let norm = p[0].hypot(p[1]) * z[0].hypot(z[1]);
         let sigma = p[0] * z[1] - p[1] * z[0];
@@ -108,28 +102,15 @@ impl ValueFunction {
             }
         }
         let bearing = z[1].atan2(z[0]);
-        let turn = if z[0] > l && bearing.abs() < s.chase_cone {
+        let chase = z[0] > l && bearing.abs() < s.chase_cone;
+        let turn = if chase {
             // Universal line ahead: turn towards the evader, proportionally near the nose.
             (bearing / s.chase_linear).clamp(-1.0, 1.0)
         } else {
             -(sig / s.boundary_layer).clamp(-1.0, 1.0)
         };
-        let evader_heading = if p[0] == 0.0 && p[1] == 0.0 {
-            z[1].atan2(z[0])
-        } else {
-            p[1].atan2(p[0])
-        };
-        let segment = if turn.abs() < 0.5 {
-            Segment::Straight
-        } else {
-            Segment::Curve
-        };
-        Play {
-            value,
-            turn,
-            evader_heading,
-            segment,
-            gradient: p,
-        }
+        let evader_heading = if p[0] == 0.0 && p[1] == 0.0 { z[1].atan2(z[0]) } else { p[1].atan2(p[0]) };
+        let segment = if turn.abs() < 0.5 { Segment::Straight } else { Segment::Curve };
+        Play { value, turn, evader_heading, segment, gradient: p, chase_bearing: chase.then_some(bearing) }
     }
 }

@@ -71,11 +71,7 @@ pub struct Action<I> {
 impl<I> Action<I> {
     /// An action with only an input.
     pub fn input(input: I) -> Self {
-        Self {
-            input,
-            segment: None,
-            f3_hat: None,
-        }
+        Self { input, segment: None, f3_hat: None }
     }
 }
 
@@ -270,11 +266,7 @@ pub fn simulate<V: Vehicle>(
 
         let lambda = vehicle.stiffness_bound(&state);
         let stiff_substeps = (dt * lambda / STABILITY_BUDGET).ceil();
-        let n = if stiff_substeps.is_finite() {
-            base_substeps.max(stiff_substeps as u64)
-        } else {
-            base_substeps
-        };
+        let n = if stiff_substeps.is_finite() { base_substeps.max(stiff_substeps as u64) } else { base_substeps };
         let h = dt / n as f64;
         let mut rhs = |_t: f64, y: &V::State| vehicle.derivative(y, &input);
         for j in 0..n {

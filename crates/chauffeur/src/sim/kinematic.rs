@@ -26,10 +26,7 @@ impl Vehicle for Unicycle {
     }
 
     fn pose(&self, s: &[f64; 3]) -> Pose {
-        Pose {
-            position: Point::new(s[0], s[1]),
-            heading: s[2],
-        }
+        Pose { position: Point::new(s[0], s[1]), heading: s[2] }
     }
 
     fn measure(&self, t: f64, s: &[f64; 3]) -> Measurement {
@@ -84,10 +81,7 @@ mod tests {
 
     #[test]
     fn capture_time_is_located_inside_the_step() {
-        let u = Unicycle {
-            speed: 2.0,
-            min_radius: 2.0,
-        };
+        let u = Unicycle { speed: 2.0, min_radius: 2.0 };
         // Evader 7.3217 m straight ahead: capture at (7.3217 − 0.5)/2 = 3.41085 s, not on the 1 ms grid.
         let r = simulate(
             &u,
@@ -101,25 +95,15 @@ mod tests {
         let t = r.capture_time().unwrap();
         assert!((t - 3.41085).abs() < 1e-9, "{t}");
         // Fleeing straight ahead at 0.5 m/s: (x − l)/(w1 − w2).
-        let r = simulate(
-            &u,
-            &mut Straight,
-            &mut Flee,
-            &settings(0.5),
-            [0.0, 0.0, 0.0],
-            Point::new(7.3217, 0.0),
-            &mut (),
-        );
+        let r =
+            simulate(&u, &mut Straight, &mut Flee, &settings(0.5), [0.0, 0.0, 0.0], Point::new(7.3217, 0.0), &mut ());
         let t = r.capture_time().unwrap();
         assert!((t - 6.8217 / 1.5).abs() < 1e-9, "{t}");
     }
 
     #[test]
     fn full_curvature_traces_a_circle_of_radius_r() {
-        let u = Unicycle {
-            speed: 2.0,
-            min_radius: 2.0,
-        };
+        let u = Unicycle { speed: 2.0, min_radius: 2.0 };
         struct Left;
         impl Pursuer<f64> for Left {
             fn act(&mut self, _m: &Measurement, _e: Point) -> Action<f64> {
@@ -129,15 +113,7 @@ mod tests {
         let mut rows = Vec::new();
         let mut s = settings(0.0);
         s.time_limit = 2.0 * std::f64::consts::PI;
-        simulate(
-            &u,
-            &mut Left,
-            &mut FixedHeading(0.0),
-            &s,
-            [0.0, 0.0, 0.0],
-            Point::new(100.0, 100.0),
-            &mut rows,
-        );
+        simulate(&u, &mut Left, &mut FixedHeading(0.0), &s, [0.0, 0.0, 0.0], Point::new(100.0, 100.0), &mut rows);
         for r in &rows {
             // Centre of the left circle is (0, R).
             assert!((r.px.hypot(r.py - 2.0) - 2.0).abs() < 1e-9);

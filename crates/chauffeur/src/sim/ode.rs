@@ -48,12 +48,7 @@ pub struct Tableau<const S: usize> {
 /// The classical fourth-order Runge–Kutta method.
 pub const RK4: Tableau<4> = Tableau {
     name: "rk4",
-    a: [
-        [0.0; 4],
-        [0.5, 0.0, 0.0, 0.0],
-        [0.0, 0.5, 0.0, 0.0],
-        [0.0, 0.0, 1.0, 0.0],
-    ],
+    a: [[0.0; 4], [0.5, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]],
     b: [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
     c: [0.0, 0.5, 0.5, 1.0],
     order: 4,
@@ -63,12 +58,7 @@ pub const RK4: Tableau<4> = Tableau {
 /// Kutta's 3/8 rule, also fourth order (a second method to cross-check the first).
 pub const RK38: Tableau<4> = Tableau {
     name: "rk38",
-    a: [
-        [0.0; 4],
-        [1.0 / 3.0, 0.0, 0.0, 0.0],
-        [-1.0 / 3.0, 1.0, 0.0, 0.0],
-        [1.0, -1.0, 1.0, 0.0],
-    ],
+    a: [[0.0; 4], [1.0 / 3.0, 0.0, 0.0, 0.0], [-1.0 / 3.0, 1.0, 0.0, 0.0], [1.0, -1.0, 1.0, 0.0]],
     b: [0.125, 0.375, 0.375, 0.125],
     c: [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0],
     order: 4,
@@ -76,14 +66,8 @@ pub const RK38: Tableau<4> = Tableau {
 };
 
 /// Heun's second-order method (used in tests to show that order measurement discriminates).
-pub const HEUN: Tableau<2> = Tableau {
-    name: "heun",
-    a: [[0.0, 0.0], [1.0, 0.0]],
-    b: [0.5, 0.5],
-    c: [0.0, 1.0],
-    order: 2,
-    stability_limit: 2.0,
-};
+pub const HEUN: Tableau<2> =
+    Tableau { name: "heun", a: [[0.0, 0.0], [1.0, 0.0]], b: [0.5, 0.5], c: [0.0, 1.0], order: 2, stability_limit: 2.0 };
 
 impl<const S: usize> Tableau<S> {
     /// One step of size `h` from `(t, y)` of `ẏ = f(t, y)`.
@@ -146,16 +130,8 @@ mod tests {
                 Box::new(|n: usize| RK4.integrate(rhs, 0.0, [1.0, 0.0], t_end / n as f64, n))
                     as Box<dyn Fn(usize) -> [f64; 2]>,
             ),
-            (
-                "rk38",
-                4.0,
-                Box::new(|n: usize| RK38.integrate(rhs, 0.0, [1.0, 0.0], t_end / n as f64, n)),
-            ),
-            (
-                "heun",
-                2.0,
-                Box::new(|n: usize| HEUN.integrate(rhs, 0.0, [1.0, 0.0], t_end / n as f64, n)),
-            ),
+            ("rk38", 4.0, Box::new(|n: usize| RK38.integrate(rhs, 0.0, [1.0, 0.0], t_end / n as f64, n))),
+            ("heun", 2.0, Box::new(|n: usize| HEUN.integrate(rhs, 0.0, [1.0, 0.0], t_end / n as f64, n))),
         ] {
             let e1 = error_at(&run, reference, 50);
             let e2 = error_at(&run, reference, 100);

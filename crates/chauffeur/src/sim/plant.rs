@@ -23,10 +23,7 @@ impl Vehicle for SlipPlant {
     }
 
     fn pose(&self, state: &[f64; 8]) -> Pose {
-        Pose {
-            position: Point::new(state[0], state[1]),
-            heading: state[2],
-        }
+        Pose { position: Point::new(state[0], state[1]), heading: state[2] }
     }
 
     fn measure(&self, t: f64, state: &[f64; 8]) -> Measurement {
@@ -46,10 +43,7 @@ impl Vehicle for SlipPlant {
         let lim = self.torque_limit;
         // A NaN request (never produced by our controllers) is applied as zero torque.
         let clip = |x: f64| if x.is_nan() { 0.0 } else { x.clamp(-lim, lim) };
-        Torques {
-            tau1: clip(input.tau1),
-            tau2: clip(input.tau2),
-        }
+        Torques { tau1: clip(input.tau1), tau2: clip(input.tau2) }
     }
 
     fn stiffness_bound(&self, state: &[f64; 8]) -> f64 {

@@ -1,0 +1,186 @@
+//! Input–output linearization of the slip model (Section IV of the paper), wheel torques as inputs.
+//!
+//! # Derivation
+//!
+//! In the body frame (see [`crate::frame`]) with `u` the forward and `w` the lateral speed of `Pc`,
+//! `r = φ̇`, eqs. (1.1)–(1.2) read
+//!
+//! ```text
+//! u̇ = (F1 + F2)/M + r·w,   ẇ = F3/M − r·u,   ṙ = ((F1 − F2)·b − F3·d)/I,   Iw·θ̈i = τi − Fi·rw
+//! ```
+//!
+//! (`v = u`; eq. 17 of the paper is the first one, since `η̇ + d·r = w`). The forces depend on the
+//! state only, through the slips: `Fi = Fx(sri)`, `sri = (rw·θ̇i − vi)/D(vi)` (regularised eq. 2),
+//! `F3 = −Fy(sa)`, `sa = atan(η̇/D(u))`. So the torques do not appear in `v̇` or `ṙ`; they appear
+//! one derivative later, through `θ̈i` in `Ḟi`:
+//!
+//! ```text
+//! Ḟi  = ki·ṡri,   ki = ∂Fx/∂sr (sri)            (the Magic Formula's slope)
+//! ṡri = (rw/D(vi))·θ̈i − ci·v̇i,   ci = (1 + sri·vi/D(vi))/D(vi),   v̇1,2 = u̇ ± b·ṙ
+//!     ⇒ Ḟi = gi·τi + fi,   gi = ki·rw/(Iw·D(vi)),   fi = −ki·(rw²·Fi/(Iw·D(vi)) + ci·v̇i)
+//! Ḟ3  = −(∂Fy/∂sa)·ṡa,   ṡa = (η̈·D(u) − η̇·(u/D(u))·u̇)/(D(u)² + η̇²),   η̈ = ẇ − d·ṙ   (no τ)
+//! ```
+//!
+//! Hence, with `(v, r)` as outputs (curve segments), each has **relative degree 2**:
+//!
+//! ```text
+//! v̈ = (g1·τ1 + g2·τ2)/M + [(f1 + f2)/M + ṙ·w + r·ẇ]
+//! r̈ = b·(g1·τ1 − g2·τ2)/I + [(b·(f1 − f2) − d·Ḟ3)/I]
+//! ```
+//!
+//! and with `(v, φ)` (straight segments) the degrees are 2 and **3** (`φ⃛ = r̈`). The decoupling
+//! matrix `[[g1/M, g2/M], [b·g1/I, −b·g2/I]]` has determinant `−2·b·g1·g2/(M·I)`: it is singular
+//! where a wheel's longitudinal slope `ki` vanishes (the traction peak) and changes sign beyond it;
+//! without the regularisation `D(v) ≥ ε` its gains would also blow up as `vi → 0`. Solving for the
+//! force rates `qi = gi·τi` is always possible:
+//! `q1,2 = (M·α ± I·β/b)/2` with `α = ν1 − drift1`, `β = ν2 − drift2`.
+//!
+//! # Fallback near the singularity
+//!
+//! `τi = qi/max(gi, g_floor,i)` with `g_floor,i` = [`IoGains::gain_floor`] × the zero-slip gain
+//! `B·C·D·rw/(Iw·D(vi))`: near and beyond the peak the controller keeps a small positive
+//! authority instead of dividing by zero or reversing the torque. (With the paper's torque bound,
+//! `τ/rw = 13 N` lies below the longitudinal peak `μ·Fz = 25 N` on μ = 0.3, so the bound is
+//! reached before the peak.) Torques are then saturated at the bound. No NaN can arise: every
+//! divisor is bounded away from 0.
+//!
+//! # Error dynamics
+//!
+//! `ν` imposes, for `e = y − y_ref` with piecewise-constant references:
+//! speed and yaw rate `ë + 2p·ė + p²·e = 0` (double pole at `−p`), heading
+//! `e⃛ + 3p·ë + 3p²·ė + p³·e = 0` (triple pole). The output derivatives `v̇`, `ṙ` are computed
+//! from the controller's own model at the measured state: the controller never sees the plant's
+//! forces.
+
+use crate::robot::{RobotState, SlipRobot, Torques, slip_divisor};
+use crate::sim::Measurement;
+use serde::{Deserialize, Serialize};
+
+/// Gains of the linearizing controller.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IoGains {
+    /// Pole of the speed error dynamics (double), rad/s (> 0). Default 5.
+    pub speed_pole: f64,
+    /// Pole of the yaw-rate error dynamics on curves (double), rad/s (> 0). Default 10.
+    pub yaw_rate_pole: f64,
+    /// Pole of the heading error dynamics on straights (triple), rad/s (> 0). Default 5.
+    pub heading_pole: f64,
+    /// Floor of each wheel's input gain, as a fraction of its zero-slip value, in (0, 1).
+    /// Default 0.05.
+    pub gain_floor: f64,
+}
+
+impl Default for IoGains {
+    fn default() -> Self {
+        Self { speed_pole: 5.0, yaw_rate_pole: 10.0, heading_pole: 5.0, gain_floor: 0.05 }
+    }
+}
+
+/// The robot state a controller reconstructs from a measurement (all of it is measured).
+pub fn measured_state(m: &Measurement) -> RobotState {
+    let (vx, vy) = crate::frame::to_world(m.pose.heading, m.forward_speed, m.lateral_speed);
+    let [omega1, omega2] = m.wheel_spin.unwrap_or([0.0, 0.0]);
+    RobotState {
+        x: m.pose.position.x,
+        y: m.pose.position.y,
+        phi: m.pose.heading,
+        vx,
+        vy,
+        phidot: m.yaw_rate,
+        omega1,
+        omega2,
+    }
+}
+
+/// The output derivatives and the affine torque map at a state, from a model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputDynamics {
+    /// Forward speed `v = u`, m/s.
+    pub v: f64,
+    /// Yaw rate `r`, rad/s.
+    pub r: f64,
+    /// `v̇` from the model, m/s².
+    pub v_dot: f64,
+    /// `ṙ` from the model, rad/s².
+    pub r_dot: f64,
+    /// Drift of `v̈` (the part without torques), m/s³.
+    pub v_drift: f64,
+    /// Drift of `r̈`, rad/s³.
+    pub r_drift: f64,
+    /// Input gains `gi = ∂Ḟi/∂τi` after the floor, 1/(m·s).
+    pub gains: [f64; 2],
+    /// The model's lateral traction `F3`, N.
+    pub f3: f64,
+}
+
+impl OutputDynamics {
+    /// Evaluates the derivation above with `model` at state `s`.
+    pub fn at(model: &SlipRobot, s: &RobotState, gain_floor: f64) -> Self {
+        let p = &model.params;
+        let c = model.contact(s);
+        let (f1, f2, f3) = (c.forces.f1, c.forces.f2, c.forces.f3);
+        let (u, w) = crate::frame::to_body(s.phi, s.vx, s.vy);
+        let r = s.phidot;
+        let (m, i, b, d, rw, iw) =
+            (p.mass, p.yaw_inertia, p.half_track, p.axle_offset, p.wheel_radius, p.wheel_inertia);
+        let eps = p.slip_speed_epsilon;
+        let u_dot = (f1 + f2) / m + r * w;
+        let w_dot = f3 / m - r * u;
+        let r_dot = ((f1 - f2) * b - f3 * d) / i;
+        let lon = &model.surface.longitudinal;
+        let dw = model.wheel_peak();
+        let wheel = |vi: f64, sri: f64, fi: f64, vi_dot: f64| {
+            let di = slip_divisor(vi, eps);
+            let ki = lon.slope(sri, dw);
+            let ci = (1.0 + sri * vi / di) / di;
+            let g = ki * rw / (iw * di);
+            let g_min = gain_floor * lon.stiffness(dw) * rw / (iw * di);
+            let f = -ki * (rw * rw * fi / (iw * di) + ci * vi_dot);
+            (g.max(g_min), f)
+        };
+        let (g1, f1d) = wheel(c.kinematics.v1, c.slip.sr1, f1, u_dot + b * r_dot);
+        let (g2, f2d) = wheel(c.kinematics.v2, c.slip.sr2, f2, u_dot - b * r_dot);
+        let eta = c.kinematics.eta_dot;
+        let du = slip_divisor(u, eps);
+        let eta_ddot = w_dot - d * r_dot;
+        let sa_dot = (eta_ddot * du - eta * (u / du) * u_dot) / (du * du + eta * eta);
+        let f3_dot = -model.surface.lateral.slope(c.slip.sa, model.lateral_peak()) * sa_dot;
+        Self {
+            v: u,
+            r,
+            v_dot: u_dot,
+            r_dot,
+            v_drift: (f1d + f2d) / m + r_dot * w + r * w_dot,
+            r_drift: (b * (f1d - f2d) - d * f3_dot) / i,
+            gains: [g1, g2],
+            f3,
+        }
+    }
+
+    /// The torques that give `v̈ = nu[0]` and `r̈ = nu[1]` (before saturation).
+    pub fn torques_for(&self, model: &SlipRobot, nu: [f64; 2]) -> Torques {
+        let p = &model.params;
+        let alpha = nu[0] - self.v_drift;
+        let beta = nu[1] - self.r_drift;
+        let q1 = 0.5 * (p.mass * alpha + p.yaw_inertia * beta / p.half_track);
+        let q2 = 0.5 * (p.mass * alpha - p.yaw_inertia * beta / p.half_track);
+        Torques { tau1: q1 / self.gains[0], tau2: q2 / self.gains[1] }
+    }
+}
+
+/// Saturates both torques at `±limit`.
+pub fn saturate(t: Torques, limit: f64) -> Torques {
+    Torques { tau1: t.tau1.clamp(-limit, limit), tau2: t.tau2.clamp(-limit, limit) }
+}
+
+/// `ν` for a double-pole tracking of `y → y_ref` (constant reference): `−2p·ẏ − p²·(y − y_ref)`.
+pub fn second_order(p: f64, y: f64, y_dot: f64, y_ref: f64) -> f64 {
+    -2.0 * p * y_dot - p * p * (y - y_ref)
+}
+
+/// `ν` for a triple-pole tracking of the heading: `−3p·φ̈ − 3p²·(φ̇ − φ̇ref) − p³·(φ − φref)`,
+/// with the reference heading moving at the constant rate `phidot_ref`.
+pub fn third_order(p: f64, e: f64, e_dot: f64, e_ddot: f64) -> f64 {
+    -3.0 * p * e_ddot - 3.0 * p * p * e_dot - p * p * p * e
+}
