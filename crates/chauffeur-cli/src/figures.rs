@@ -57,6 +57,8 @@ pub mod palette {
     pub const BLUE: RGBColor = RGBColor(0, 114, 178);
     /// Vermillion: the evader.
     pub const RED: RGBColor = RGBColor(213, 94, 0);
+    /// Bluish green.
+    pub const GREEN: RGBColor = RGBColor(0, 158, 115);
     /// Orange.
     pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
     /// Grey: references and bounds.

@@ -7,7 +7,7 @@ use crate::input::load_scenario;
 use crate::output::{OutputDir, write_summary, write_trajectory};
 use chauffeur::game::solver::ValueFunction;
 use chauffeur::run::{RunSummary, run_scenario, solve_game, value_at_start};
-use chauffeur::scenario::Scenario;
+use chauffeur::scenario::{EvaderPolicyKind, PursuerKind, Scenario};
 use chauffeur::sim::{Sample, Segment};
 use serde::Serialize;
 use std::path::Path;
@@ -23,6 +23,8 @@ pub struct RunOutput {
     pub summary: RunSummary,
     /// Pursuer-specific figures for summary.json.
     pub details: RunDetails,
+    /// The solved game the run used, if any.
+    pub value: Option<Arc<ValueFunction>>,
 }
 
 /// Figures of a run beyond the summary's core fields.
@@ -93,14 +95,40 @@ pub fn execute(scenario: Scenario, value: Option<Arc<ValueFunction>>) -> Result<
             details.straight_run_time = Some(details.phases[0].end - details.phases[0].start);
         }
     }
-    Ok(RunOutput { scenario, samples, summary, details })
+    Ok(RunOutput { scenario, samples, summary, details, value })
 }
 
-/// Writes a run's files into `dir`: trajectory.csv, summary.json and the paths figure.
-pub fn write_run(dir: &Path, run: &RunOutput, figure_stem: &str, title: &str) -> Result<(), Failure> {
+/// The Stage 1 (kinematic, optimal) run from the same start with the same game, for comparison.
+pub fn classical_counterpart(run: &RunOutput) -> Result<Option<RunOutput>, Failure> {
+    if !matches!(run.scenario.pursuer.kind, PursuerKind::Feedback) {
+        return Ok(None);
+    }
+    let mut s = run.scenario.clone();
+    s.pursuer.kind = PursuerKind::Classical;
+    s.evader.policy = EvaderPolicyKind::Optimal;
+    execute(s, run.value.clone()).map(Some)
+}
+
+/// The figure name and title of a run's paths.
+pub fn paths_figure_name(scenario: &Scenario) -> (&'static str, String) {
+    match (scenario.name.as_str(), scenario.pursuer.kind) {
+        ("classical", _) => ("fig1_paths", "Fig. 1: classical pursuit–evasion paths (Stage 1)".into()),
+        ("feedback", _) => {
+            ("fig4_paths", "Fig. 4: paths, pursuer on μ = 0.3 by feedback linearization (Stage 2)".into())
+        }
+        (name, _) => ("paths", format!("Paths: {name}")),
+    }
+}
+
+/// Writes a run's files into `dir`: trajectory.csv, summary.json and the paths figure (with the
+/// Stage 1 pursuer's path for a slipping pursuer).
+pub fn write_run(dir: &Path, run: &RunOutput) -> Result<(), Failure> {
     write_trajectory(&dir.join("trajectory.csv"), &run.samples).map_err(runtime)?;
     write_summary(&dir.join("summary.json"), &run.summary, &run.scenario, Some(&run.details)).map_err(runtime)?;
-    paths_figure(title, &run.scenario, &run.samples).save(dir, figure_stem).map_err(runtime)?;
+    let reference = classical_counterpart(run)?;
+    let (stem, title) = paths_figure_name(&run.scenario);
+    let fig = paths_figure(&title, &run.scenario, &run.samples, reference.as_ref().map(|r| r.samples.as_slice()));
+    fig.save(dir, stem).map_err(runtime)?;
     Ok(())
 }
 
@@ -112,11 +140,7 @@ pub fn run(spec: &str, out: &Path) -> Result<(), Failure> {
     }
     let run = execute(scenario, None)?;
     let dir = OutputDir::new(out).map_err(runtime)?;
-    let (stem, title) = match run.scenario.name.as_str() {
-        "classical" => ("fig1_paths", "Fig. 1: classical pursuit–evasion paths (Stage 1)".to_string()),
-        name => ("paths", format!("Paths: {name}")),
-    };
-    write_run(dir.path(), &run, stem, &title)?;
+    write_run(dir.path(), &run)?;
     let target = dir.commit().map_err(runtime)?;
     let (scenario, summary) = (&run.scenario, &run.summary);
     if let Some(t) = run.details.game_value_at_start {
@@ -135,8 +159,9 @@ pub fn run(spec: &str, out: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The paths of both players in the plane, with the start and the ends of each phase marked.
-pub fn paths_figure(title: &str, scenario: &Scenario, samples: &[Sample]) -> Chart {
+/// The paths of both players in the plane, with the start and the ends of each phase marked,
+/// and optionally a reference pursuer path (Stage 1's).
+pub fn paths_figure(title: &str, scenario: &Scenario, samples: &[Sample], reference: Option<&[Sample]>) -> Chart {
     let mut c = Chart::new(title, "x (m)", "y (m)").with(Series::new(
         "pursuer (Pc)",
         samples.iter().map(|s| (s.px, s.py)).collect(),
@@ -145,6 +170,14 @@ pub fn paths_figure(title: &str, scenario: &Scenario, samples: &[Sample]) -> Cha
     ));
     if scenario.evader.speed > 0.0 {
         c = c.with(Series::new("evader", samples.iter().map(|s| (s.ex, s.ey)).collect(), palette::RED, Stroke::Solid));
+    }
+    if let Some(r) = reference {
+        c = c.with(Series::new(
+            "Stage 1 pursuer (kinematic)",
+            r.iter().map(|s| (s.px, s.py)).collect(),
+            palette::GREEN,
+            Stroke::Solid,
+        ));
     }
     // Phase changes: where the pursuer switches between straight and curve, both players.
     let marks: Vec<&Sample> =

@@ -121,6 +121,7 @@ pub fn run_scenario(
                 model: s.controller_model(),
                 gains: s.pursuer.gains,
                 torque_limit: s.pursuer.torque_limit,
+                control_period: s.numerics.control_period,
             };
             let mut pursuer = FeedbackPursuer::new(controller, g, s.game.pursuer_speed);
             let r = simulate(&plant, &mut pursuer, policy.as_mut(), &settings(s), x0.to_array(), evader, recorder);

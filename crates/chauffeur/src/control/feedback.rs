@@ -56,6 +56,8 @@ pub struct IoController {
     pub gains: IoGains,
     /// Torque bound, N·m.
     pub torque_limit: f64,
+    /// The control period over which the torques are held, s.
+    pub control_period: f64,
 }
 
 impl IoController {
@@ -73,7 +75,7 @@ impl IoController {
                 third_order(g.heading_pole, wrap_angle(m.pose.heading - heading), od.r - rate, od.r_dot),
             ),
         };
-        saturate(od.torques_for(&self.model, [nu_v, nu_r]), self.torque_limit)
+        saturate(od.torques_for(&self.model, [nu_v, nu_r], self.control_period), self.torque_limit)
     }
 }
 

@@ -44,6 +44,16 @@
 //! reached before the peak.) Torques are then saturated at the bound. No NaN can arise: every
 //! divisor is bounded away from 0.
 //!
+//! # Sampled data
+//!
+//! The wheel-spin modes are fast (`λi = ki·rw²/(Iw·D(vi))` ≈ 1.9·10³ s⁻¹ at 2 m/s on μ = 0.3)
+//! against the control period (1 ms): over one zero-order hold each force relaxes as
+//! `Fi(t) − Fi(0) = (gi·τi + fi)·(1 − e^{−λi t})/λi` (treating the slower terms as constant), so
+//! a torque computed from the instantaneous `Ḟi = gi·τi + fi` would deliver only the fraction
+//! `φ(λi·Δ) = (1 − e^{−λi Δ})/(λi Δ)` (0.45 at 1 ms) of the intended change. The law therefore
+//! asks for the **mean** force rate over the hold: `gi·τi = (qi + fi)/φ(λi·Δ) − fi`. It reduces
+//! to the continuous-time law as `Δ → 0`.
+//!
 //! # Error dynamics
 //!
 //! `ν` imposes, for `e = y − y_ref` with piecewise-constant references:
@@ -110,6 +120,10 @@ pub struct OutputDynamics {
     pub r_drift: f64,
     /// Input gains `gi = ∂Ḟi/∂τi` after the floor, 1/(m·s).
     pub gains: [f64; 2],
+    /// Drifts `fi` of the force rates `Ḟi = gi·τi + fi`, N/s.
+    pub force_drift: [f64; 2],
+    /// Rates `λi = ki·rw²/(Iw·D(vi)) ≥ 0` of the wheel-spin modes, 1/s.
+    pub wheel_rates: [f64; 2],
     /// The model's lateral traction `F3`, N.
     pub f3: f64,
 }
@@ -137,10 +151,10 @@ impl OutputDynamics {
             let g = ki * rw / (iw * di);
             let g_min = gain_floor * lon.stiffness(dw) * rw / (iw * di);
             let f = -ki * (rw * rw * fi / (iw * di) + ci * vi_dot);
-            (g.max(g_min), f)
+            (g.max(g_min), f, (ki * rw * rw / (iw * di)).max(0.0))
         };
-        let (g1, f1d) = wheel(c.kinematics.v1, c.slip.sr1, f1, u_dot + b * r_dot);
-        let (g2, f2d) = wheel(c.kinematics.v2, c.slip.sr2, f2, u_dot - b * r_dot);
+        let (g1, f1d, l1) = wheel(c.kinematics.v1, c.slip.sr1, f1, u_dot + b * r_dot);
+        let (g2, f2d, l2) = wheel(c.kinematics.v2, c.slip.sr2, f2, u_dot - b * r_dot);
         let eta = c.kinematics.eta_dot;
         let du = slip_divisor(u, eps);
         let eta_ddot = w_dot - d * r_dot;
@@ -154,18 +168,30 @@ impl OutputDynamics {
             v_drift: (f1d + f2d) / m + r_dot * w + r * w_dot,
             r_drift: (b * (f1d - f2d) - d * f3_dot) / i,
             gains: [g1, g2],
+            force_drift: [f1d, f2d],
+            wheel_rates: [l1, l2],
             f3,
         }
     }
 
-    /// The torques that give `v̈ = nu[0]` and `r̈ = nu[1]` (before saturation).
-    pub fn torques_for(&self, model: &SlipRobot, nu: [f64; 2]) -> Torques {
+    /// The torques, held over a control period `hold` (s), that give on average over it
+    /// `v̈ = nu[0]` and `r̈ = nu[1]` (before saturation). See the module docs, "Sampled data".
+    pub fn torques_for(&self, model: &SlipRobot, nu: [f64; 2], hold: f64) -> Torques {
         let p = &model.params;
         let alpha = nu[0] - self.v_drift;
         let beta = nu[1] - self.r_drift;
-        let q1 = 0.5 * (p.mass * alpha + p.yaw_inertia * beta / p.half_track);
-        let q2 = 0.5 * (p.mass * alpha - p.yaw_inertia * beta / p.half_track);
-        Torques { tau1: q1 / self.gains[0], tau2: q2 / self.gains[1] }
+        let q = [
+            0.5 * (p.mass * alpha + p.yaw_inertia * beta / p.half_track),
+            0.5 * (p.mass * alpha - p.yaw_inertia * beta / p.half_track),
+        ];
+        let tau = |i: usize| {
+            let x = self.wheel_rates[i] * hold;
+            // φ(x) = (1 − e^{−x})/x, the mean of e^{−λt} over the hold (→ 1 as x → 0).
+            let mean = if x < 1e-8 { 1.0 - 0.5 * x } else { -(-x).exp_m1() / x };
+            let f = self.force_drift[i];
+            ((q[i] + f) / mean - f) / self.gains[i]
+        };
+        Torques { tau1: tau(0), tau2: tau(1) }
     }
 }
 

@@ -1,0 +1,154 @@
+//! Stage 2: the input–output linearizing pursuer (issue 4).
+
+use chauffeur::control::IoGains;
+use chauffeur::control::feedback::{IoController, Reference};
+use chauffeur::evader::FixedHeading;
+use chauffeur::frame::Point;
+use chauffeur::game::solver::ValueFunction;
+use chauffeur::robot::{RobotState, SlipRobot, Torques};
+use chauffeur::run::{run_scenario, solve_game};
+use chauffeur::scenario::{Scenario, preset};
+use chauffeur::sim::{Action, Measurement, Pursuer, Sample, SimulationSettings, SlipPlant, simulate};
+use std::sync::{Arc, OnceLock};
+
+/// The paper's game, solved once (the guidance of every run here).
+fn game() -> Arc<ValueFunction> {
+    static V: OnceLock<Arc<ValueFunction>> = OnceLock::new();
+    V.get_or_init(|| solve_game(&preset("feedback").unwrap()).unwrap()).clone()
+}
+
+struct Fixed(IoController, Reference);
+
+impl Pursuer<Torques> for Fixed {
+    fn act(&mut self, m: &Measurement, _e: Point) -> Action<Torques> {
+        Action::input(self.0.torques(m, &self.1))
+    }
+}
+
+/// Runs the exact model (controller model = plant) with the bound lifted from `x0`.
+fn track(reference: Reference, x0: RobotState, t_end: f64) -> Vec<Sample> {
+    let model = SlipRobot::default();
+    let plant = SlipPlant { model, torque_limit: f64::INFINITY };
+    let ctrl = IoController { model, gains: IoGains::default(), torque_limit: f64::INFINITY, control_period: 1e-3 };
+    // The default 1 ms control period: the law compensates the fast wheel modes' response over the
+    // hold, and what remains of the zero-order hold is O(p·Δ) at most (1 % for p = 10 rad/s).
+    let s = SimulationSettings {
+        control_period: 1e-3,
+        plant_step: 1e-4,
+        capture_radius: 0.1,
+        time_limit: t_end,
+        evader_speed: 0.0,
+    };
+    let mut rows = Vec::new();
+    let far = Point::new(1e4, 1e4);
+    simulate(&plant, &mut Fixed(ctrl, reference), &mut FixedHeading(0.0), &s, x0.to_array(), far, &mut rows);
+    rows
+}
+
+/// A state rolling without longitudinal slip at forward speed `v` and yaw rate `r`.
+fn rolling(phi: f64, v: f64, r: f64) -> RobotState {
+    let mut x = RobotState::rolling(0.0, 0.0, phi, v, 0.095);
+    x.phidot = r;
+    x.omega1 = (v + 0.24 * r) / 0.095;
+    x.omega2 = (v - 0.24 * r) / 0.095;
+    x
+}
+
+/// `v̇` and `ṙ` of the model at `x` (the initial derivatives of the outputs).
+fn output_rates(x: &RobotState) -> (f64, f64) {
+    let d = SlipRobot::default().derivative(x, Torques::default());
+    let (s, c) = x.phi.sin_cos();
+    // v = u along the heading: u̇ = d/dt(ẋ cos φ + ẏ sin φ).
+    (d.vx * c + d.vy * s + x.phidot * (-x.vx * s + x.vy * c), d.phidot)
+}
+
+/// Closed-form response of `(d/dt + p)^n e = 0` from `e(0), ė(0), ë(0)`.
+fn closed_form(n: usize, p: f64, e: [f64; 3], t: f64) -> f64 {
+    let c1 = e[1] + p * e[0];
+    let c2 = e[2] + 2.0 * p * e[1] + p * p * e[0];
+    match n {
+        2 => (e[0] + c1 * t) * (-p * t).exp(),
+        _ => (e[0] + c1 * t + 0.5 * c2 * t * t) * (-p * t).exp(),
+    }
+}
+
+#[test]
+fn curve_outputs_follow_the_designed_second_order_error_dynamics() {
+    let g = IoGains::default();
+    // Perturbed start: 1.6 m/s instead of 2, yaw rate 0.3 instead of 1 rad/s, wheels rolling.
+    let x0 = rolling(0.4, 1.6, 0.3);
+    let rows = track(Reference::YawRate { speed: 2.0, yaw_rate: 1.0 }, x0, 2.0);
+    let (v_dot0, r_dot0) = output_rates(&x0);
+    let (mut max_ev, mut max_er) = (0.0f64, 0.0f64);
+    for r in &rows {
+        let ev = r.v.unwrap() - 2.0 - closed_form(2, g.speed_pole, [-0.4, v_dot0, 0.0], r.t);
+        let er = r.phidot - 1.0 - closed_form(2, g.yaw_rate_pole, [-0.7, r_dot0, 0.0], r.t);
+        max_ev = max_ev.max(ev.abs());
+        max_er = max_er.max(er.abs());
+    }
+    // Measured 0.06 % (speed) and 0.11 % (yaw rate) of the initial errors (0.4 m/s, 0.7 rad/s);
+    // the bound p·Δ is 1 %: assert 0.3 %.
+    assert!(max_ev < 0.003 * 0.4, "speed deviates from the closed form by {max_ev} (yaw rate {max_er})");
+    assert!(max_er < 0.003 * 0.7, "yaw rate deviates from the closed form by {max_er}");
+}
+
+#[test]
+fn straight_heading_follows_the_designed_third_order_error_dynamics() {
+    let g = IoGains::default();
+    let x0 = rolling(0.25, 2.0, -0.2);
+    let rows = track(Reference::Heading { speed: 2.0, heading: 0.0, rate: 0.0 }, x0, 3.0);
+    let r_dot0 = output_rates(&x0).1;
+    let mut max_e = 0.0f64;
+    for r in &rows {
+        let e = r.phi - closed_form(3, g.heading_pole, [0.25, -0.2, r_dot0], r.t);
+        max_e = max_e.max(e.abs());
+    }
+    // Measured 0.06 % of the initial error: assert 0.3 % as above.
+    assert!(max_e < 0.003 * 0.25, "heading deviates from the closed form by {max_e}");
+}
+
+fn run(s: &Scenario) -> (chauffeur::run::RunSummary, Vec<Sample>) {
+    let mut rows = Vec::new();
+    let r = run_scenario(s, Some(game()), &mut rows).unwrap();
+    (r, rows)
+}
+
+#[test]
+fn captures_on_every_surface_within_the_torque_bound() {
+    for mu in [0.2, 0.3, 0.5, 0.7, 1.0] {
+        let mut s = preset("feedback").unwrap();
+        s.surface.mu = mu;
+        let (r, rows) = run(&s);
+        assert!(r.captured, "μ = {mu}: not captured, final distance {}", r.final_distance);
+        let worst = rows.iter().map(|x| x.tau1.unwrap().abs().max(x.tau2.unwrap().abs())).fold(0.0, f64::max);
+        assert!(worst <= 1.24, "μ = {mu}: torque {worst}");
+        assert!(rows.iter().all(|x| x.f1.unwrap().is_finite() && x.sa.unwrap().is_finite()));
+    }
+}
+
+#[test]
+fn feedback_is_slower_than_the_classical_pursuer() {
+    let (fb, _) = run(&preset("feedback").unwrap());
+    let (cl, _) = run(&preset("classical").unwrap());
+    let (t_fb, t_cl) = (fb.capture_time.unwrap(), cl.capture_time.unwrap());
+    assert!(t_fb > t_cl, "feedback {t_fb} vs classical {t_cl}");
+}
+
+#[test]
+fn mirrored_start_gives_the_mirrored_run() {
+    // The evader ahead and to the right of the pursuer, and its mirror image (off the dispersal line,
+    // where the right-turn convention would break the symmetry).
+    let mut a = preset("feedback").unwrap();
+    a.start.evader = [1.5, 3.0];
+    let mut b = a.clone();
+    b.start.evader = [-1.5, 3.0];
+    let (ra, rows_a) = run(&a);
+    let (rb, rows_b) = run(&b);
+    assert!((ra.capture_time.unwrap() - rb.capture_time.unwrap()).abs() < 1e-6);
+    for (p, q) in rows_a.iter().zip(&rows_b) {
+        // Mirror about the y axis: x and φ − π/2 flip, the wheels swap.
+        assert!((p.px + q.px).abs() < 1e-6 && (p.py - q.py).abs() < 1e-6, "t = {}", p.t);
+        assert!((p.tau1.unwrap() - q.tau2.unwrap()).abs() < 1e-6);
+        assert!((p.f3.unwrap() + q.f3.unwrap()).abs() < 1e-4);
+    }
+}
