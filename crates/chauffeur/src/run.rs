@@ -2,7 +2,7 @@
 //! and drives the engine.
 
 use crate::control::feedback::IoController;
-use crate::control::{FeedbackPursuer, OpenLoop};
+use crate::control::{FeedbackPursuer, NearOptimalPursuer, OpenLoop};
 use crate::evader::{FixedHeading, Flee};
 use crate::frame::{Point, Pose};
 use crate::game::solver::ValueFunction;
@@ -114,7 +114,7 @@ pub fn run_scenario(
     };
     let mut policy = evader_policy(s, guide.as_ref());
     match s.pursuer.kind {
-        PursuerKind::Feedback => {
+        PursuerKind::Feedback | PursuerKind::NearOptimal => {
             let g = guide.expect("the feedback pursuer needs the game");
             let (plant, x0) = slip_plant(s);
             let controller = IoController {
@@ -123,8 +123,14 @@ pub fn run_scenario(
                 torque_limit: s.pursuer.torque_limit,
                 control_period: s.numerics.control_period,
             };
-            let mut pursuer = FeedbackPursuer::new(controller, g, s.game.pursuer_speed);
-            let r = simulate(&plant, &mut pursuer, policy.as_mut(), &settings(s), x0.to_array(), evader, recorder);
+            let speed = s.game.pursuer_speed;
+            let mut pursuer: Box<dyn crate::sim::Pursuer<crate::robot::Torques>> = match s.pursuer.kind {
+                PursuerKind::NearOptimal => {
+                    Box::new(NearOptimalPursuer::new(controller, s.pursuer.near_optimal, g, speed))
+                }
+                _ => Box::new(FeedbackPursuer::new(controller, g, speed)),
+            };
+            let r = simulate(&plant, pursuer.as_mut(), policy.as_mut(), &settings(s), x0.to_array(), evader, recorder);
             Ok(RunSummary::from(&r))
         }
         PursuerKind::Classical => {

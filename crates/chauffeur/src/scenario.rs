@@ -5,7 +5,7 @@
 //! and [`Scenario::validate`] range-checks every value, naming the dotted key, the value and
 //! what is allowed. Parsing text is the program's job; this module holds only data.
 
-use crate::control::{IoGains, TorqueTable};
+use crate::control::{IoGains, NearOptimalGains, TorqueTable};
 use crate::game::GameParams;
 use crate::game::solver::{SolverSettings, validate as validate_solver};
 use crate::game::strategy::StrategySettings;
@@ -120,6 +120,8 @@ pub enum PursuerKind {
     /// Stage 2: the slip model following the game's guidance by input–output linearization,
     /// desired speed `game.pursuer_speed`.
     Feedback,
+    /// Stage 3: extremum seeking of the lateral traction on curves, Stage 2's law on straights.
+    NearOptimal,
 }
 
 /// The pursuer's controller and actuators.
@@ -128,8 +130,11 @@ pub enum PursuerKind {
 pub struct PursuerSpec {
     /// Controller kind: `"open-loop"`, `"classical"` or `"feedback"`.
     pub kind: PursuerKind,
-    /// Gains of the input–output linearizing controller (`feedback`).
+    /// Gains of the input–output linearizing controller (`feedback`, and `near-optimal` on
+    /// straights).
     pub gains: IoGains,
+    /// Gains of the near-optimal pursuer's curve controllers (`near-optimal`).
+    pub near_optimal: NearOptimalGains,
     /// The controller's model of the plant; omitted parts are the plant's own (`robot`,
     /// `surface`). A given table starts from the defaults, not from the plant's values.
     pub model: ControllerModel,
@@ -149,6 +154,7 @@ impl Default for PursuerSpec {
         Self {
             kind: PursuerKind::OpenLoop,
             gains: IoGains::default(),
+            near_optimal: NearOptimalGains::default(),
             model: ControllerModel::default(),
             torque_limit: 1.24,
             schedule: None,
@@ -402,6 +408,33 @@ impl Scenario {
         match self.pursuer.kind {
             PursuerKind::Classical => Ok(()),
             PursuerKind::Feedback => self.validate_controller(),
+            PursuerKind::NearOptimal => {
+                self.validate_controller()?;
+                let g = &self.pursuer.near_optimal;
+                if let Some(b) = g.f3_bound {
+                    positive("pursuer.near_optimal.f3_bound", b)?;
+                }
+                positive("pursuer.near_optimal.lambda", g.lambda)?;
+                if let Some(a) = g.alpha {
+                    positive("pursuer.near_optimal.alpha", a)?;
+                }
+                non_negative("pursuer.near_optimal.delta_a", g.delta_a)?;
+                if let Some(n) = g.esc_gain {
+                    positive("pursuer.near_optimal.esc_gain", n)?;
+                }
+                positive("pursuer.near_optimal.speed_gain", g.speed_gain)?;
+                in_range(
+                    "pursuer.near_optimal.observer_gain",
+                    g.observer_gain,
+                    1.0,
+                    100.0,
+                    true,
+                    "a number in (1, 100]",
+                )?;
+                positive("pursuer.near_optimal.observer_filter", g.observer_filter)?;
+                positive("pursuer.near_optimal.force_time_constant", g.force_time_constant)?;
+                in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.95, false, "a number in [0, 0.95]")
+            }
             PursuerKind::OpenLoop => {
                 let Some(tab) = &self.pursuer.schedule else {
                     return Err(err("pursuer.schedule", "missing", "a table {t, tau1, tau2} or pursuer.schedule_file"));
@@ -437,6 +470,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("open-loop-turn", "open-loop torques on μ = 0.3: accelerate, turn hard enough to slide, straighten"),
     ("classical", "Stage 1: the classical Homicidal Chauffeur, both players optimal (paper: 8.7 s)"),
     ("feedback", "Stage 2: the slipping robot on μ = 0.3 follows the guidance by I/O linearization (paper: 10.12 s)"),
+    ("near-optimal", "Stage 3: extremum seeking of the lateral traction in the curve on μ = 0.3 (paper: 6.8 s)"),
 ];
 
 fn describe(name: &str) -> String {
@@ -449,6 +483,7 @@ pub fn preset(name: &str) -> Option<Scenario> {
         "open-loop-turn" => Some(open_loop_turn()),
         "classical" => Some(classical()),
         "feedback" => Some(feedback()),
+        "near-optimal" => Some(near_optimal()),
         _ => None,
     }
 }
@@ -498,6 +533,17 @@ fn feedback() -> Scenario {
         evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0 },
         ..Scenario::default()
     }
+}
+
+/// Stage 3 (Section VI): as Stage 2, with the near-optimal pursuer and the paper's
+/// `F3r = −57 N` (right turn; mirrored for a left one); `λ` and `α` as in `NearOptimalGains`.
+fn near_optimal() -> Scenario {
+    let mut s = feedback();
+    s.name = "near-optimal".into();
+    s.description = describe("near-optimal");
+    s.pursuer.kind = PursuerKind::NearOptimal;
+    s.pursuer.near_optimal.f3_bound = Some(57.0);
+    s
 }
 
 #[cfg(test)]

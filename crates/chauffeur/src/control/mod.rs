@@ -3,8 +3,10 @@
 
 pub mod feedback;
 pub mod io_linearization;
+pub mod near_optimal;
 pub mod open_loop;
 
 pub use feedback::FeedbackPursuer;
 pub use io_linearization::IoGains;
+pub use near_optimal::{NearOptimalGains, NearOptimalPursuer};
 pub use open_loop::{OpenLoop, TorqueTable};

@@ -1,0 +1,356 @@
+//! The Stage 3 near-optimal pursuer (Section V): on curves, sliding-mode extremum seeking of the
+//! lateral traction with a sliding-mode speed loop, a sliding-mode lateral-traction observer and
+//! longitudinal force tracking by the wheel torques; on straights, Stage 2's linearizing law.
+//!
+//! # Lateral traction observer (V.C)
+//!
+//! From eq. (1), `I·rw·φ̈ + Iw·b·(θ̈1 − θ̈2) = (τ1 − τ2)·b − F3·rw·d` (eq. 22, exact), so
+//! `ζ = φ̇ + (Iw·b/(I·rw))·(θ̇1 − θ̇2)` obeys `I·rw·ζ̇ = (τ1 − τ2)·b − F3·rw·d` (eq. 23). The
+//! estimate `I·rw·ζ̂' = (τ1 − τ2)·b − V·rw·d` (eq. 24) with `V = −N·sgn(ζ − ζ̂)` (eq. 25) slides on
+//! `ζ̄ = ζ − ζ̂ = 0` when `N > |F3|`, where `V_eq = F3` (eq. 27), recovered by the low-pass filter
+//! `1/(Tf·s + 1)` (eq. 28). It uses only the measured `φ̇`, `θ̇i` and the torques it applied.
+//!
+//! *Sampled data.* Measured every `Δ`, `ζ̄` obeys `ζ̄k+1 = ζ̄k + (Δ·d/I)·(Vk − F3)`. A pure sign
+//! would chatter at `±N` every sample and leave an `N·Δ/Tf` ripple after the filter; instead `sgn`
+//! is realised as `sat(ζ̄/φb)` with the boundary layer `φb = 2·Δ·d·N/I`, which makes the discrete
+//! loop contract by ½ per sample and keeps the fixed point `V = F3` exactly (discrete-time sliding
+//! mode). `N` = [`NearOptimalGains::observer_gain`] × the model's lateral peak `μ·M·g`.
+//!
+//! # Extremum seeking of `F3` (V.A)
+//!
+//! With `e = F3 − F3r` (`F3r` an unreachable bound beyond the peak: `−|F3r|` in a right turn,
+//! `+|F3r|` in a left one), eqs. (7)–(10) give `ė = G·(A + B·u1) + ∂F3/∂t`,
+//! `G = (∂F3/∂sa)·v/(v² + η̇²)`, `B = −d·b/I`, `u1 = F1 − F2` and
+//! `A = −η̇·(F1 + F2)/(M·v) + F3·(1/M + d²/I) − φ̇·(v² + η̇² + d·φ̇·η̇)/v` (re-derived: the printed
+//! eq. 7 misplaces a bracket, ERRATA). The law `u1 = −B⁻¹·(Ā + γ·Φ(s))`,
+//! `s = e + λ∫e`, `Φ(s) = sgn sin(2πs/α)`, `γ = δA + N` makes `s` slide on `s = kα` (`G > 0`) or
+//! `(k + ½)α` (`G < 0`), where `ė = −λe`: `|F3|` climbs towards `|F3r|` until the gradient is too
+//! small for the sliding condition `|G|·N > λ|e|` (eq. 16), i.e. at the peak, around which the
+//! periodic switching then searches — without knowing where the peak is. `Ā` uses the measured
+//! `v`, `η̇`, `φ̇`, the observer's `F̂3` and the model's `F1 + F2`.
+//!
+//! *Gains.* `|ΔA| ≤ δA` bounds what `Ā` misses: mainly the observer's error (≤ 5 % of the peak,
+//! 2.5 N on μ = 0.3) times `1/M + d²/I` = 0.062 kg⁻¹, so `δA` = 0.15 m/s². `N` then sets the width
+//! of the region around the peak where (16) fails, `|∂F3/∂sa| < λ|e|·(v² + η̇²)/(v·N)`; near the
+//! peak `|e|` ≈ 7 N: with `N` = 0.25 m/s² the region is `|∂F3/∂sa| < 56 N/rad`, 7 % of the cornering
+//! stiffness. Larger `N` narrows it but `γ·|B⁻¹|` = 21 N of differential force already uses most of
+//! the 26 N the torque bound allows.
+//!
+//! *Hand-over.* A curve starts on Stage 2's yaw-rate law (`φ̇ref = ±v/R`), and the extremum
+//! seeking takes over once the observer's `F̂3` points into the turn with
+//! `|F̂3| ≥ ρ·min(|F3r|, M·v_r²/R)` ([`NearOptimalGains::handover`]); it hands back if `F̂3` ever
+//! points out of the turn. Started
+//! cold (`F3 ≈ 0`, `|e| = |F3r|`), the sliding condition needs twice the gain, the torque bound
+//! cannot give it, and with the lags of the observer and the force loop (≈ 5 ms) the switching
+//! can lock the turn the wrong way. No knowledge of the peak is involved.
+//!
+//! # Speed (V.B)
+//!
+//! `s = v − vr`, `u2 = F1 + F2 = −M·C̄ − M·k·sgn(s)` (sign corrected, ERRATA), `C = φ̇·(η̇ + d·φ̇)`
+//! measured, `k = δC + μs`: `δC` covers the force-tracking error over `M` (≈ 0.1 m/s²); `k` = 0.3.
+//!
+//! # Longitudinal force tracking (V.D, omitted by the paper)
+//!
+//! The desired forces are `F1d = (u2 + u1)/2`, `F2d = (u2 − u1)/2`. Each wheel's force, computed by
+//! the model from the measured slip, has `Ḟi = gi·τi + fi` (Stage 2's derivation). On the sliding
+//! surface `σi = Fi − Fid` the reaching law `σ̇i = −K·sat(σi/Φ)` with `Φ/K` =
+//! [`NearOptimalGains::force_time_constant`] (a boundary layer, linear inside), and the torque that
+//! delivers the mean force rate over the hold (as in Stage 2):
+//! `gi·τi = (Ḟi,des + fi)/φ(λiΔ) − fi`.
+//!
+//! *Infeasible requests.* When a torque exceeds the bound, **yaw gives way last**: the torque
+//! difference (the yaw moment the extremum seeking asks for) is kept, clipped only at `2·τmax`, and
+//! the common part (speed) is reduced until both torques fit. Losing the yaw moment would lose the
+//! lateral peak and risk a spin-out in the turn, whose shortening is the whole point of Stage 3; a
+//! speed deficit only costs time and even tightens the friction-limited radius `v²/(μg)`.
+
+use super::feedback::{HeadingHold, IoController, guided_reference};
+use super::io_linearization::{OutputDynamics, measured_state};
+use crate::frame::Point;
+use crate::guidance::Guidance;
+use crate::robot::{SlipRobot, Torques};
+use crate::sim::{Action, Measurement, Pursuer, Segment};
+use serde::{Deserialize, Serialize};
+
+/// Gains of the near-optimal pursuer (defaults: the paper's λ, α and our choices, module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NearOptimalGains {
+    /// `|F3r|`, N: the unreachable bound. `None`: 1.14 × the model's lateral peak `μ·M·g`
+    /// (the paper's 57 N on μ = 0.3 is 1.14 × 50 N).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub f3_bound: Option<f64>,
+    /// `λ` of the sliding surface, 1/s. Default 2 (paper: 0.5; module docs, "Gains").
+    pub lambda: f64,
+    /// `α`, the period of the switching function in `s`, N. `None`: `0.04·|F3r|` (2.3 N on
+    /// μ = 0.3; paper: 0.5; module docs, "Gains").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    /// `δA`, the bound of the unknown part of `A`, m/s². Default 0.05.
+    pub delta_a: f64,
+    /// `N` of the extremum seeking, m/s². `None`: from the sliding condition (16) at the curve
+    /// entry, `1.5·λ·|F3r|·v_r/Cα` with the model's cornering stiffness `Cα = B·C·D`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub esc_gain: Option<f64>,
+    /// `k` of the speed loop, m/s². Default 0.3.
+    pub speed_gain: f64,
+    /// Observer gain `N` as a multiple of the model's lateral peak (> 1). Default 1.5.
+    pub observer_gain: f64,
+    /// Observer filter time constant `Tf`, s. Default 5 ms.
+    pub observer_filter: f64,
+    /// Time constant of the force-tracking reaching law, s. Default 2 ms.
+    pub force_time_constant: f64,
+    /// Hand-over fraction `ρ`: a curve starts on Stage 2's yaw-rate law, and the extremum seeking
+    /// takes over once the observer's `F̂3` points into the turn with
+    /// `|F̂3| ≥ ρ·min(|F3r|, M·v_r²/R)` (the nominal turn's lateral force). Default 0.8.
+    pub handover: f64,
+}
+
+impl Default for NearOptimalGains {
+    fn default() -> Self {
+        Self {
+            f3_bound: None,
+            lambda: 2.0,
+            alpha: None,
+            delta_a: 0.05,
+            esc_gain: None,
+            speed_gain: 0.3,
+            observer_gain: 1.5,
+            observer_filter: 2e-3,
+            force_time_constant: 2e-3,
+            handover: 0.8,
+        }
+    }
+}
+
+impl NearOptimalGains {
+    /// `|F3r|` for a model: the given bound or 1.14 × its lateral peak.
+    pub fn f3_bound_for(&self, model: &SlipRobot) -> f64 {
+        self.f3_bound.unwrap_or(1.14 * model.lateral_peak())
+    }
+
+    /// `α` for a model: the given period or `0.04·|F3r|`.
+    pub fn alpha_for(&self, model: &SlipRobot) -> f64 {
+        self.alpha.unwrap_or(0.04 * self.f3_bound_for(model))
+    }
+
+    /// The lateral force `|F̂3|` at which the extremum seeking takes over, N.
+    pub fn handover_force(&self, model: &SlipRobot, speed: f64, turn_radius: f64) -> f64 {
+        let nominal = model.params.mass * speed * speed / turn_radius;
+        self.handover * self.f3_bound_for(model).min(nominal)
+    }
+
+    /// `N` for a model, desired speed and nominal turning radius: the given gain or the
+    /// sliding-condition rule (16) at the hand-over, `|e| = |F3r| − |F̂3|`, with a safety factor 1.5.
+    pub fn esc_gain_for(&self, model: &SlipRobot, speed: f64, turn_radius: f64) -> f64 {
+        let c_alpha = model.surface.lateral.stiffness(model.lateral_peak());
+        let e_entry = self.f3_bound_for(model) - self.handover_force(model, speed, turn_radius);
+        self.esc_gain.unwrap_or(1.5 * self.lambda * e_entry * speed.abs() / c_alpha)
+    }
+}
+
+/// The sliding-mode lateral traction observer (V.C).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TractionObserver {
+    gain: f64,
+    layer: f64,
+    filter: f64,
+    period: f64,
+    zeta_hat: Option<f64>,
+    v: f64,
+    estimate: f64,
+}
+
+impl TractionObserver {
+    /// An observer for `model`, sampled every `period`.
+    pub fn new(model: &SlipRobot, gains: &NearOptimalGains, period: f64) -> Self {
+        let p = &model.params;
+        let gain = gains.observer_gain * model.lateral_peak();
+        let layer = 2.0 * period * p.axle_offset * gain / p.yaw_inertia;
+        Self { gain, layer, filter: gains.observer_filter, period, zeta_hat: None, v: 0.0, estimate: 0.0 }
+    }
+
+    /// Updates with the measurement at a sample and the torques applied over the last period;
+    /// returns the filtered estimate of `F3`, N.
+    pub fn update(&mut self, model: &SlipRobot, m: &Measurement, applied: Torques) -> f64 {
+        let p = &model.params;
+        let [w1, w2] = m.wheel_spin.unwrap_or([0.0, 0.0]);
+        let zeta = m.yaw_rate + p.wheel_inertia * p.half_track / (p.yaw_inertia * p.wheel_radius) * (w1 - w2);
+        let zeta_hat = match self.zeta_hat {
+            None => zeta,
+            Some(z) => {
+                let drive = (applied.tau1 - applied.tau2) * p.half_track - self.v * p.wheel_radius * p.axle_offset;
+                z + self.period * drive / (p.yaw_inertia * p.wheel_radius)
+            }
+        };
+        self.v = -self.gain * ((zeta - zeta_hat) / self.layer).clamp(-1.0, 1.0);
+        self.zeta_hat = Some(zeta_hat);
+        let a = -(-self.period / self.filter).exp_m1();
+        self.estimate += a * (self.v - self.estimate);
+        self.estimate
+    }
+}
+
+/// Sliding-mode extremum seeking of the lateral traction on a curve (V.A).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ExtremumSeeking {
+    integral: f64,
+}
+
+impl ExtremumSeeking {
+    /// Restarts the integral (entering a curve).
+    pub fn reset(&mut self) {
+        self.integral = 0.0;
+    }
+
+    /// `u1 = F1 − F2`, N, for the turn direction `sign` (+1 left, −1 right).
+    #[allow(clippy::too_many_arguments)]
+    pub fn differential_force(
+        &mut self,
+        model: &SlipRobot,
+        g: &NearOptimalGains,
+        gamma: f64,
+        sign: f64,
+        f3_hat: f64,
+        od: &OutputDynamics,
+        eta_dot: f64,
+        f_sum: f64,
+        period: f64,
+    ) -> f64 {
+        let p = &model.params;
+        let f3r = sign * g.f3_bound_for(model);
+        let e = f3_hat - f3r;
+        self.integral += e * period;
+        let s = e + g.lambda * self.integral;
+        let phi = (std::f64::consts::TAU * s / g.alpha_for(model)).sin().signum();
+        let v = od.v.abs().max(p.slip_speed_epsilon).copysign(od.v);
+        let (m, i, d) = (p.mass, p.yaw_inertia, p.axle_offset);
+        let a_bar = -eta_dot * f_sum / (m * v) + f3_hat * (1.0 / m + d * d / i)
+            - od.r * (v * v + eta_dot * eta_dot + d * od.r * eta_dot) / v;
+        let b = -d * p.half_track / i;
+        -(a_bar + gamma * phi) / b
+    }
+}
+
+/// The torques that make the wheel forces track `(f1d, f2d)` (V.D), yaw kept first at the bound.
+pub fn force_tracking(
+    od: &OutputDynamics,
+    current: [f64; 2],
+    desired: [f64; 2],
+    tc: f64,
+    hold: f64,
+    limit: f64,
+) -> Torques {
+    let tau = |i: usize| {
+        let rate = (desired[i] - current[i]) / tc;
+        let x = od.wheel_rates[i] * hold;
+        let mean = if x < 1e-8 { 1.0 - 0.5 * x } else { -(-x).exp_m1() / x };
+        // `rate` is the whole mean force rate wanted: gi·τi = rate/φ(λiΔ) − fi.
+        (rate / mean - od.force_drift[i]) / od.gains[i]
+    };
+    allocate(tau(0), tau(1), limit)
+}
+
+/// Fits `(τ1, τ2)` in `±limit`, keeping the difference first (module docs).
+pub fn allocate(tau1: f64, tau2: f64, limit: f64) -> Torques {
+    let diff = (tau1 - tau2).clamp(-2.0 * limit, 2.0 * limit);
+    let room = limit - 0.5 * diff.abs();
+    let common = (0.5 * (tau1 + tau2)).clamp(-room, room);
+    Torques { tau1: common + 0.5 * diff, tau2: common - 0.5 * diff }
+}
+
+/// The near-optimal pursuer of Stage 3.
+#[derive(Debug, Clone)]
+pub struct NearOptimalPursuer {
+    /// Stage 2's law, for straight segments (its model is the controller's model).
+    pub straight: IoController,
+    /// Gains of the curve controllers.
+    pub gains: NearOptimalGains,
+    /// Guidance from the classical game.
+    pub guidance: Guidance,
+    /// Desired forward speed, m/s.
+    pub speed_ref: f64,
+    observer: TractionObserver,
+    esc: ExtremumSeeking,
+    hold: HeadingHold,
+    applied: Torques,
+    seeking: bool,
+}
+
+impl NearOptimalPursuer {
+    /// A pursuer from its parts.
+    pub fn new(straight: IoController, gains: NearOptimalGains, guidance: Guidance, speed_ref: f64) -> Self {
+        let observer = TractionObserver::new(&straight.model, &gains, straight.control_period);
+        Self {
+            straight,
+            gains,
+            guidance,
+            speed_ref,
+            observer,
+            esc: ExtremumSeeking::default(),
+            hold: HeadingHold::default(),
+            applied: Torques::default(),
+            seeking: false,
+        }
+    }
+}
+
+impl Pursuer<Torques> for NearOptimalPursuer {
+    fn act(&mut self, m: &Measurement, evader: Point) -> Action<Torques> {
+        let model = self.straight.model;
+        let f3_hat = self.observer.update(&model, m, self.applied);
+        let advice = self.guidance.advise(&m.pose, evader);
+        let r = self.guidance.game().turn_radius;
+        let (reference, segment) = guided_reference(&advice, m, self.speed_ref, r, &mut self.hold);
+        let seek = match (segment, advice.turn) {
+            (Segment::Curve, Some(turn)) => {
+                let into_turn = f3_hat * turn.sign();
+                // Start (or restart, if the turn has gone the wrong way) on the yaw-rate law.
+                let ready = into_turn >= self.gains.handover_force(&model, self.speed_ref, r);
+                let go = if self.seeking { into_turn > 0.0 } else { ready };
+                if go && !self.seeking {
+                    self.esc.reset();
+                }
+                go.then_some(turn)
+            }
+            _ => None,
+        };
+        self.seeking = seek.is_some();
+        let tau = match seek {
+            Some(turn) => {
+                let s = measured_state(m);
+                let od = OutputDynamics::at(&model, &s, self.straight.gains.gain_floor);
+                let c = model.contact(&s);
+                let f = [c.forces.f1, c.forces.f2];
+                let g = &self.gains;
+                let dt = self.straight.control_period;
+                let eta = c.kinematics.eta_dot;
+                let gamma = g.delta_a + g.esc_gain_for(&model, self.speed_ref, r);
+                let u1 = self.esc.differential_force(&model, g, gamma, turn.sign(), f3_hat, &od, eta, f[0] + f[1], dt);
+                let sv = od.v - self.speed_ref;
+                let c_bar = od.r * (eta + model.params.axle_offset * od.r);
+                let u2 = -model.params.mass * c_bar - model.params.mass * g.speed_gain * sv.signum();
+                let desired = [0.5 * (u2 + u1), 0.5 * (u2 - u1)];
+                force_tracking(&od, f, desired, g.force_time_constant, dt, self.straight.torque_limit)
+            }
+            _ => self.straight.torques(m, &reference),
+        };
+        self.applied = tau;
+        Action { input: tau, segment: Some(segment), f3_hat: Some(f3_hat) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn allocation_keeps_the_difference_and_respects_the_bound() {
+        let t = allocate(1.5, 0.2, 1.24);
+        assert!((t.tau1 - t.tau2 - 1.3).abs() < 1e-12 && t.tau1 <= 1.24 && t.tau2 >= -1.24);
+        let t = allocate(3.0, -3.0, 1.24);
+        assert_eq!((t.tau1, t.tau2), (1.24, -1.24));
+        let t = allocate(0.3, 0.1, 1.24);
+        assert_eq!((t.tau1, t.tau2), (0.3, 0.1));
+    }
+}
