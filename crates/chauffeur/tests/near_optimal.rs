@@ -1,0 +1,129 @@
+//! Stage 3: the near-optimal pursuer (issue 5).
+
+use chauffeur::game::solver::ValueFunction;
+use chauffeur::robot::SlipRobot;
+use chauffeur::run::{RunSummary, run_scenario, solve_game};
+use chauffeur::scenario::{PursuerKind, Scenario, preset};
+use chauffeur::sim::{Sample, Segment};
+use std::sync::{Arc, OnceLock};
+
+fn game() -> Arc<ValueFunction> {
+    static V: OnceLock<Arc<ValueFunction>> = OnceLock::new();
+    V.get_or_init(|| solve_game(&preset("near-optimal").unwrap()).unwrap()).clone()
+}
+
+fn run(s: &Scenario) -> (RunSummary, Vec<Sample>) {
+    let mut rows = Vec::new();
+    let r = run_scenario(s, Some(game()), &mut rows).unwrap();
+    (r, rows)
+}
+
+/// The near-optimal and feedback scenarios on surface μ (for μ ≠ 0.3 the bound follows the rule).
+fn on(mu: f64, kind: PursuerKind) -> Scenario {
+    let mut s = preset("near-optimal").unwrap();
+    s.surface.mu = mu;
+    if mu != 0.3 {
+        s.pursuer.near_optimal.f3_bound = None;
+    }
+    s.pursuer.kind = kind;
+    s
+}
+
+/// Rows of the first curve segment.
+fn first_curve(rows: &[Sample]) -> &[Sample] {
+    let a = rows.iter().position(|r| r.segment == Some(Segment::Curve)).expect("a curve");
+    let b = a + rows[a..].iter().position(|r| r.segment != Some(Segment::Curve)).unwrap_or(rows.len() - a);
+    &rows[a..b]
+}
+
+#[test]
+fn observer_estimate_converges_to_the_true_lateral_traction() {
+    let (_, rows) = run(&preset("near-optimal").unwrap());
+    let curve = first_curve(&rows);
+    let peak = SlipRobot::default().lateral_peak();
+    let t0 = curve[0].t;
+    // The estimate lags the force by the filter (Tf = 2 ms) plus one sample: compare with F3 two
+    // samples earlier.
+    let mut worst = 0.0f64;
+    for w in curve.windows(3).filter(|w| w[2].t >= t0 + 0.2) {
+        worst = worst.max((w[2].f3_hat.unwrap() - w[0].f3.unwrap()).abs());
+    }
+    assert!(worst < 0.05 * peak, "observer error {worst} N against 5 % of {peak} N");
+}
+
+#[test]
+fn lateral_traction_reaches_and_holds_the_peak_on_mu_0_3() {
+    let (_, rows) = run(&preset("near-optimal").unwrap());
+    let curve = first_curve(&rows);
+    let peak = SlipRobot::default().lateral_peak();
+    let reach = curve.iter().position(|r| r.f3.unwrap().abs() >= 0.9 * peak).expect("reaches 90 % of the peak");
+    let held = &curve[reach..];
+    let low = held.iter().map(|r| r.f3.unwrap().abs()).fold(f64::INFINITY, f64::min);
+    assert!(low >= 0.9 * peak, "after reaching, |F3| fell to {low} N (peak {peak} N)");
+    // Reached within the curve's first 2.5 s, not at its very end.
+    assert!(held.len() > 200 && curve[reach].t - curve[0].t < 2.5);
+}
+
+#[test]
+fn both_turn_directions_mirror() {
+    let mut a = preset("near-optimal").unwrap();
+    a.start.evader = [1.5, 3.0];
+    let mut b = a.clone();
+    b.start.evader = [-1.5, 3.0];
+    let (ra, rows_a) = run(&a);
+    let (rb, rows_b) = run(&b);
+    assert!((ra.capture_time.unwrap() - rb.capture_time.unwrap()).abs() < 1e-6);
+    for (p, q) in rows_a.iter().zip(&rows_b) {
+        assert!((p.px + q.px).abs() < 1e-6 && (p.py - q.py).abs() < 1e-6, "t = {}", p.t);
+        assert!((p.f3.unwrap() + q.f3.unwrap()).abs() < 1e-4 && (p.f3_hat.unwrap() + q.f3_hat.unwrap()).abs() < 1e-4);
+    }
+    // One of the two turns right, the other left, each with the lateral force into its turn.
+    let (ca, cb) = (first_curve(&rows_a), first_curve(&rows_b));
+    assert!(ca[ca.len() / 2].f3.unwrap() * cb[cb.len() / 2].f3.unwrap() < 0.0);
+}
+
+#[test]
+fn captures_on_every_surface_faster_than_stage_2_within_the_torque_bound() {
+    for mu in [0.2, 0.3, 0.5, 0.7, 1.0] {
+        let (esc, rows) = run(&on(mu, PursuerKind::NearOptimal));
+        let (fb, _) = run(&on(mu, PursuerKind::Feedback));
+        let (t_esc, t_fb) = (esc.capture_time.expect("captured"), fb.capture_time.expect("captured"));
+        let worst = rows.iter().map(|x| x.tau1.unwrap().abs().max(x.tau2.unwrap().abs())).fold(0.0, f64::max);
+        assert!(worst <= 1.24, "μ = {mu}: torque {worst}");
+        if mu == 0.2 {
+            // On μ = 0.2 the nominal turn is already at the friction limit (v²/(μg) = 2.04 m > R):
+            // both pursuers turn at the peak, and the extremum seeking's slower approach costs a
+            // little (measured +1.6 %). Within 3 %.
+            assert!(t_esc < 1.03 * t_fb, "μ = {mu}: {t_esc} vs {t_fb}");
+        } else {
+            assert!(t_esc < t_fb, "μ = {mu}: near-optimal {t_esc} s, feedback {t_fb} s");
+        }
+    }
+}
+
+#[test]
+fn on_high_friction_the_torque_bound_not_traction_limits_the_turn() {
+    // Holding the peak F3 needs the yaw moment F3·d from the wheels: |F1 − F2| = |F3|·d/b, which
+    // the bound (2·1.24/0.095 = 26 N) gives up to |F3| = 133 N, below the peak on μ = 1 (167 N).
+    let ratio = |mu: f64| {
+        let (_, rows) = run(&on(mu, PursuerKind::NearOptimal));
+        let mut m = SlipRobot::default();
+        m.surface.mu = mu;
+        let c = first_curve(&rows);
+        let f = c.iter().map(|r| r.f3.unwrap().abs()).fold(0.0, f64::max) / m.lateral_peak();
+        let sat = c.iter().filter(|r| r.tau1.unwrap().abs().max(r.tau2.unwrap().abs()) >= 1.2399).count() as f64;
+        (f, sat / c.len() as f64)
+    };
+    let (f_low, _) = ratio(0.3);
+    let (f_high, sat_high) = ratio(1.0);
+    // Measured: 50 % of the peak with the torques at the bound 48 % of the curve.
+    assert!(f_low > 0.98, "μ = 0.3 reaches the peak: {f_low}");
+    assert!(f_high < 0.85 && sat_high > 0.3, "μ = 1.0: {f_high} of the peak, saturated {sat_high}");
+}
+
+#[test]
+fn near_optimal_beats_classical_which_beats_feedback() {
+    let t = |name: &str| run(&preset(name).unwrap()).0.capture_time.unwrap();
+    let (no, cl, fb) = (t("near-optimal"), t("classical"), t("feedback"));
+    assert!(no < cl && cl < fb, "near-optimal {no}, classical {cl}, feedback {fb}");
+}
