@@ -5,6 +5,7 @@ mod commands;
 mod figures;
 mod input;
 mod output;
+mod paper;
 mod runs;
 mod value_cmd;
 
@@ -22,6 +23,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Reproduce the paper: Table I, Figures 1 and 3–10, report.html, sensitivity table.
+    #[command(after_help = "Examples:\n  chauffeur reproduce\n  chauffeur reproduce --out /tmp/paper")]
+    Reproduce {
+        /// Output folder.
+        #[arg(long, default_value = "out/paper")]
+        out: PathBuf,
+    },
     /// Run a scenario (a preset name or a TOML file) and write its outputs.
     #[command(
         after_help = "Examples:\n  chauffeur run open-loop-turn --out out/turn\n  chauffeur scenario open-loop-turn > my.toml && chauffeur run my.toml --out out/my"
@@ -75,6 +83,7 @@ pub enum Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Reproduce { out } => paper::reproduce(&out),
         Command::Run { scenario, out } => runs::run(&scenario, &out),
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
         Command::Value(a) => value_cmd::value(&a),

@@ -100,7 +100,7 @@ pub fn execute(scenario: Scenario, value: Option<Arc<ValueFunction>>) -> Result<
 
 /// The Stage 1 (kinematic, optimal) run from the same start with the same game, for comparison.
 pub fn classical_counterpart(run: &RunOutput) -> Result<Option<RunOutput>, Failure> {
-    if !matches!(run.scenario.pursuer.kind, PursuerKind::Feedback) {
+    if !matches!(run.scenario.pursuer.kind, PursuerKind::Feedback | PursuerKind::NearOptimal) {
         return Ok(None);
     }
     let mut s = run.scenario.clone();
@@ -129,6 +129,9 @@ pub fn write_run(dir: &Path, run: &RunOutput) -> Result<(), Failure> {
     let (stem, title) = paths_figure_name(&run.scenario);
     let fig = paths_figure(&title, &run.scenario, &run.samples, reference.as_ref().map(|r| r.samples.as_slice()));
     fig.save(dir, stem).map_err(runtime)?;
+    if run.scenario.pursuer.kind == PursuerKind::NearOptimal {
+        crate::paper::write_stage3_figures(dir, run)?;
+    }
     Ok(())
 }
 

@@ -179,3 +179,59 @@ fn value_command_writes_a_readable_grid() {
     assert!(stderr(&o).contains("evader_speed"));
     assert!(!tmp.path().join("bad").exists());
 }
+
+#[test]
+fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("paper");
+    let o = chauffeur(&["reproduce", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("Table I"));
+    let figures = [
+        "fig1_paths",
+        "fig3_traction",
+        "fig4_paths",
+        "fig5_paths",
+        "fig6_lateral_traction",
+        "fig7_speed",
+        "fig8_lateral_slip_velocity",
+        "fig9_wheel_spin",
+        "fig10_torques",
+    ];
+    for f in figures {
+        let png = std::fs::read(out.join(format!("{f}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}.png");
+        let svg = std::fs::read_to_string(out.join(format!("{f}.svg"))).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap_or_else(|e| panic!("{f}.svg is not XML: {e}"));
+        assert_eq!(doc.root_element().tag_name().name(), "svg");
+    }
+    for stage in ["stage1_classical", "stage2_feedback", "stage3_near_optimal"] {
+        let d = out.join(stage);
+        let mut r = csv::Reader::from_path(d.join("trajectory.csv")).unwrap();
+        assert_eq!(r.headers().unwrap().len(), 23);
+        assert!(r.records().all(|x| x.is_ok()));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["captured"], true, "{stage}");
+    }
+    let mut r = csv::Reader::from_path(out.join("table1.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let t = |preset: &str| rows.iter().find(|x| &x[1] == preset).unwrap()[3].parse::<f64>().unwrap();
+    let (cl, fb, no) = (t("classical"), t("feedback"), t("near-optimal"));
+    assert!(no < cl && cl < fb, "Table I order: near-optimal {no} < classical {cl} < feedback {fb}");
+    assert!(std::fs::read_to_string(out.join("table1.md")).unwrap().contains("| Near-optimal P-E | 6.8 |"));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+    for external in ["http://", "https://", "<link", "<script", "src=\"/", "url("] {
+        assert!(!html.contains(external), "report.html references an external resource: {external}");
+    }
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), figures.len());
+    // The sensitivity table: a row per pursuer, a column per surface and per model mismatch.
+    let sens = std::fs::read_to_string(out.join("sensitivity.md")).unwrap();
+    for pursuer in ["| classical |", "| feedback |", "| near-optimal |"] {
+        let row = sens.lines().find(|l| l.starts_with(pursuer)).unwrap_or_else(|| panic!("no row {pursuer}"));
+        assert_eq!(row.matches('|').count(), 9, "{row}");
+    }
+    assert!(html.contains("Sensitivity"));
+}
