@@ -24,7 +24,7 @@ pub fn curve_window(samples: &[Sample]) -> Option<(f64, f64)> {
     Some((samples[a].t, b.map(|k| samples[k].t).unwrap_or(samples[samples.len() - 1].t)))
 }
 
-fn window<'a>(samples: &'a [Sample], w: (f64, f64)) -> impl Iterator<Item = &'a Sample> {
+fn window(samples: &[Sample], w: (f64, f64)) -> impl Iterator<Item = &Sample> {
     samples.iter().filter(move |s| s.t >= w.0 && s.t <= w.1)
 }
 
