@@ -350,7 +350,8 @@ mod tests {
         assert!((t.tau1 - t.tau2 - 1.3).abs() < 1e-12 && t.tau1 <= 1.24 && t.tau2 >= -1.24);
         let t = allocate(3.0, -3.0, 1.24);
         assert_eq!((t.tau1, t.tau2), (1.24, -1.24));
+        // Feasible requests pass unchanged (to round-off of the sum/difference split).
         let t = allocate(0.3, 0.1, 1.24);
-        assert_eq!((t.tau1, t.tau2), (0.3, 0.1));
+        assert!((t.tau1 - 0.3).abs() < 1e-15 && (t.tau2 - 0.1).abs() < 1e-15);
     }
 }
