@@ -7,6 +7,7 @@ mod input;
 mod output;
 mod paper;
 mod runs;
+mod sweep;
 mod value_cmd;
 
 use clap::{Parser, Subcommand};
@@ -55,6 +56,12 @@ enum Command {
         after_help = "Examples:\n  chauffeur value --out out/value\n  chauffeur value --w2 0.7 --accuracy coarse --out out/v07\n  chauffeur value --at=-1,0 --out out/value   # T at the paper's start with an error estimate"
     )]
     Value(value_cmd::ValueArgs),
+    /// Run a study: a base scenario with parameters varied by dotted keys, in parallel.
+    #[command(after_help = "Examples:\n  chauffeur sweep examples/mu_speed_ratio.toml --out out/study\n  chauffeur sweep study.toml --out out/study --resume\n  chauffeur sweep study.toml --shard 3/8 --out out/part3   # one part of a job array")]
+    Sweep(sweep::SweepArgs),
+    /// Join the results files of a sharded sweep.
+    #[command(after_help = "Example:\n  chauffeur merge out/part*/results.csv --out out/study/results.csv")]
+    Merge(sweep::MergeArgs),
     /// Draw a figure that needs no run.
     #[command(after_help = "Examples:\n  chauffeur plot traction --out out/fig3")]
     Plot {
@@ -87,6 +94,8 @@ fn main() -> ExitCode {
         Command::Run { scenario, out } => runs::run(&scenario, &out),
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
         Command::Value(a) => value_cmd::value(&a),
+        Command::Sweep(a) => sweep::sweep(&a),
+        Command::Merge(a) => sweep::merge(&a),
         Command::Plot { what: PlotKind::Traction, out } => commands::plot_traction(&out),
     };
     match result {

@@ -161,9 +161,6 @@ pub fn reproduce(out: &Path) -> Result<(), Failure> {
         for mu in mus {
             let mut s = base.clone();
             s.surface.mu = mu;
-            if mu != 0.3 {
-                s.pursuer.near_optimal.f3_bound = None;
-            }
             jobs.push((format!("{}/mu={mu}", base.name), s));
         }
         if base.pursuer.kind != PursuerKind::Classical {

@@ -151,3 +151,43 @@ pub fn run_scenario(
         }
     }
 }
+
+/// A recorder that keeps only the figures a sweep reports: the peak lateral traction over the
+/// traction peak, and the time the torques spend at their bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunStats {
+    lateral_peak: f64,
+    torque_limit: f64,
+    period: f64,
+    /// Largest `|F3|` over the plant's lateral peak `μ·(Fz,1 + Fz,2)` (0 for a kinematic run).
+    pub peak_traction_ratio: f64,
+    /// Time with a torque at its bound, s.
+    pub saturation_time: f64,
+}
+
+impl RunStats {
+    /// Stats for a scenario's plant.
+    pub fn for_scenario(s: &Scenario) -> Self {
+        let model = SlipRobot::new(s.robot, s.surface);
+        Self {
+            lateral_peak: model.lateral_peak(),
+            torque_limit: s.pursuer.torque_limit,
+            period: s.numerics.control_period,
+            peak_traction_ratio: 0.0,
+            saturation_time: 0.0,
+        }
+    }
+}
+
+impl Recorder for RunStats {
+    fn record(&mut self, s: &crate::sim::Sample) {
+        if let Some(f3) = s.f3 {
+            self.peak_traction_ratio = self.peak_traction_ratio.max(f3.abs() / self.lateral_peak);
+        }
+        if let (Some(a), Some(b)) = (s.tau1, s.tau2)
+            && a.abs().max(b.abs()) >= self.torque_limit * (1.0 - 1e-9)
+        {
+            self.saturation_time += self.period;
+        }
+    }
+}

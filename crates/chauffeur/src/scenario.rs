@@ -535,14 +535,14 @@ fn feedback() -> Scenario {
     }
 }
 
-/// Stage 3 (Section VI): as Stage 2, with the near-optimal pursuer and the paper's
-/// `F3r = −57 N` (right turn; mirrored for a left one); `λ` and `α` as in `NearOptimalGains`.
+/// Stage 3 (Section VI): as Stage 2, with the near-optimal pursuer; `|F3r|` by the rule
+/// 1.14·μ·M·g, which gives the paper's 57 N on μ = 0.3 (57.03 N) and scales with the surface;
+/// `λ` and `α` as in `NearOptimalGains`.
 fn near_optimal() -> Scenario {
     let mut s = feedback();
     s.name = "near-optimal".into();
     s.description = describe("near-optimal");
     s.pursuer.kind = PursuerKind::NearOptimal;
-    s.pursuer.near_optimal.f3_bound = Some(57.0);
     s
 }
 

@@ -18,13 +18,10 @@ fn run(s: &Scenario) -> (RunSummary, Vec<Sample>) {
     (r, rows)
 }
 
-/// The near-optimal and feedback scenarios on surface μ (for μ ≠ 0.3 the bound follows the rule).
+/// The preset's scenario on surface μ with the given pursuer.
 fn on(mu: f64, kind: PursuerKind) -> Scenario {
     let mut s = preset("near-optimal").unwrap();
     s.surface.mu = mu;
-    if mu != 0.3 {
-        s.pursuer.near_optimal.f3_bound = None;
-    }
     s.pursuer.kind = kind;
     s
 }
