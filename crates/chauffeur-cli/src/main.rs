@@ -6,6 +6,7 @@ mod figures;
 mod input;
 mod output;
 mod paper;
+mod region;
 mod runs;
 mod sweep;
 mod value_cmd;
@@ -59,6 +60,10 @@ enum Command {
     /// Run a study: a base scenario with parameters varied by dotted keys, in parallel.
     #[command(after_help = "Examples:\n  chauffeur sweep examples/mu_speed_ratio.toml --out out/study\n  chauffeur sweep study.toml --out out/study --resume\n  chauffeur sweep study.toml --shard 3/8 --out out/part3   # one part of a job array")]
     Sweep(sweep::SweepArgs),
+    /// Map the capture time from a grid of evader starts in the pursuer's frame, over the classical
+    /// game's iso-time contours (region.csv, region.svg/png).
+    #[command(after_help = "Examples:\n  chauffeur region --pursuer near-optimal --mu 0.3 --out out/region\n  chauffeur region --pursuer feedback --mu 0.2 --nodes 41 --out out/region-fb")]
+    Region(region::RegionArgs),
     /// Join the results files of a sharded sweep.
     #[command(after_help = "Example:\n  chauffeur merge out/part*/results.csv --out out/study/results.csv")]
     Merge(sweep::MergeArgs),
@@ -95,6 +100,7 @@ fn main() -> ExitCode {
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
         Command::Value(a) => value_cmd::value(&a),
         Command::Sweep(a) => sweep::sweep(&a),
+        Command::Region(a) => region::region(&a),
         Command::Merge(a) => sweep::merge(&a),
         Command::Plot { what: PlotKind::Traction, out } => commands::plot_traction(&out),
     };
