@@ -67,21 +67,23 @@ enum Command {
     /// Join the results files of a sharded sweep.
     #[command(after_help = "Example:\n  chauffeur merge out/part*/results.csv --out out/study/results.csv")]
     Merge(sweep::MergeArgs),
-    /// Draw a figure that needs no run.
-    #[command(after_help = "Examples:\n  chauffeur plot traction --out out/fig3")]
-    Plot {
-        /// What to draw: `traction` (Fig. 3, lateral traction against slip angle).
-        what: PlotKind,
+    /// Draw a figure: Fig. 3, or a sweep's results.
+    #[command(subcommand)]
+    Plot(PlotCommand),
+}
+
+#[derive(Subcommand)]
+enum PlotCommand {
+    /// Fig. 3: lateral traction against slip angle for μ = 0.7 and 0.3.
+    #[command(after_help = "Example:\n  chauffeur plot traction --out out/fig3")]
+    Traction {
         /// Output folder.
         #[arg(long, default_value = "out/plot")]
         out: PathBuf,
     },
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum PlotKind {
-    /// Fig. 3: lateral traction against slip angle for μ = 0.7 and 0.3.
-    Traction,
+    /// A sweep's results.csv as curves.
+    #[command(after_help = "Example:\n  chauffeur plot results out/study/results.csv --x surface.mu --series pursuer.kind --out out/study")]
+    Results(sweep::PlotResultsArgs),
 }
 
 /// A failure and its exit code: 2 for bad input, 1 for anything else.
@@ -102,7 +104,8 @@ fn main() -> ExitCode {
         Command::Sweep(a) => sweep::sweep(&a),
         Command::Region(a) => region::region(&a),
         Command::Merge(a) => sweep::merge(&a),
-        Command::Plot { what: PlotKind::Traction, out } => commands::plot_traction(&out),
+        Command::Plot(PlotCommand::Traction { out }) => commands::plot_traction(&out),
+        Command::Plot(PlotCommand::Results(a)) => sweep::plot_results(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -113,7 +113,10 @@ impl Vary {
             (0..r.count)
                 .map(|i| {
                     let w = if r.count == 1 { 0.0 } else { i as f64 / (r.count - 1) as f64 };
-                    toml::Value::Float(r.start + w * (r.stop - r.start))
+                    // Rounded to 12 significant digits: 0.6, not 0.6000000000000001, in the results.
+                    let x = r.start + w * (r.stop - r.start);
+                    let scale = 10f64.powi(11 - x.abs().max(1e-300).log10().floor() as i32);
+                    toml::Value::Float(if x == 0.0 { 0.0 } else { (x * scale).round() / scale })
                 })
                 .collect()
         } else {
@@ -437,5 +440,60 @@ pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
     }
     write_sorted(&a.out, &header, &rows).map_err(runtime)?;
     println!("merged {} runs from {} files into {}", rows.len(), a.parts.len(), a.out.display());
+    Ok(())
+}
+
+/// Options of `chauffeur plot results`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlotResultsArgs {
+    /// A sweep's results.csv.
+    pub results: PathBuf,
+    /// Column for the x axis (a varied key).
+    #[arg(long)]
+    pub x: String,
+    /// Column for the y axis.
+    #[arg(long, default_value = "capture_time")]
+    pub y: String,
+    /// Columns whose values make separate curves (repeatable).
+    #[arg(long)]
+    pub series: Vec<String>,
+    /// Output folder (results.svg, results.png).
+    #[arg(long, default_value = "out/sweep")]
+    pub out: PathBuf,
+}
+
+/// `chauffeur plot results`: one curve per combination of the `--series` columns; runs that did
+/// not capture leave a gap.
+pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
+    use crate::figures::{Chart, Series, Stroke, palette};
+    let (header, rows) = read_results(&a.results).map_err(Failure::Input)?;
+    let col = |name: &str| {
+        header.iter().position(|h| h == name).ok_or_else(|| {
+            Failure::Input(format!("{}: no column `{name}` (columns: {})", a.results.display(), header.join(", ")))
+        })
+    };
+    let (ix, iy) = (col(&a.x)?, col(&a.y)?);
+    let groups: Vec<usize> = a.series.iter().map(|s| col(s)).collect::<Result<_, _>>()?;
+    let mut curves: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for r in rows.values() {
+        let short = |h: &str| h.rsplit('.').next().unwrap_or(h).to_string();
+        let label = groups.iter().map(|&g| format!("{} = {}", short(&header[g]), r[g])).collect::<Vec<_>>().join(", ");
+        let (Ok(x), y) = (r[ix].parse::<f64>(), r[iy].parse::<f64>().unwrap_or(f64::NAN)) else { continue };
+        curves.entry(label).or_default().push((x, y));
+    }
+    let colors = [palette::BLUE, palette::RED, palette::GREEN, palette::ORANGE, palette::GREY];
+    let strokes = [Stroke::Solid, Stroke::Dashed, Stroke::Points];
+    let mut chart = Chart::new(format!("{} against {}", a.y, a.x), a.x.clone(), format!("{} (SI units)", a.y));
+    for (k, (label, mut pts)) in curves.into_iter().enumerate() {
+        pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+        chart = chart.with(Series::new(label, pts, colors[k % colors.len()], strokes[(k / colors.len()) % strokes.len()]));
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| runtime(e.to_string()))?;
+    let staged = crate::output::OutputDir::new(&a.out.join(".plot")).map_err(runtime)?;
+    chart.save(staged.path(), "results").map_err(runtime)?;
+    for f in ["results.svg", "results.png"] {
+        std::fs::rename(staged.path().join(f), a.out.join(f)).map_err(|e| runtime(e.to_string()))?;
+    }
+    println!("figure written to {}", a.out.join("results.svg").display());
     Ok(())
 }
