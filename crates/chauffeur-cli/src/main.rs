@@ -58,11 +58,15 @@ enum Command {
     )]
     Value(value_cmd::ValueArgs),
     /// Run a study: a base scenario with parameters varied by dotted keys, in parallel.
-    #[command(after_help = "Examples:\n  chauffeur sweep examples/mu_speed_ratio.toml --out out/study\n  chauffeur sweep study.toml --out out/study --resume\n  chauffeur sweep study.toml --shard 3/8 --out out/part3   # one part of a job array")]
+    #[command(
+        after_help = "Examples:\n  chauffeur sweep examples/mu_speed_ratio.toml --out out/study\n  chauffeur sweep study.toml --out out/study --resume\n  chauffeur sweep study.toml --shard 3/8 --out out/part3   # one part of a job array"
+    )]
     Sweep(sweep::SweepArgs),
     /// Map the capture time from a grid of evader starts in the pursuer's frame, over the classical
     /// game's iso-time contours (region.csv, region.svg/png).
-    #[command(after_help = "Examples:\n  chauffeur region --pursuer near-optimal --mu 0.3 --out out/region\n  chauffeur region --pursuer feedback --mu 0.2 --nodes 41 --out out/region-fb")]
+    #[command(
+        after_help = "Examples:\n  chauffeur region --pursuer near-optimal --mu 0.3 --out out/region\n  chauffeur region --pursuer feedback --mu 0.2 --nodes 41 --out out/region-fb"
+    )]
     Region(region::RegionArgs),
     /// Join the results files of a sharded sweep.
     #[command(after_help = "Example:\n  chauffeur merge out/part*/results.csv --out out/study/results.csv")]
@@ -82,7 +86,9 @@ enum PlotCommand {
         out: PathBuf,
     },
     /// A sweep's results.csv as curves.
-    #[command(after_help = "Example:\n  chauffeur plot results out/study/results.csv --x surface.mu --series pursuer.kind --out out/study")]
+    #[command(
+        after_help = "Example:\n  chauffeur plot results out/study/results.csv --x surface.mu --series pursuer.kind --out out/study"
+    )]
     Results(sweep::PlotResultsArgs),
 }
 

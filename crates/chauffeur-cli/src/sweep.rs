@@ -108,7 +108,10 @@ impl Vary {
             v.clone()
         } else if let Some(r) = &self.range {
             if r.count == 0 || !r.start.is_finite() || !r.stop.is_finite() {
-                return Err(format!("vary `{k}`: range needs finite start and stop and count ≥ 1 (count = {})", r.count));
+                return Err(format!(
+                    "vary `{k}`: range needs finite start and stop and count ≥ 1 (count = {})",
+                    r.count
+                ));
             }
             (0..r.count)
                 .map(|i| {
@@ -125,15 +128,21 @@ impl Vary {
             let (Some(lo), Some(hi)) = (lo, hi) else {
                 return Err(format!("vary `{k}`: random.low and random.high must be numbers or arrays of numbers"));
             };
-            if lo.len() != hi.len() || r.count == 0 || lo.iter().zip(&hi).any(|(a, b)| !(a.is_finite() && b.is_finite() && a <= b)) {
+            if lo.len() != hi.len()
+                || r.count == 0
+                || lo.iter().zip(&hi).any(|(a, b)| !(a.is_finite() && b.is_finite() && a <= b))
+            {
                 return Err(format!("vary `{k}`: random needs low ≤ high of equal shape and count ≥ 1"));
             }
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(r.seed);
             let scalar = matches!(r.low, toml::Value::Float(_) | toml::Value::Integer(_));
             (0..r.count)
                 .map(|_| {
-                    let p: Vec<toml::Value> =
-                        lo.iter().zip(&hi).map(|(a, b)| toml::Value::Float(a + (b - a) * rng.random::<f64>())).collect();
+                    let p: Vec<toml::Value> = lo
+                        .iter()
+                        .zip(&hi)
+                        .map(|(a, b)| toml::Value::Float(a + (b - a) * rng.random::<f64>()))
+                        .collect();
                     if scalar { p[0].clone() } else { toml::Value::Array(p) }
                 })
                 .collect()
@@ -150,7 +159,8 @@ fn set_key(root: &mut toml::Value, key: &str, value: toml::Value) -> Result<(), 
     let mut cur = root;
     let parts: Vec<&str> = key.split('.').collect();
     for (i, p) in parts.iter().enumerate() {
-        let table = cur.as_table_mut().ok_or_else(|| format!("key `{key}`: `{}` is not a table", parts[..i].join(".")))?;
+        let table =
+            cur.as_table_mut().ok_or_else(|| format!("key `{key}`: `{}` is not a table", parts[..i].join(".")))?;
         if i + 1 == parts.len() {
             table.insert(p.to_string(), value);
             return Ok(());
@@ -193,7 +203,12 @@ pub fn plan(study_path: &Path) -> Result<(Study, Vec<Job>), String> {
         Combine::Zip => {
             let n = axes[0].len();
             if let Some((v, a)) = study.vary.iter().zip(&axes).find(|(_, a)| a.len() != n) {
-                return Err(format!("vary `{}`: {} values, but zip needs {n} like `{}`", v.key, a.len(), study.vary[0].key));
+                return Err(format!(
+                    "vary `{}`: {} values, but zip needs {n} like `{}`",
+                    v.key,
+                    a.len(),
+                    study.vary[0].key
+                ));
             }
             (0..n).map(|i| axes.iter().map(|a| a[i].clone()).collect()).collect()
         }
@@ -280,7 +295,8 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 
 /// Reads a results file: header and rows keyed by index.
 fn read_results(path: &Path) -> Result<(Vec<String>, BTreeMap<usize, Vec<String>>), String> {
-    let mut r = csv::ReaderBuilder::new().flexible(false).from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut r =
+        csv::ReaderBuilder::new().flexible(false).from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let header: Vec<String> = r.headers().map_err(|e| e.to_string())?.iter().map(String::from).collect();
     if header.first().map(String::as_str) != Some("index") {
         return Err(format!("{}: not a sweep results file (first column must be `index`)", path.display()));
@@ -346,7 +362,10 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     if a.resume && path.exists() {
         let (h, rows) = read_results(&path).map_err(Failure::Input)?;
         if h != header {
-            return Err(Failure::Input(format!("{}: its columns do not match this study; cannot resume", path.display())));
+            return Err(Failure::Input(format!(
+                "{}: its columns do not match this study; cannot resume",
+                path.display()
+            )));
         }
         done = rows;
     }
@@ -357,17 +376,23 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
         Some(n) => pending.into_iter().take(n).collect(),
         None => pending,
     };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build().map_err(|e| runtime(e.to_string()))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| runtime(e.to_string()))?;
     // Solve each distinct game once, up front.
-    let keys: BTreeSet<String> = pending.iter().filter(|j| j.scenario.needs_game()).map(|j| game_key(&j.scenario)).collect();
-    let firsts: Vec<&Job> = keys.iter().filter_map(|k| pending.iter().find(|j| &game_key(&j.scenario) == k).copied()).collect();
+    let keys: BTreeSet<String> =
+        pending.iter().filter(|j| j.scenario.needs_game()).map(|j| game_key(&j.scenario)).collect();
+    let firsts: Vec<&Job> =
+        keys.iter().filter_map(|k| pending.iter().find(|j| &game_key(&j.scenario) == k).copied()).collect();
     if !firsts.is_empty() {
         eprintln!("solving {} classical game(s)…", firsts.len());
     }
-    let games: HashMap<String, Arc<ValueFunction>> = pool.install(|| {
-        firsts.iter().map(|j| solve_game(&j.scenario).map(|v| (game_key(&j.scenario), v))).collect::<Result<_, _>>()
-    })
-    .map_err(|e| Failure::Input(e.to_string()))?;
+    let games: HashMap<String, Arc<ValueFunction>> = pool
+        .install(|| {
+            firsts.iter().map(|j| solve_game(&j.scenario).map(|v| (game_key(&j.scenario), v))).collect::<Result<_, _>>()
+        })
+        .map_err(|e| Failure::Input(e.to_string()))?;
     let bar = ProgressBar::new(pending.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, {eta} left")
@@ -422,7 +447,11 @@ pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
         let (h, r) = read_results(p).map_err(Failure::Input)?;
         match &header {
             Some(h0) if *h0 != h => {
-                return Err(Failure::Input(format!("{}: its columns differ from {}", p.display(), a.parts[0].display())));
+                return Err(Failure::Input(format!(
+                    "{}: its columns differ from {}",
+                    p.display(),
+                    a.parts[0].display()
+                )));
             }
             _ => header = Some(h),
         }
@@ -486,7 +515,8 @@ pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     let mut chart = Chart::new(format!("{} against {}", a.y, a.x), a.x.clone(), format!("{} (SI units)", a.y));
     for (k, (label, mut pts)) in curves.into_iter().enumerate() {
         pts.sort_by(|p, q| p.0.total_cmp(&q.0));
-        chart = chart.with(Series::new(label, pts, colors[k % colors.len()], strokes[(k / colors.len()) % strokes.len()]));
+        chart =
+            chart.with(Series::new(label, pts, colors[k % colors.len()], strokes[(k / colors.len()) % strokes.len()]));
     }
     std::fs::create_dir_all(&a.out).map_err(|e| runtime(e.to_string()))?;
     let staged = crate::output::OutputDir::new(&a.out.join(".plot")).map_err(runtime)?;

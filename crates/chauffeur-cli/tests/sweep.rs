@@ -51,7 +51,12 @@ fn results_do_not_depend_on_threads_interruption_or_sharding() {
     let two = sweep(&s, &tmp.path().join("t2"), &["--threads", "2"]);
     assert_eq!(one, two, "1 and 2 threads");
     assert_eq!(one.lines().count(), 13, "a header and 12 runs");
-    assert!(one.lines().next().unwrap().starts_with("index,pursuer.kind,surface.mu,start.evader[0],start.evader[1],solver.nodes,captured"));
+    assert!(
+        one.lines()
+            .next()
+            .unwrap()
+            .starts_with("index,pursuer.kind,surface.mu,start.evader[0],start.evader[1],solver.nodes,captured")
+    );
     // Interrupted after 5 runs (and a row cut in half, as a kill mid-write leaves it), then resumed.
     let r = tmp.path().join("resumed");
     sweep(&s, &r, &["--stop-after", "5"]);
@@ -95,7 +100,10 @@ fn refused(text: &str, must_name: &[&str]) {
 fn bad_studies_are_refused_before_any_run_naming_the_key() {
     refused("base = \"feedback\"\n[[vary]]\nkee = \"surface.mu\"\nvalues = [0.3]\n", &["kee"]);
     refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.muu\"\nvalues = [0.3]\n", &["muu"]);
-    refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nrange = { start = 0.2, stop = 0.5, count = 0 }\n", &["surface.mu", "count"]);
+    refused(
+        "base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nrange = { start = 0.2, stop = 0.5, count = 0 }\n",
+        &["surface.mu", "count"],
+    );
     refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = []\n", &["surface.mu", "empty"]);
     refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [\"ice\"]\n", &["surface.mu", "string"]);
     refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [3.0]\n", &["surface.mu", "(0, 2]"]);
