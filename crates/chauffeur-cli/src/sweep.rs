@@ -293,8 +293,11 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     if k >= 1 && k <= n { Ok((k, n)) } else { Err(bad()) }
 }
 
+/// Rows of a results file keyed by run index.
+type Rows = BTreeMap<usize, Vec<String>>;
+
 /// Reads a results file: header and rows keyed by index.
-fn read_results(path: &Path) -> Result<(Vec<String>, BTreeMap<usize, Vec<String>>), String> {
+fn read_results(path: &Path) -> Result<(Vec<String>, Rows), String> {
     let mut r =
         csv::ReaderBuilder::new().flexible(false).from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let header: Vec<String> = r.headers().map_err(|e| e.to_string())?.iter().map(String::from).collect();
