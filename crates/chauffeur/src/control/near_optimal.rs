@@ -29,6 +29,11 @@
 //! periodic switching then searches — without knowing where the peak is. `Ā` uses the measured
 //! `v`, `η̇`, `φ̇`, the observer's `F̂3` and the model's `F1 + F2`.
 //!
+//! *Sampled data.* Both signs of this controller are realised with thin boundary layers:
+//! `Φ(s) = sat(sin(2πs/α)/0.2)` and the speed loop's `sat(s/0.01 m/s)`. With pure signs sampled at
+//! 1 ms the loops chatter across their surfaces every sample and the capture time varied by
+//! several milliseconds with the control period and with 0.05 % changes of `F3r`.
+//!
 //! *Gains.* `|ΔA| ≤ δA` bounds what `Ā` misses: mainly the observer's error (≤ 5 % of the peak,
 //! 2.5 N on μ = 0.3) times `1/M + d²/I` = 0.062 kg⁻¹, so `δA` = 0.15 m/s². `N` then sets the width
 //! of the region around the peak where (16) fails, `|∂F3/∂sa| < λ|e|·(v² + η̇²)/(v·N)`; near the
@@ -71,6 +76,17 @@ use crate::guidance::Guidance;
 use crate::robot::{SlipRobot, Torques};
 use crate::sim::{Action, Measurement, Pursuer, Segment};
 use serde::{Deserialize, Serialize};
+
+/// Boundary layer of the speed loop's sign, m/s: `sgn(s)` is realised as `sat(s/φv)`, so the
+/// speed loop does not chatter at the sampling rate (which made the capture time depend on the
+/// control period at the millisecond level).
+const SPEED_LAYER: f64 = 0.01;
+
+/// Boundary layer of the periodic switching function: `Φ(s) = sat(sin(2πs/α)/δ)` with δ = 0.2,
+/// a sign everywhere but within ±3 % of α around each switching surface. Sampled at 1 ms the pure
+/// sign chatters across the surfaces every sample and the capture time then depends on the
+/// control period by several milliseconds.
+const SWITCH_LAYER: f64 = 0.2;
 
 /// Gains of the near-optimal pursuer (defaults: the paper's λ, α and our choices, module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -222,7 +238,7 @@ impl ExtremumSeeking {
         let e = f3_hat - f3r;
         self.integral += e * period;
         let s = e + g.lambda * self.integral;
-        let phi = (std::f64::consts::TAU * s / g.alpha_for(model)).sin().signum();
+        let phi = ((std::f64::consts::TAU * s / g.alpha_for(model)).sin() / SWITCH_LAYER).clamp(-1.0, 1.0);
         let v = od.v.abs().max(p.slip_speed_epsilon).copysign(od.v);
         let (m, i, d) = (p.mass, p.yaw_inertia, p.axle_offset);
         let a_bar = -eta_dot * f_sum / (m * v) + f3_hat * (1.0 / m + d * d / i)
@@ -329,7 +345,8 @@ impl Pursuer<Torques> for NearOptimalPursuer {
                 let u1 = self.esc.differential_force(&model, g, gamma, turn.sign(), f3_hat, &od, eta, f[0] + f[1], dt);
                 let sv = od.v - self.speed_ref;
                 let c_bar = od.r * (eta + model.params.axle_offset * od.r);
-                let u2 = -model.params.mass * c_bar - model.params.mass * g.speed_gain * sv.signum();
+                let u2 =
+                    -model.params.mass * c_bar - model.params.mass * g.speed_gain * (sv / SPEED_LAYER).clamp(-1.0, 1.0);
                 let desired = [0.5 * (u2 + u1), 0.5 * (u2 - u1)];
                 force_tracking(&od, f, desired, g.force_time_constant, dt, self.straight.torque_limit)
             }

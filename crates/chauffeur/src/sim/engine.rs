@@ -278,7 +278,8 @@ pub fn simulate<V: Vehicle>(
             if !state.is_finite() {
                 return finish(Outcome::Diverged(tj + h), tj + h, dist, min_distance, state, e_new);
             }
-            let d_new = vehicle.pose(&state).position.distance(e_new);
+            let p = vehicle.pose(&state).position;
+            let d_new = ((p.x - e_new.x).powi(2) + (p.y - e_new.y).powi(2)).sqrt();
             min_distance = min_distance.min(d_new);
             if d_new <= l {
                 let frac = ((dist - l) / (dist - d_new)).clamp(0.0, 1.0);

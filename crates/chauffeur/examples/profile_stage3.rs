@@ -1,0 +1,31 @@
+//! Times a 10-second Stage 3 run and its parts (for BENCHMARKS.md; not a benchmark harness).
+//!
+//! `cargo run --release -p chauffeur --example profile_stage3`
+
+use chauffeur::frame::{Point, Pose};
+use chauffeur::run::{run_scenario, solve_game};
+use chauffeur::scenario::preset;
+use std::time::Instant;
+
+fn main() {
+    let mut s = preset("near-optimal").unwrap();
+    s.start.evader = [0.0, -6.0];
+    s.game.time_limit = 10.0;
+    s.numerics.plant_step = 5e-4;
+    let value = solve_game(&s).unwrap();
+    let t0 = Instant::now();
+    let n: usize = std::env::var("RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(20);
+    for _ in 0..n {
+        run_scenario(&s, Some(value.clone()), &mut ()).unwrap();
+    }
+    println!("near-optimal 10 s run: {:.2} ms", t0.elapsed().as_secs_f64() * 1e3 / n as f64);
+    let g = chauffeur::run::guidance(&s, value.clone());
+    let t0 = Instant::now();
+    let mut acc = 0.0;
+    for k in 0..100_000 {
+        let a =
+            g.advise(&Pose { position: Point::new(0.0, 0.0), heading: 0.3 }, Point::new(-1.0 - 1e-5 * k as f64, 0.7));
+        acc += a.play.turn;
+    }
+    println!("guidance advice: {:.0} ns ({acc})", t0.elapsed().as_secs_f64() * 1e9 / 1e5);
+}
