@@ -1,21 +1,16 @@
 //! Stage 2: the input–output linearizing pursuer (issue 4).
 
+mod common;
+
+use common::run;
+
 use chauffeur::control::IoGains;
 use chauffeur::control::feedback::{IoController, Reference};
 use chauffeur::evader::FixedHeading;
 use chauffeur::frame::Point;
-use chauffeur::game::solver::ValueFunction;
 use chauffeur::robot::{RobotState, SlipRobot, Torques};
-use chauffeur::run::{run_scenario, solve_game};
-use chauffeur::scenario::{Scenario, preset};
+use chauffeur::scenario::preset;
 use chauffeur::sim::{Action, Measurement, Pursuer, Sample, SimulationSettings, SlipPlant, simulate};
-use std::sync::{Arc, OnceLock};
-
-/// The paper's game, solved once (the guidance of every run here).
-fn game() -> Arc<ValueFunction> {
-    static V: OnceLock<Arc<ValueFunction>> = OnceLock::new();
-    V.get_or_init(|| solve_game(&preset("feedback").unwrap()).unwrap()).clone()
-}
 
 struct Fixed(IoController, Reference);
 
@@ -107,12 +102,6 @@ fn straight_heading_follows_the_designed_third_order_error_dynamics() {
     assert!(max_e < 0.003 * 0.25, "heading deviates from the closed form by {max_e}");
 }
 
-fn run(s: &Scenario) -> (chauffeur::run::RunSummary, Vec<Sample>) {
-    let mut rows = Vec::new();
-    let r = run_scenario(s, Some(game()), &mut rows).unwrap();
-    (r, rows)
-}
-
 #[test]
 fn captures_on_every_surface_within_the_torque_bound() {
     for mu in [0.2, 0.3, 0.5, 0.7, 1.0] {
@@ -136,19 +125,5 @@ fn feedback_is_slower_than_the_classical_pursuer() {
 
 #[test]
 fn mirrored_start_gives_the_mirrored_run() {
-    // The evader ahead and to the right of the pursuer, and its mirror image (off the dispersal line,
-    // where the right-turn convention would break the symmetry).
-    let mut a = preset("feedback").unwrap();
-    a.start.evader = [1.5, 3.0];
-    let mut b = a.clone();
-    b.start.evader = [-1.5, 3.0];
-    let (ra, rows_a) = run(&a);
-    let (rb, rows_b) = run(&b);
-    assert!((ra.capture_time.unwrap() - rb.capture_time.unwrap()).abs() < 1e-6);
-    for (p, q) in rows_a.iter().zip(&rows_b) {
-        // Mirror about the y axis: x and φ − π/2 flip, the wheels swap.
-        assert!((p.px + q.px).abs() < 1e-6 && (p.py - q.py).abs() < 1e-6, "t = {}", p.t);
-        assert!((p.tau1.unwrap() - q.tau2.unwrap()).abs() < 1e-6);
-        assert!((p.f3.unwrap() + q.f3.unwrap()).abs() < 1e-4);
-    }
+    common::mirrored_runs("feedback");
 }

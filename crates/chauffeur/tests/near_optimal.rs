@@ -1,22 +1,12 @@
 //! Stage 3: the near-optimal pursuer (issue 5).
 
-use chauffeur::game::solver::ValueFunction;
+mod common;
+
+use common::run;
+
 use chauffeur::robot::SlipRobot;
-use chauffeur::run::{RunSummary, run_scenario, solve_game};
 use chauffeur::scenario::{PursuerKind, Scenario, preset};
 use chauffeur::sim::{Sample, Segment};
-use std::sync::{Arc, OnceLock};
-
-fn game() -> Arc<ValueFunction> {
-    static V: OnceLock<Arc<ValueFunction>> = OnceLock::new();
-    V.get_or_init(|| solve_game(&preset("near-optimal").unwrap()).unwrap()).clone()
-}
-
-fn run(s: &Scenario) -> (RunSummary, Vec<Sample>) {
-    let mut rows = Vec::new();
-    let r = run_scenario(s, Some(game()), &mut rows).unwrap();
-    (r, rows)
-}
 
 /// The preset's scenario on surface μ with the given pursuer.
 fn on(mu: f64, kind: PursuerKind) -> Scenario {
@@ -63,17 +53,7 @@ fn lateral_traction_reaches_and_holds_the_peak_on_mu_0_3() {
 
 #[test]
 fn both_turn_directions_mirror() {
-    let mut a = preset("near-optimal").unwrap();
-    a.start.evader = [1.5, 3.0];
-    let mut b = a.clone();
-    b.start.evader = [-1.5, 3.0];
-    let (ra, rows_a) = run(&a);
-    let (rb, rows_b) = run(&b);
-    assert!((ra.capture_time.unwrap() - rb.capture_time.unwrap()).abs() < 1e-6);
-    for (p, q) in rows_a.iter().zip(&rows_b) {
-        assert!((p.px + q.px).abs() < 1e-6 && (p.py - q.py).abs() < 1e-6, "t = {}", p.t);
-        assert!((p.f3.unwrap() + q.f3.unwrap()).abs() < 1e-4 && (p.f3_hat.unwrap() + q.f3_hat.unwrap()).abs() < 1e-4);
-    }
+    let (rows_a, rows_b) = common::mirrored_runs("near-optimal");
     // One of the two turns right, the other left, each with the lateral force into its turn.
     let (ca, cb) = (first_curve(&rows_a), first_curve(&rows_b));
     assert!(ca[ca.len() / 2].f3.unwrap() * cb[cb.len() / 2].f3.unwrap() < 0.0);
