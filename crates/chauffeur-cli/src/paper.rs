@@ -173,7 +173,8 @@ pub fn reproduce(out: &Path) -> Result<(), Failure> {
             }
         }
     }
-    let results: Vec<(String, Option<f64>)> = std::thread::scope(|sc| {
+    type Outcome = (String, Option<f64>, f64, f64);
+    let results: Vec<Outcome> = std::thread::scope(|sc| {
         let chunks: Vec<Vec<(String, Scenario)>> = jobs.chunks(jobs.len().div_ceil(2)).map(|c| c.to_vec()).collect();
         let handles: Vec<_> = chunks
             .into_iter()
@@ -183,8 +184,26 @@ pub fn reproduce(out: &Path) -> Result<(), Failure> {
                     chunk
                         .into_iter()
                         .map(|(k, s)| {
-                            let t = execute(s, Some(v.clone())).ok().and_then(|r| r.summary.capture_time);
-                            (k, t)
+                            let peak = SlipRobot::new(s.robot, s.surface).lateral_peak();
+                            let (limit, dt) = (s.pursuer.torque_limit, s.numerics.control_period);
+                            match execute(s, Some(v.clone())) {
+                                Ok(r) => {
+                                    let rows = &r.samples;
+                                    let ratio =
+                                        rows.iter().filter_map(|x| x.f3).fold(0.0, |m: f64, f| m.max(f.abs())) / peak;
+                                    let sat = rows
+                                        .iter()
+                                        .filter(|x| {
+                                            x.tau1
+                                                .zip(x.tau2)
+                                                .is_some_and(|(a, b)| a.abs().max(b.abs()) >= limit * (1.0 - 1e-9))
+                                        })
+                                        .count() as f64
+                                        * dt;
+                                    (k, r.summary.capture_time, ratio, sat)
+                                }
+                                Err(_) => (k, None, 0.0, 0.0),
+                            }
                         })
                         .collect::<Vec<_>>()
                 })
@@ -193,6 +212,7 @@ pub fn reproduce(out: &Path) -> Result<(), Failure> {
         handles.into_iter().flat_map(|h| h.join().unwrap_or_default()).collect()
     });
     let lookup = |k: &str| results.iter().find(|r| r.0 == k).and_then(|r| r.1);
+    let stats = |k: &str| results.iter().find(|r| r.0 == k).map(|r| (r.2, r.3)).unwrap_or((0.0, 0.0));
     println!("[5/5] sensitivity: {} runs", results.len());
 
     let dir = OutputDir::new(out).map_err(runtime)?;
@@ -292,7 +312,21 @@ pub fn reproduce(out: &Path) -> Result<(), Failure> {
         sens.push('\n');
     }
     std::fs::write(p.join("sensitivity.md"), &sens).map_err(|e| runtime(e.to_string()))?;
-    write_report(p, &md, &sens, &[&classical, &feedback, &near])?;
+    // Stage 3 across surfaces: where the torque bound rather than traction limits the turn.
+    let mut limits = String::from(
+        "| μ | near-optimal capture (s) | feedback capture (s) | peak ratio max F3 / (μ·M·g), near-optimal | time at the torque bound, near-optimal (s) |\n|---|---|---|---|---|\n",
+    );
+    for mu in mus {
+        let (ratio, sat) = stats(&format!("near-optimal/mu={mu}"));
+        let _ = writeln!(
+            limits,
+            "| {mu} | {} | {} | {ratio:.2} | {sat:.2} |",
+            cell(lookup(&format!("near-optimal/mu={mu}"))),
+            cell(lookup(&format!("feedback/mu={mu}")))
+        );
+    }
+    std::fs::write(p.join("stage3_limits.md"), &limits).map_err(|e| runtime(e.to_string()))?;
+    write_report(p, &md, &sens, &limits, &[&classical, &feedback, &near])?;
     let target = dir.commit().map_err(runtime)?;
     println!("\nTable I (capture times)\n\n{md}\nSensitivity (capture time, s)\n\n{sens}");
     println!("outputs in {} ({:.1} s)", target.display(), t0.elapsed().as_secs_f64());
@@ -317,7 +351,7 @@ const ACCOUNTS: [&str; 3] = [
     "Our Stage 3 captures in 7.58 s against the paper's 6.8 s: it turns at the traction peak (≈ 50 N, turning radius ≈ 1.4 m against the game's 2 m) after a hand-over from the yaw-rate law, but the extremum seeking climbs to the peak exponentially (λ = 2), and the paper's own λ = 0.5 would climb more slowly still. With the paper's λ and α at our 1 ms sampling (and before our hand-over and boundary layers) the search did not find the peak; at 0.1 ms it did, in 9.9 s. The paper's 6.8 s may come from a larger effective turn-in or a different start.",
 ];
 
-fn write_report(p: &Path, table: &str, sens: &str, runs: &[&RunOutput; 3]) -> Result<(), Failure> {
+fn write_report(p: &Path, table: &str, sens: &str, limits: &str, runs: &[&RunOutput; 3]) -> Result<(), Failure> {
     let md_to_html = |md: &str| {
         let mut h = String::from("<table>\n");
         for (i, line) in md.lines().filter(|l| l.starts_with('|') && !l.starts_with("|---")).enumerate() {
@@ -344,6 +378,8 @@ fn write_report(p: &Path, table: &str, sens: &str, runs: &[&RunOutput; 3]) -> Re
     html.push_str(CHOICES);
     html.push_str("<h2>Sensitivity: capture time (s) by surface and by model mismatch</h2>\n<p>The plant's μ varies across the columns; in the last two the plant is on μ = 0.3 and the controller's model believes μ is 20 % lower or higher.</p>\n");
     html.push_str(&md_to_html(sens));
+    html.push_str("<h2>Stage 3 across surfaces: traction or torque bound?</h2>\n<p>Holding the lateral peak needs the yaw moment F3·d from the wheels, |F1 − F2| = |F3|·d/b; the torque bound gives at most 2·1.24/0.095 = 26 N of differential force, enough for |F3| up to 133 N. Up to μ = 0.7 the extremum seeking reaches the traction peak; on μ = 1 it stays near 60 % of it with the torques at their bound for more than a second: there the bound, not traction, limits the turn. On μ = 0.2 the game's 2 m turning radius is already friction-limited, and the feedback pursuer, which drifts beyond the peak at the commanded yaw rate, is slightly faster.</p>\n");
+    html.push_str(&md_to_html(limits));
     html.push_str("<h2>Figures</h2>\n");
     for stem in [
         "fig1_paths",

@@ -28,6 +28,7 @@ fn open_loop_run(c: &mut Criterion) {
         capture_radius: 0.5,
         time_limit: 10.0,
         evader_speed: 0.0,
+        integrator: Default::default(),
     };
     let mut g = c.benchmark_group("open_loop");
     g.sample_size(20);

@@ -3,6 +3,7 @@
 
 use chauffeur::run::{run_scenario, solve_game};
 use chauffeur::scenario::preset;
+use chauffeur::sim::Integrator;
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn stage3(c: &mut Criterion) {
@@ -13,9 +14,14 @@ fn stage3(c: &mut Criterion) {
     let value = solve_game(&s).unwrap();
     let mut g = c.benchmark_group("stage3");
     g.sample_size(20);
-    for (name, plant_step) in [("run_10s_default_steps", 1e-4), ("run_10s_plant_step_0.5ms", 5e-4)] {
+    for (name, plant_step, integrator) in [
+        ("run_10s_default_steps", 1e-4, Integrator::Rk4),
+        ("run_10s_plant_step_0.5ms", 5e-4, Integrator::Rk4),
+        ("run_10s_etdrk4_1ms", 1e-3, Integrator::Etdrk4),
+    ] {
         let mut s = s.clone();
         s.numerics.plant_step = plant_step;
+        s.numerics.integrator = integrator;
         g.bench_function(name, |b| b.iter(|| run_scenario(&s, Some(value.clone()), &mut ()).unwrap()));
     }
     g.finish();

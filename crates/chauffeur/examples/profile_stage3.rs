@@ -11,7 +11,9 @@ fn main() {
     let mut s = preset("near-optimal").unwrap();
     s.start.evader = [0.0, -6.0];
     s.game.time_limit = 10.0;
-    s.numerics.plant_step = 5e-4;
+    s.numerics.plant_step = 1e-3;
+    s.numerics.integrator = chauffeur::sim::Integrator::Etdrk4;
+    s.solver.nodes = std::env::var("NODES").ok().and_then(|v| v.parse().ok()).unwrap_or(401);
     let value = solve_game(&s).unwrap();
     let t0 = Instant::now();
     let n: usize = std::env::var("RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(20);

@@ -107,6 +107,12 @@ impl AxleGeometry {
     /// and the yaw rate.
     pub fn kinematics(&self, phi: f64, vx: f64, vy: f64, phidot: f64) -> WheelKinematics {
         let (u, w) = to_body(phi, vx, vy);
+        self.kinematics_body(u, w, phidot)
+    }
+
+    /// The same from the body-frame velocity `(u, w)` of `Pc`.
+    #[inline]
+    pub fn kinematics_body(&self, u: f64, w: f64, phidot: f64) -> WheelKinematics {
         WheelKinematics {
             v1: u + self.half_track * phidot,
             v2: u - self.half_track * phidot,

@@ -101,6 +101,7 @@ pub fn play_out(guidance: &Guidance, z0: [f64; 2], control_period: f64, time_lim
         capture_radius: g.capture_radius,
         time_limit,
         evader_speed: g.evader_speed,
+        integrator: Default::default(),
     };
     let mut rows = Vec::new();
     let mut pursuer = ClassicalPursuer(guidance.clone());

@@ -252,17 +252,25 @@ impl SlipRobot {
 
     /// Kinematics, slips and forces at a state.
     pub fn contact(&self, s: &RobotState) -> Contact {
-        let kinematics = self.params.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
+        self.contact_with(s, s.phi.sin_cos())
+    }
+
+    /// [`SlipRobot::contact`] with `(sin φ, cos φ)` already at hand.
+    #[inline]
+    fn contact_with(&self, s: &RobotState, (sin, cos): (f64, f64)) -> Contact {
+        let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
+        let kinematics = self.params.geometry().kinematics_body(u, w, s.phidot);
         let slip = self.slip(&kinematics, s.omega1, s.omega2);
         Contact { kinematics, slip, forces: self.forces(&slip) }
     }
 
     /// Time derivative of the state under held torques (eqs. 1.1–1.2), with the contact used.
+    #[inline]
     pub fn derivative_with_contact(&self, s: &RobotState, tau: Torques) -> (RobotState, Contact) {
-        let c = self.contact(s);
+        let (sin, cos) = s.phi.sin_cos();
+        let c = self.contact_with(s, (sin, cos));
         let p = &self.params;
         let Forces { f1, f2, f3 } = c.forces;
-        let (sin, cos) = s.phi.sin_cos();
         let d = RobotState {
             x: s.vx,
             y: s.vy,
@@ -294,6 +302,35 @@ impl SlipRobot {
         let cy = self.surface.lateral.stiffness(self.lateral_peak()).abs();
         let r2 = p.wheel_radius * p.wheel_radius;
         cx * (r2 / p.wheel_inertia + 2.0 / p.mass) / vmin
+            + cy * (1.0 / p.mass + p.axle_offset * p.axle_offset / p.yaw_inertia) / slip_divisor(k.v, eps)
+    }
+
+    /// The wheel-spin modes' rates `λi = ki·rw²/(Iw·D(vi))`, s⁻¹, with `ki` the longitudinal
+    /// slope at the current slip (negative beyond the peak, where the mode grows).
+    pub fn wheel_spin_rates(&self, s: &RobotState) -> [f64; 2] {
+        let p = &self.params;
+        let c = self.contact(s);
+        let dw = self.wheel_peak();
+        let eps = p.slip_speed_epsilon;
+        let lon = &self.surface.longitudinal;
+        let rate = |sr: f64, v: f64| {
+            lon.slope(sr, dw) * p.wheel_radius * p.wheel_radius / (p.wheel_inertia * slip_divisor(v, eps))
+        };
+        [rate(c.slip.sr1, c.kinematics.v1), rate(c.slip.sr2, c.kinematics.v2)]
+    }
+
+    /// What remains stiff once the wheel-spin diagonal is integrated exactly (ETDRK4), s⁻¹: the
+    /// body's own traction modes `B·C·D·(2/M)/D(v)` and the lateral one, plus the wheel–body
+    /// coupling, whose eigenvalues are `±B·C·D·rw·√(2/(Iw·M))/D(v)` (≈ 2·10² s⁻¹ at 2 m/s).
+    pub fn explicit_stiffness_bound(&self, s: &RobotState) -> f64 {
+        let p = &self.params;
+        let k = p.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
+        let eps = p.slip_speed_epsilon;
+        let vmin = slip_divisor(k.v1.abs().min(k.v2.abs()), eps);
+        let cx = self.surface.longitudinal.stiffness(self.wheel_peak()).abs();
+        let cy = self.surface.lateral.stiffness(self.lateral_peak()).abs();
+        let coupling = cx * p.wheel_radius * (2.0 / (p.wheel_inertia * p.mass)).sqrt();
+        (cx * 2.0 / p.mass + coupling) / vmin
             + cy * (1.0 / p.mass + p.axle_offset * p.axle_offset / p.yaw_inertia) / slip_divisor(k.v, eps)
     }
 

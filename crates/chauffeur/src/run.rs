@@ -20,6 +20,7 @@ pub fn settings(s: &Scenario) -> SimulationSettings {
         capture_radius: s.game.capture_radius,
         time_limit: s.game.time_limit,
         evader_speed: s.evader.speed,
+        integrator: s.numerics.integrator,
     }
 }
 

@@ -236,11 +236,15 @@ pub struct Numerics {
     /// Largest RK4 plant substep `h`, s (> 0, `Δ` a whole multiple of it). Default 0.1 ms. The
     /// engine takes smaller substeps where the wheel-spin modes need them (see `sim::engine`).
     pub plant_step: f64,
+    /// Plant integrator: `"rk4"` (default) or `"etdrk4"` (the wheel-spin modes integrated
+    /// exactly: converged with `plant_step` = the control period, ≈ 3× faster; see
+    /// BENCHMARKS.md).
+    pub integrator: crate::sim::Integrator,
 }
 
 impl Default for Numerics {
     fn default() -> Self {
-        Self { control_period: 1e-3, plant_step: 1e-4 }
+        Self { control_period: 1e-3, plant_step: 1e-4, integrator: crate::sim::Integrator::Rk4 }
     }
 }
 

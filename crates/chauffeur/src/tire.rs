@@ -58,9 +58,11 @@ impl MagicFormula {
     }
 
     /// The inner argument `z(S) = B·S + E·(atan(B·S) − B·S)`.
+    #[inline]
     fn z(&self, s: f64) -> f64 {
         let bs = self.b * s;
-        bs + self.e * (bs.atan() - bs)
+        // E = 0 (the default longitudinal shape) needs no second arctangent.
+        if self.e == 0.0 { bs } else { bs + self.e * (bs.atan() - bs) }
     }
 
     /// `dz/dS`.

@@ -24,3 +24,22 @@ fn halving_both_steps_moves_every_capture_time_by_less_than_a_millisecond() {
         assert!((full - half).abs() < tol, "{name}: {full} s vs {half} s with both steps halved");
     }
 }
+
+#[test]
+fn the_exponential_integrator_is_converged_at_one_step_per_control_period() {
+    // Issue 7's criterion for the fast setting: ETDRK4 with plant step = control period = 1 ms,
+    // against a run with both steps 4× smaller. Measured: 0.3 ms (near-optimal and feedback).
+    use chauffeur::sim::Integrator;
+    let value = solve_game(&preset("classical").unwrap()).unwrap();
+    for name in ["feedback", "near-optimal"] {
+        let t = |step: f64| {
+            let mut s = preset(name).unwrap();
+            s.numerics.integrator = Integrator::Etdrk4;
+            s.numerics.control_period = step;
+            s.numerics.plant_step = step;
+            run_scenario(&s, Some(value.clone()), &mut ()).unwrap().capture_time.unwrap()
+        };
+        let (coarse, fine) = (t(1e-3), t(2.5e-4));
+        assert!((coarse - fine).abs() < 1e-3, "{name}: {coarse} s vs {fine} s with 4× smaller steps");
+    }
+}

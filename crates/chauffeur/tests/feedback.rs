@@ -33,6 +33,7 @@ fn track(reference: Reference, x0: RobotState, t_end: f64) -> Vec<Sample> {
         capture_radius: 0.1,
         time_limit: t_end,
         evader_speed: 0.0,
+        integrator: Default::default(),
     };
     let mut rows = Vec::new();
     let far = Point::new(1e4, 1e4);

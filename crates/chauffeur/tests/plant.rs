@@ -12,7 +12,14 @@ fn plant() -> SlipPlant {
 }
 
 fn settings(time_limit: f64) -> SimulationSettings {
-    SimulationSettings { control_period: 1e-3, plant_step: 1e-4, capture_radius: 0.5, time_limit, evader_speed: 0.0 }
+    SimulationSettings {
+        control_period: 1e-3,
+        plant_step: 1e-4,
+        capture_radius: 0.5,
+        time_limit,
+        evader_speed: 0.0,
+        integrator: Default::default(),
+    }
 }
 
 fn table(t: &[f64], tau1: &[f64], tau2: &[f64]) -> TorqueTable {

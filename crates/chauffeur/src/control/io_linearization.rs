@@ -126,6 +126,8 @@ pub struct OutputDynamics {
     pub wheel_rates: [f64; 2],
     /// The model's lateral traction `F3`, N.
     pub f3: f64,
+    /// The model's kinematics, slips and forces at the state.
+    pub contact: crate::robot::Contact,
 }
 
 impl OutputDynamics {
@@ -171,6 +173,7 @@ impl OutputDynamics {
             force_drift: [f1d, f2d],
             wheel_rates: [l1, l2],
             f3,
+            contact: c,
         }
     }
 

@@ -336,7 +336,7 @@ impl Pursuer<Torques> for NearOptimalPursuer {
             Some(turn) => {
                 let s = measured_state(m);
                 let od = OutputDynamics::at(&model, &s, self.straight.gains.gain_floor);
-                let c = model.contact(&s);
+                let c = od.contact;
                 let f = [c.forces.f1, c.forces.f2];
                 let g = &self.gains;
                 let dt = self.straight.control_period;

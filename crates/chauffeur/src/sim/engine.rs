@@ -13,6 +13,10 @@
 //! below, the capture instant is located inside the substep by linear interpolation of the
 //! distance (error `O(h²)`, far below a microsecond at the default steps).
 //!
+//! With [`Integrator::Etdrk4`] each substep is an exponential RK4 step that integrates the
+//! vehicle's stiff diagonal modes (the wheel spins) exactly, and the substep count only has to
+//! keep the remaining explicit part stable.
+//!
 //! The controller never sees the plant's state or forces directly: it gets a [`Measurement`],
 //! built by the vehicle from its state, which has no force fields.
 
@@ -95,6 +99,15 @@ pub trait Vehicle {
     fn stiffness_bound(&self, _state: &Self::State) -> f64 {
         0.0
     }
+    /// One exponential (ETDRK4) step with the vehicle's stiff diagonal rates, if it has any, and
+    /// the stiffness bound left for the explicit part; `None`: the vehicle has no stiff diagonal.
+    fn exponential_step(&self, _state: &Self::State, _input: &Self::Input, _h: f64) -> Option<Self::State> {
+        None
+    }
+    /// The stiffness bound of what an exponential step treats explicitly, s⁻¹.
+    fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
+        self.stiffness_bound(state)
+    }
     /// Fills the body's columns of a trajectory row.
     fn fill_sample(&self, state: &Self::State, input: &Self::Input, row: &mut Sample);
 }
@@ -147,6 +160,11 @@ pub struct Sample {
 pub trait Recorder {
     /// Called once per control sample.
     fn record(&mut self, sample: &Sample);
+    /// Whether it reads the vehicle's columns (forces, slips, …); if not, the loop skips computing
+    /// them.
+    fn needs_vehicle_columns(&self) -> bool {
+        true
+    }
 }
 
 impl Recorder for Vec<Sample> {
@@ -157,6 +175,10 @@ impl Recorder for Vec<Sample> {
 
 impl Recorder for () {
     fn record(&mut self, _sample: &Sample) {}
+
+    fn needs_vehicle_columns(&self) -> bool {
+        false
+    }
 }
 
 /// Timing and game settings of a run.
@@ -172,6 +194,20 @@ pub struct SimulationSettings {
     pub time_limit: f64,
     /// Evader speed `w2`, m/s.
     pub evader_speed: f64,
+    /// The plant integrator.
+    pub integrator: Integrator,
+}
+
+/// The plant integrator of the sampled-data loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// Classical RK4 (substeps shrink where the wheel-spin modes are stiff).
+    #[default]
+    Rk4,
+    /// Exponential time-differencing RK4 with the wheel-spin modes' rates: the stiff modes are
+    /// integrated exactly, so a substep can be as long as the control period.
+    Etdrk4,
 }
 
 /// How a run ended.
@@ -261,17 +297,24 @@ pub fn simulate<V: Vehicle>(
             f3_hat: action.f3_hat,
             ..Default::default()
         };
-        vehicle.fill_sample(&state, &input, &mut row);
+        if recorder.needs_vehicle_columns() {
+            vehicle.fill_sample(&state, &input, &mut row);
+        }
         recorder.record(&row);
 
-        let lambda = vehicle.stiffness_bound(&state);
+        let exponential = settings.integrator == Integrator::Etdrk4;
+        let lambda =
+            if exponential { vehicle.explicit_stiffness_bound(&state) } else { vehicle.stiffness_bound(&state) };
         let stiff_substeps = (dt * lambda / STABILITY_BUDGET).ceil();
         let n = if stiff_substeps.is_finite() { base_substeps.max(stiff_substeps as u64) } else { base_substeps };
         let h = dt / n as f64;
         let mut rhs = |_t: f64, y: &V::State| vehicle.derivative(y, &input);
         for j in 0..n {
             let tj = t + j as f64 * h;
-            state = RK4.step(&mut rhs, tj, &state, h);
+            state = match exponential.then(|| vehicle.exponential_step(&state, &input, h)).flatten() {
+                Some(next) => next,
+                None => RK4.step(&mut rhs, tj, &state, h),
+            };
             // Evader: simple motion, exact over the substep from its position at the period start.
             let travelled = settings.evader_speed * (j + 1) as f64 * h;
             let e_new = Point::new(evader.x + travelled * hc, evader.y + travelled * hs);

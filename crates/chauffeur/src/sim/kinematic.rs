@@ -76,6 +76,7 @@ mod tests {
             capture_radius: 0.5,
             time_limit: 20.0,
             evader_speed,
+            integrator: Default::default(),
         }
     }
 

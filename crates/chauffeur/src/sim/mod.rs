@@ -6,8 +6,8 @@ pub mod ode;
 pub mod plant;
 
 pub use engine::{
-    Action, EvaderPolicy, Measurement, Outcome, Pursuer, Recorder, RunResult, Sample, Segment, SimulationSettings,
-    Vehicle, simulate,
+    Action, EvaderPolicy, Integrator, Measurement, Outcome, Pursuer, Recorder, RunResult, Sample, Segment,
+    SimulationSettings, Vehicle, simulate,
 };
 pub use kinematic::Unicycle;
 pub use plant::SlipPlant;

@@ -27,6 +27,91 @@ impl<const N: usize> OdeVector for [f64; N] {
     }
 }
 
+/// `φ1, φ2, φ3` of the exponential integrators at `z`: `φk(z) = Σ_j z^j/(j + k)!`
+/// (closed forms `φ1 = (e^z − 1)/z`, … for `|z| ≥ 1`, the series below, where the closed forms
+/// cancel).
+fn phi123(z: f64) -> (f64, f64, f64) {
+    if z.abs() >= 1.0 {
+        let e = z.exp();
+        let p1 = (e - 1.0) / z;
+        let p2 = (e - 1.0 - z) / (z * z);
+        let p3 = (e - 1.0 - z - 0.5 * z * z) / (z * z * z);
+        (p1, p2, p3)
+    } else {
+        // Σ_j z^j/(j + k)! to 18 terms: below 1e-16 relative for |z| < 1.
+        let (mut p1, mut p2, mut p3) = (0.0, 0.0, 0.0);
+        let mut zj = 1.0;
+        let mut fact = [1.0, 2.0, 6.0]; // (j + 1)!, (j + 2)!, (j + 3)! at j = 0
+        for j in 0..18 {
+            p1 += zj / fact[0];
+            p2 += zj / fact[1];
+            p3 += zj / fact[2];
+            zj *= z;
+            let jf = j as f64;
+            fact = [fact[0] * (jf + 2.0), fact[1] * (jf + 3.0), fact[2] * (jf + 4.0)];
+        }
+        (p1, p2, p3)
+    }
+}
+
+/// One step of the exponential time-differencing RK4 of Cox and Matthews (2002) for `ẏ = f(y)`
+/// split as `ẏ = −Λ·y + N(y)` with a diagonal `Λ = diag(rates)` frozen over the step. The linear
+/// part is integrated exactly and constant forcing too (through the φ-functions); with
+/// `rates = 0` the method is classical RK4. Used for the wheel-spin modes, whose rates
+/// `λi = ki·rw²/(Iw·D(vi))` (≈ 1.9·10³ s⁻¹ at 2 m/s) would otherwise force substeps far below the
+/// control period. (Lawson's exponential RK4 was tried first: exact on `−Λ·y` but it amplifies
+/// the forcing of a stiff mode — the wheel torque — by `e^{λh}`.)
+pub fn etdrk4_step<const N: usize>(
+    f: &mut impl FnMut(&[f64; N]) -> [f64; N],
+    y: &[f64; N],
+    h: f64,
+    rates: &[f64; N],
+) -> [f64; N] {
+    let residual = |f: &mut dyn FnMut(&[f64; N]) -> [f64; N], z: &[f64; N]| {
+        let mut r = f(z);
+        for i in 0..N {
+            r[i] += rates[i] * z[i];
+        }
+        r
+    };
+    let mut e_half = [1.0; N];
+    let mut e_full = [1.0; N];
+    let mut q_half = [0.5 * h; N];
+    let mut w = [[h / 6.0, h / 3.0, h / 6.0]; N];
+    for i in 0..N {
+        if rates[i] != 0.0 {
+            let zh = -rates[i] * 0.5 * h;
+            let z = -rates[i] * h;
+            e_half[i] = zh.exp();
+            e_full[i] = z.exp();
+            q_half[i] = 0.5 * h * phi123(zh).0;
+            let (p1, p2, p3) = phi123(z);
+            w[i] = [h * (p1 - 3.0 * p2 + 4.0 * p3), h * (2.0 * p2 - 4.0 * p3), h * (4.0 * p3 - p2)];
+        }
+    }
+    let n0 = residual(f, y);
+    let mut a = [0.0; N];
+    for i in 0..N {
+        a[i] = e_half[i] * y[i] + q_half[i] * n0[i];
+    }
+    let na = residual(f, &a);
+    let mut b = [0.0; N];
+    for i in 0..N {
+        b[i] = e_half[i] * y[i] + q_half[i] * na[i];
+    }
+    let nb = residual(f, &b);
+    let mut c = [0.0; N];
+    for i in 0..N {
+        c[i] = e_half[i] * a[i] + q_half[i] * (2.0 * nb[i] - n0[i]);
+    }
+    let nc = residual(f, &c);
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = e_full[i] * y[i] + w[i][0] * n0[i] + w[i][1] * (na[i] + nb[i]) + w[i][2] * nc[i];
+    }
+    out
+}
+
 /// An explicit Runge–Kutta method with `S` stages: `a` strictly lower triangular.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tableau<const S: usize> {
@@ -139,6 +224,54 @@ mod tests {
             // Asymptotic regime: the observed order is within 0.15 of the classical order.
             assert!((p - order).abs() < 0.15, "{name}: observed order {p}");
         }
+    }
+
+    #[test]
+    fn etdrk4_is_stable_far_beyond_rk4_and_fourth_order_on_a_stiff_forced_problem() {
+        // ẏ = −1000·y + cos t: stiff, forced; ETDRK4 with the exact rate at h = 0.1 (h·λ = 100,
+        // far beyond RK4's limit of 2.8) is stable and accurate.
+        let rates = [1000.0];
+        let exact = |t: f64| {
+            let (a, w) = (1000.0f64, 1.0f64);
+            (a * t.cos() + w * t.sin()) / (a * a + w * w) + (1.0 - a / (a * a + w * w)) * (-a * t).exp()
+        };
+        let solve = |n: usize| {
+            let h = 1.0 / n as f64;
+            let mut y = [1.0];
+            for i in 0..n {
+                let t0 = i as f64 * h;
+                // Time enters through the state's clock: integrate (y, t) with the clock unstiffened.
+                let mut z = [y[0], t0];
+                let mut f = |z: &[f64; 2]| [-1000.0 * z[0] + z[1].cos(), 1.0];
+                z = etdrk4_step(&mut f, &z, h, &[rates[0], 0.0]);
+                y = [z[0]];
+            }
+            (y[0] - exact(1.0)).abs()
+        };
+        assert!(solve(10) < 1e-6, "stable and accurate at h·λ = 100: {}", solve(10));
+        // With no stiff rate it is RK4: fourth order on the non-stiff test problem.
+        let run = |n: usize| {
+            let h = 2.0 / n as f64;
+            let mut z = [1.0, 0.0, 0.0];
+            let mut f = |z: &[f64; 3]| {
+                let d = rhs(z[2], &[z[0], z[1]]);
+                [d[0], d[1], 1.0]
+            };
+            for _ in 0..n {
+                z = etdrk4_step(&mut f, &z, h, &[0.0; 3]);
+            }
+            z
+        };
+        let r = run(20000);
+        let err = |n: usize| {
+            let z = run(n);
+            (z[0] - r[0]).hypot(z[1] - r[1])
+        };
+        let p = observed_order(err(50), err(100));
+        assert!((p - 4.0).abs() < 0.15, "order {p}");
+        // And for small non-zero rates the series branch of φk matches the closed form.
+        let (a, b) = (phi123(-0.999_999), phi123(-1.000_001));
+        assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6 && (a.2 - b.2).abs() < 1e-6);
     }
 
     #[test]

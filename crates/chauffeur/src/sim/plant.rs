@@ -50,6 +50,19 @@ impl Vehicle for SlipPlant {
         self.model.stiffness_bound(&RobotState::from_array(state))
     }
 
+    fn exponential_step(&self, state: &[f64; 8], input: &Torques, h: f64) -> Option<[f64; 8]> {
+        let rates = self.model.wheel_spin_rates(&RobotState::from_array(state));
+        let mut f = |y: &[f64; 8]| self.model.derivative(&RobotState::from_array(y), *input).to_array();
+        let mut diag = [0.0; 8];
+        diag[6] = rates[0];
+        diag[7] = rates[1];
+        Some(super::ode::etdrk4_step(&mut f, state, h, &diag))
+    }
+
+    fn explicit_stiffness_bound(&self, state: &[f64; 8]) -> f64 {
+        self.model.explicit_stiffness_bound(&RobotState::from_array(state))
+    }
+
     fn fill_sample(&self, state: &[f64; 8], input: &Torques, row: &mut Sample) {
         let s = RobotState::from_array(state);
         let c = self.model.contact(&s);
