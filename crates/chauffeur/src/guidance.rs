@@ -7,7 +7,7 @@ use crate::game::GameParams;
 use crate::game::solver::ValueFunction;
 use crate::game::strategy::{Play, StrategySettings};
 use crate::sim::{Action, EvaderPolicy, Measurement, Pursuer, Segment};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// The game's optimal play as guidance.
 #[derive(Debug, Clone)]
@@ -16,7 +16,13 @@ pub struct Guidance {
     pub value: Arc<ValueFunction>,
     /// Strategy settings.
     pub settings: StrategySettings,
+    /// The last question and answer, shared by the clones of one run: the pursuer and the
+    /// evader's policy ask the same question at every sample.
+    last: Arc<Mutex<Option<LastAdvice>>>,
 }
+
+/// A question to guidance (the bits of the pursuer's pose and the evader's position) and its answer.
+type LastAdvice = ([u64; 5], Advice);
 
 /// What guidance tells a pursuer.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,7 +42,7 @@ pub struct Advice {
 impl Guidance {
     /// Guidance from a solved game.
     pub fn new(value: Arc<ValueFunction>, settings: StrategySettings) -> Self {
-        Self { value, settings }
+        Self { value, settings, last: Arc::default() }
     }
 
     /// The game parameters.
@@ -46,6 +52,21 @@ impl Guidance {
 
     /// The advice for a pursuer at `pose` against an evader at `evader`.
     pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
+        let key = [pose.position.x, pose.position.y, pose.heading, evader.x, evader.y].map(f64::to_bits);
+        if let Ok(last) = self.last.lock()
+            && let Some((k, a)) = *last
+            && k == key
+        {
+            return a;
+        }
+        let a = self.compute(pose, evader);
+        if let Ok(mut last) = self.last.lock() {
+            *last = Some((key, a));
+        }
+        a
+    }
+
+    fn compute(&self, pose: &Pose, evader: Point) -> Advice {
         let z = crate::game::reduced(pose, evader);
         let play = self.value.play(z, &self.settings);
         let turn = match play.segment {

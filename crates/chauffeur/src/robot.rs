@@ -181,7 +181,8 @@ pub struct Forces {
     pub f3: f64,
 }
 
-/// Everything the model computes at one state: kinematics, slips and forces.
+/// Everything the model computes at one state: kinematics, slips, forces and the traction
+/// curves' slopes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
     /// Wheel-centre speeds and lateral speed of `P0`.
@@ -190,6 +191,9 @@ pub struct Contact {
     pub slip: Slip,
     /// Traction forces.
     pub forces: Forces,
+    /// Magic-Formula slopes `∂F1/∂sr1`, `∂F2/∂sr2` (N) and `∂Flat/∂sa` (N/rad, of the positive
+    /// lateral curve: `∂F3/∂sa` is its negative).
+    pub slopes: [f64; 3],
 }
 
 /// The slip model: a robot on a surface. Also serves as a controller's *model* of the plant,
@@ -241,13 +245,18 @@ impl SlipRobot {
 
     /// Traction forces (eq. 6 with the physical sign of `F3`) from the slip quantities.
     pub fn forces(&self, slip: &Slip) -> Forces {
+        self.forces_and_slopes(slip).0
+    }
+
+    /// Forces and the Magic Formula's slopes `(∂F1/∂sr1, ∂F2/∂sr2, ∂Flat/∂sa)` at the slips.
+    #[inline]
+    pub fn forces_and_slopes(&self, slip: &Slip) -> (Forces, [f64; 3]) {
         let dw = self.wheel_peak();
         let lon = &self.surface.longitudinal;
-        Forces {
-            f1: lon.force(slip.sr1, dw),
-            f2: lon.force(slip.sr2, dw),
-            f3: -self.surface.lateral.force(slip.sa, self.lateral_peak()),
-        }
+        let (f1, k1) = lon.force_and_slope(slip.sr1, dw);
+        let (f2, k2) = lon.force_and_slope(slip.sr2, dw);
+        let (fl, kl) = self.surface.lateral.force_and_slope(slip.sa, self.lateral_peak());
+        (Forces { f1, f2, f3: -fl }, [k1, k2, kl])
     }
 
     /// Kinematics, slips and forces at a state.
@@ -261,7 +270,8 @@ impl SlipRobot {
         let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
         let kinematics = self.params.geometry().kinematics_body(u, w, s.phidot);
         let slip = self.slip(&kinematics, s.omega1, s.omega2);
-        Contact { kinematics, slip, forces: self.forces(&slip) }
+        let (forces, slopes) = self.forces_and_slopes(&slip);
+        Contact { kinematics, slip, forces, slopes }
     }
 
     /// Time derivative of the state under held torques (eqs. 1.1–1.2), with the contact used.
@@ -308,15 +318,15 @@ impl SlipRobot {
     /// The wheel-spin modes' rates `λi = ki·rw²/(Iw·D(vi))`, s⁻¹, with `ki` the longitudinal
     /// slope at the current slip (negative beyond the peak, where the mode grows).
     pub fn wheel_spin_rates(&self, s: &RobotState) -> [f64; 2] {
+        self.wheel_spin_rates_at(&self.contact(s))
+    }
+
+    /// [`SlipRobot::wheel_spin_rates`] from a contact already computed.
+    pub fn wheel_spin_rates_at(&self, c: &Contact) -> [f64; 2] {
         let p = &self.params;
-        let c = self.contact(s);
-        let dw = self.wheel_peak();
         let eps = p.slip_speed_epsilon;
-        let lon = &self.surface.longitudinal;
-        let rate = |sr: f64, v: f64| {
-            lon.slope(sr, dw) * p.wheel_radius * p.wheel_radius / (p.wheel_inertia * slip_divisor(v, eps))
-        };
-        [rate(c.slip.sr1, c.kinematics.v1), rate(c.slip.sr2, c.kinematics.v2)]
+        let rate = |k: f64, v: f64| k * p.wheel_radius * p.wheel_radius / (p.wheel_inertia * slip_divisor(v, eps));
+        [rate(c.slopes[0], c.kinematics.v1), rate(c.slopes[1], c.kinematics.v2)]
     }
 
     /// What remains stiff once the wheel-spin diagonal is integrated exactly (ETDRK4), s⁻¹: the

@@ -82,6 +82,15 @@ impl MagicFormula {
         d * (self.c * z.atan()).cos() * self.c / (1.0 + z * z) * self.dz(s)
     }
 
+    /// The force and its slope together (one arctangent and one `sin_cos` fewer than calling
+    /// [`MagicFormula::force`] and [`MagicFormula::slope`] apart).
+    #[inline]
+    pub fn force_and_slope(&self, s: f64, d: f64) -> (f64, f64) {
+        let z = self.z(s);
+        let (sn, cs) = (self.c * z.atan()).sin_cos();
+        (d * sn + self.sv, d * cs * self.c / (1.0 + z * z) * self.dz(s))
+    }
+
     /// The slope at zero slip `B·C·D` (the largest slope of the curve for `E ≤ 1`).
     pub fn stiffness(&self, d: f64) -> f64 {
         self.b * self.c * d
@@ -169,6 +178,16 @@ mod tests {
             assert_relative_eq!(mf.slope(s, D), fd, max_relative = 1e-7, epsilon = 1e-6);
         }
         assert_relative_eq!(mf.slope(0.0, D), mf.stiffness(D), max_relative = 1e-14);
+    }
+
+    #[test]
+    fn force_and_slope_together_equal_them_apart() {
+        for mf in [MagicFormula::LATERAL, MagicFormula::LONGITUDINAL] {
+            for s in [-0.7, -0.05, 0.0, 0.1, 0.3, 2.0] {
+                let (f, k) = mf.force_and_slope(s, D);
+                assert!((f - mf.force(s, D)).abs() < 1e-12 && (k - mf.slope(s, D)).abs() < 1e-9);
+            }
+        }
     }
 
     #[test]

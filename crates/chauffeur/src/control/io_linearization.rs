@@ -146,22 +146,21 @@ impl OutputDynamics {
         let r_dot = ((f1 - f2) * b - f3 * d) / i;
         let lon = &model.surface.longitudinal;
         let dw = model.wheel_peak();
-        let wheel = |vi: f64, sri: f64, fi: f64, vi_dot: f64| {
+        let wheel = |vi: f64, sri: f64, ki: f64, fi: f64, vi_dot: f64| {
             let di = slip_divisor(vi, eps);
-            let ki = lon.slope(sri, dw);
             let ci = (1.0 + sri * vi / di) / di;
             let g = ki * rw / (iw * di);
             let g_min = gain_floor * lon.stiffness(dw) * rw / (iw * di);
             let f = -ki * (rw * rw * fi / (iw * di) + ci * vi_dot);
             (g.max(g_min), f, (ki * rw * rw / (iw * di)).max(0.0))
         };
-        let (g1, f1d, l1) = wheel(c.kinematics.v1, c.slip.sr1, f1, u_dot + b * r_dot);
-        let (g2, f2d, l2) = wheel(c.kinematics.v2, c.slip.sr2, f2, u_dot - b * r_dot);
+        let (g1, f1d, l1) = wheel(c.kinematics.v1, c.slip.sr1, c.slopes[0], f1, u_dot + b * r_dot);
+        let (g2, f2d, l2) = wheel(c.kinematics.v2, c.slip.sr2, c.slopes[1], f2, u_dot - b * r_dot);
         let eta = c.kinematics.eta_dot;
         let du = slip_divisor(u, eps);
         let eta_ddot = w_dot - d * r_dot;
         let sa_dot = (eta_ddot * du - eta * (u / du) * u_dot) / (du * du + eta * eta);
-        let f3_dot = -model.surface.lateral.slope(c.slip.sa, model.lateral_peak()) * sa_dot;
+        let f3_dot = -c.slopes[2] * sa_dot;
         Self {
             v: u,
             r,

@@ -51,8 +51,14 @@ impl Vehicle for SlipPlant {
     }
 
     fn exponential_step(&self, state: &[f64; 8], input: &Torques, h: f64) -> Option<[f64; 8]> {
-        let rates = self.model.wheel_spin_rates(&RobotState::from_array(state));
-        let mut f = |y: &[f64; 8]| self.model.derivative(&RobotState::from_array(y), *input).to_array();
+        // The first stage's evaluation also gives the slips for the rates.
+        let (d0, c0) = self.model.derivative_with_contact(&RobotState::from_array(state), *input);
+        let rates = self.model.wheel_spin_rates_at(&c0);
+        let mut first = Some(d0.to_array());
+        let mut f = |y: &[f64; 8]| match first.take() {
+            Some(d) => d,
+            None => self.model.derivative(&RobotState::from_array(y), *input).to_array(),
+        };
         let mut diag = [0.0; 8];
         diag[6] = rates[0];
         diag[7] = rates[1];
