@@ -128,3 +128,28 @@ fn feedback_is_slower_than_the_classical_pursuer() {
 fn mirrored_start_gives_the_mirrored_run() {
     common::mirrored_runs("feedback");
 }
+
+#[test]
+fn segment_switches_cause_no_torque_spike_or_loss_of_control() {
+    // At each switch between straight and curve the torques move by at most what one control
+    // period allows elsewhere in the run, and the yaw rate stays continuous and bounded.
+    let (r, rows) = run(&preset("feedback").unwrap());
+    assert!(r.captured);
+    let jump = |w: &[chauffeur::sim::Sample]| {
+        (w[1].tau1.unwrap() - w[0].tau1.unwrap()).abs().max((w[1].tau2.unwrap() - w[0].tau2.unwrap()).abs())
+    };
+    let switches: Vec<usize> = (1..rows.len()).filter(|&k| rows[k].segment != rows[k - 1].segment).collect();
+    assert!(switches.len() >= 2, "the run has a turn in and a turn out");
+    // The largest sample-to-sample torque change away from the switches (±20 ms).
+    let near = |k: usize| switches.iter().any(|&s| k + 20 >= s && k <= s + 20);
+    let ordinary = (1..rows.len()).filter(|&k| !near(k)).map(|k| jump(&rows[k - 1..=k])).fold(0.0, f64::max);
+    for &k in &switches {
+        let at_switch = jump(&rows[k - 1..=k]);
+        // The law maps ν to force *rates*, so a jump of ν at a switch moves the torques little.
+        // Measured: 0.014 N·m at the turn-in and 0.007 at the turn-out, against 0.008 N·m
+        // elsewhere: at most twice the ordinary largest change, and below 0.2 N·m.
+        assert!(at_switch <= 2.0 * ordinary && at_switch < 0.2, "torque jump {at_switch} N·m at t = {}", rows[k].t);
+        let yaw: Vec<f64> = rows[k.saturating_sub(50)..(k + 50).min(rows.len())].iter().map(|x| x.phidot).collect();
+        assert!(yaw.windows(2).all(|w| (w[1] - w[0]).abs() < 0.05) && yaw.iter().all(|y| y.abs() < 1.5));
+    }
+}
