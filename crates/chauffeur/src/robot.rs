@@ -268,8 +268,15 @@ impl SlipRobot {
     #[inline]
     fn contact_with(&self, s: &RobotState, (sin, cos): (f64, f64)) -> Contact {
         let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
-        let kinematics = self.params.geometry().kinematics_body(u, w, s.phidot);
-        let slip = self.slip(&kinematics, s.omega1, s.omega2);
+        self.contact_body(u, w, s.phidot, s.omega1, s.omega2)
+    }
+
+    /// Kinematics, slips and forces from the body-frame velocity `(u, w)` of `Pc`, the yaw rate
+    /// and the wheel spin rates (what a controller measures, without the world frame).
+    #[inline]
+    pub fn contact_body(&self, u: f64, w: f64, phidot: f64, omega1: f64, omega2: f64) -> Contact {
+        let kinematics = self.params.geometry().kinematics_body(u, w, phidot);
+        let slip = self.slip(&kinematics, omega1, omega2);
         let (forces, slopes) = self.forces_and_slopes(&slip);
         Contact { kinematics, slip, forces, slopes }
     }

@@ -13,7 +13,7 @@
 //! at a switch moves the torques by `Δν·M/g ≈ 10⁻² N·m`, and the heading reference starts at the
 //! measured heading (zero error).
 
-use super::io_linearization::{IoGains, OutputDynamics, measured_state, saturate, second_order, third_order};
+use super::io_linearization::{IoGains, OutputDynamics, saturate, second_order, third_order};
 use crate::frame::Point;
 use crate::guidance::{Advice, Guidance};
 use crate::robot::{SlipRobot, Torques};
@@ -63,7 +63,7 @@ pub struct IoController {
 impl IoController {
     /// The saturated torques that impose the designed error dynamics on the reference.
     pub fn torques(&self, m: &Measurement, reference: &Reference) -> Torques {
-        let od = OutputDynamics::at(&self.model, &measured_state(m), self.gains.gain_floor);
+        let od = OutputDynamics::measured(&self.model, m, self.gains.gain_floor);
         let g = &self.gains;
         let (nu_v, nu_r) = match *reference {
             Reference::YawRate { speed, yaw_rate } => (

@@ -133,11 +133,26 @@ pub struct OutputDynamics {
 impl OutputDynamics {
     /// Evaluates the derivation above with `model` at state `s`.
     pub fn at(model: &SlipRobot, s: &RobotState, gain_floor: f64) -> Self {
-        let p = &model.params;
-        let c = model.contact(s);
-        let (f1, f2, f3) = (c.forces.f1, c.forces.f2, c.forces.f3);
         let (u, w) = crate::frame::to_body(s.phi, s.vx, s.vy);
-        let r = s.phidot;
+        Self::at_body(model, u, w, s.phidot, [s.omega1, s.omega2], gain_floor)
+    }
+
+    /// The same from a measurement (body-frame velocities: no rotation needed).
+    pub fn measured(model: &SlipRobot, m: &Measurement, gain_floor: f64) -> Self {
+        Self::at_body(
+            model,
+            m.forward_speed,
+            m.lateral_speed,
+            m.yaw_rate,
+            m.wheel_spin.unwrap_or([0.0, 0.0]),
+            gain_floor,
+        )
+    }
+
+    fn at_body(model: &SlipRobot, u: f64, w: f64, r: f64, omega: [f64; 2], gain_floor: f64) -> Self {
+        let p = &model.params;
+        let c = model.contact_body(u, w, r, omega[0], omega[1]);
+        let (f1, f2, f3) = (c.forces.f1, c.forces.f2, c.forces.f3);
         let (m, i, b, d, rw, iw) =
             (p.mass, p.yaw_inertia, p.half_track, p.axle_offset, p.wheel_radius, p.wheel_inertia);
         let eps = p.slip_speed_epsilon;

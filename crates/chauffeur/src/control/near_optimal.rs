@@ -70,7 +70,7 @@
 //! speed deficit only costs time and even tightens the friction-limited radius `v²/(μg)`.
 
 use super::feedback::{HeadingHold, IoController, guided_reference};
-use super::io_linearization::{OutputDynamics, measured_state};
+use super::io_linearization::OutputDynamics;
 use crate::frame::Point;
 use crate::guidance::Guidance;
 use crate::robot::{SlipRobot, Torques};
@@ -334,8 +334,7 @@ impl Pursuer<Torques> for NearOptimalPursuer {
         self.seeking = seek.is_some();
         let tau = match seek {
             Some(turn) => {
-                let s = measured_state(m);
-                let od = OutputDynamics::at(&model, &s, self.straight.gains.gain_floor);
+                let od = OutputDynamics::measured(&model, m, self.straight.gains.gain_floor);
                 let c = od.contact;
                 let f = [c.forces.f1, c.forces.f2];
                 let g = &self.gains;
