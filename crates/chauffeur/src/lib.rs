@@ -20,6 +20,13 @@
 //! | eqs. (3)–(5) | [`frame::AxleGeometry::kinematics`] | speeds, not derivatives (ERRATA) |
 //! | eq. (6) | [`tire::MagicFormula`] | `K1 = D = μ·Fz`, `K2 = C`, `K3 = B`, `K4 = E` |
 //! | Fig. 3 | [`tire::MagicFormula::LATERAL`] | coefficients chosen, see [`tire`] |
+//! | Sec. II (the game) | [`game`], [`game::solver::ValueFunction`], [`game::strategy`], [`game::kind`] | semi-Lagrangian tube, strategies from its snapshots |
+//! | Sec. IV (I/O linearization) | [`control::io_linearization`], [`control::feedback`] | derivation in the module docs; sampled-data hold compensation |
+//! | eqs. (7)–(16) (extremum seeking) | [`control::near_optimal::ExtremumSeeking`] | bracket of eq. (7) corrected (ERRATA); boundary layer on Φ |
+//! | eqs. (17)–(21) (speed) | [`control::near_optimal::NearOptimalPursuer`] | sign of eq. (21) corrected (ERRATA) |
+//! | eqs. (22)–(28) (observer) | [`control::near_optimal::TractionObserver`] | discrete boundary layer |
+//! | Sec. V.D (force tracking) | [`control::near_optimal::force_tracking`] | designed here (the paper omits it) |
+//! | Sec. VI (presets) | [`scenario::preset`] | `classical`, `feedback`, `near-optimal` |
 //!
 //! ## Map
 //!
@@ -28,6 +35,8 @@
 //! * [`robot`] — parameters, state, slips, forces and the dynamics of the slip model.
 //! * [`sim`] — RK integrators as tableaus, the vehicle/pursuer/evader traits and the
 //!   sampled-data loop with capture location.
+//! * [`game`] — the classical Homicidal Chauffeur game: solver, strategies, game of kind.
+//! * [`guidance`] — the game's optimal play as guidance for any pursuer; optimal evasion.
 //! * [`control`] — the pursuers' controllers.
 //! * [`evader`] — evader policies.
 //! * [`scenario`] — the scenario structure, its validation and the presets.
