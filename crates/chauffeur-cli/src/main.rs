@@ -17,7 +17,7 @@ use std::process::ExitCode;
 
 /// Pursuit–evasion with wheeled robots whose wheels slip.
 #[derive(Parser)]
-#[command(name = "chauffeur", version, about, long_about = None)]
+#[command(name = "chauffeur", version, about = "Pursuit–evasion with wheeled robots whose wheels slip: the Homicidal Chauffeur game, the slip model, and the paper's pursuers", long_about = None)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
