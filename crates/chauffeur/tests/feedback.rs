@@ -153,3 +153,20 @@ fn segment_switches_cause_no_torque_spike_or_loss_of_control() {
         assert!(yaw.windows(2).all(|w| (w[1] - w[0]).abs() < 0.05) && yaw.iter().all(|y| y.abs() < 1.5));
     }
 }
+
+#[test]
+fn both_slip_pursuers_capture_with_the_models_mu_twenty_percent_off() {
+    // The wheel-force bias learns what the controller's model misses; without it both pursuers
+    // lost the evader here (the sensitivity table of `reproduce` shows the capture times).
+    for name in ["feedback", "near-optimal"] {
+        for factor in [0.8, 1.2] {
+            let mut s = preset(name).unwrap();
+            let mut believed = s.surface;
+            believed.mu *= factor;
+            s.pursuer.model.surface = Some(believed);
+            let (r, rows) = run(&s);
+            assert!(r.captured, "{name}, model μ × {factor}: final distance {}", r.final_distance);
+            assert!(rows.iter().all(|x| x.tau1.unwrap().abs() <= 1.24 && x.tau2.unwrap().abs() <= 1.24));
+        }
+    }
+}

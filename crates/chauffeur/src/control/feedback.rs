@@ -9,11 +9,17 @@
 //!   ahead, the direction of the evader (the nominal pursuer keeps it on its nose). The kinematic
 //!   chase law's high-gain turn would make a lagging, slipping robot hunt around the line.
 //!
+//! *Model error.* The linearizing law cancels the wheels' fast slip dynamics with the model's
+//! wheel forces; a wrong μ there sets a wrong equilibrium torque and the turn is lost. A
+//! [`WheelForceBias`] learns, from the measured wheel accelerations and the applied torques, what
+//! the model misses in each wheel's force (time constant [`BIAS_TIME_CONSTANT`]) and the law uses
+//! the corrected forces; on the exact model it stays near zero.
+//!
 //! Switching is smooth: the torques map to force *rates* (relative degree ≥ 2), so a jump of `ν`
 //! at a switch moves the torques by `Δν·M/g ≈ 10⁻² N·m`, and the heading reference starts at the
 //! measured heading (zero error).
 
-use super::io_linearization::{IoGains, OutputDynamics, saturate, second_order, third_order};
+use super::io_linearization::{IoGains, OutputDynamics, WheelForceBias, saturate, second_order, third_order};
 use crate::frame::Point;
 use crate::guidance::{Advice, Guidance};
 use crate::robot::{SlipRobot, Torques};
@@ -63,7 +69,13 @@ pub struct IoController {
 impl IoController {
     /// The saturated torques that impose the designed error dynamics on the reference.
     pub fn torques(&self, m: &Measurement, reference: &Reference) -> Torques {
-        let od = OutputDynamics::measured(&self.model, m, self.gains.gain_floor);
+        self.torques_with_bias(m, reference, [0.0, 0.0]).0
+    }
+
+    /// The same with the wheel forces corrected by `bias` (N), and the model's prediction of the
+    /// mean wheel forces over the hold.
+    pub fn torques_with_bias(&self, m: &Measurement, reference: &Reference, bias: [f64; 2]) -> (Torques, [f64; 2]) {
+        let od = OutputDynamics::measured(&self.model, m, self.gains.gain_floor, bias);
         let g = &self.gains;
         let (nu_v, nu_r) = match *reference {
             Reference::YawRate { speed, yaw_rate } => (
@@ -75,7 +87,8 @@ impl IoController {
                 third_order(g.heading_pole, wrap_angle(m.pose.heading - heading), od.r - rate, od.r_dot),
             ),
         };
-        saturate(od.torques_for(&self.model, [nu_v, nu_r], self.control_period), self.torque_limit)
+        let tau = saturate(od.torques_for(&self.model, [nu_v, nu_r], self.control_period), self.torque_limit);
+        (tau, od.predicted_mean_forces(tau, self.control_period))
     }
 }
 
@@ -139,12 +152,16 @@ pub struct FeedbackPursuer {
     /// Desired forward speed, m/s.
     pub speed_ref: f64,
     hold: HeadingHold,
+    bias: WheelForceBias,
 }
+
+/// Time constant of the wheel-force bias, s.
+pub const BIAS_TIME_CONSTANT: f64 = 0.01;
 
 impl FeedbackPursuer {
     /// A pursuer from its parts.
     pub fn new(controller: IoController, guidance: Guidance, speed_ref: f64) -> Self {
-        Self { controller, guidance, speed_ref, hold: HeadingHold::default() }
+        Self { controller, guidance, speed_ref, hold: HeadingHold::default(), bias: WheelForceBias::default() }
     }
 }
 
@@ -153,7 +170,11 @@ impl Pursuer<Torques> for FeedbackPursuer {
         let advice = self.guidance.advise(&m.pose, evader);
         let r = self.guidance.game().turn_radius;
         let (reference, segment) = guided_reference(&advice, m, self.speed_ref, r, &mut self.hold);
-        Action { input: self.controller.torques(m, &reference), segment: Some(segment), f3_hat: None }
+        let c = &self.controller;
+        let bias = self.bias.update(&c.model, m, c.control_period, BIAS_TIME_CONSTANT);
+        let (tau, predicted) = c.torques_with_bias(m, &reference, bias);
+        self.bias.record(m, tau, predicted);
+        Action { input: tau, segment: Some(segment), f3_hat: None }
     }
 }
 

@@ -134,24 +134,21 @@ impl OutputDynamics {
     /// Evaluates the derivation above with `model` at state `s`.
     pub fn at(model: &SlipRobot, s: &RobotState, gain_floor: f64) -> Self {
         let (u, w) = crate::frame::to_body(s.phi, s.vx, s.vy);
-        Self::at_body(model, u, w, s.phidot, [s.omega1, s.omega2], gain_floor)
+        Self::at_body(model, u, w, s.phidot, [s.omega1, s.omega2], gain_floor, [0.0, 0.0])
     }
 
-    /// The same from a measurement (body-frame velocities: no rotation needed).
-    pub fn measured(model: &SlipRobot, m: &Measurement, gain_floor: f64) -> Self {
-        Self::at_body(
-            model,
-            m.forward_speed,
-            m.lateral_speed,
-            m.yaw_rate,
-            m.wheel_spin.unwrap_or([0.0, 0.0]),
-            gain_floor,
-        )
+    /// The same from a measurement (body-frame velocities: no rotation needed), with the wheel
+    /// forces corrected by `bias` (N; see [`WheelForceBias`]).
+    pub fn measured(model: &SlipRobot, m: &Measurement, gain_floor: f64, bias: [f64; 2]) -> Self {
+        let omega = m.wheel_spin.unwrap_or([0.0, 0.0]);
+        Self::at_body(model, m.forward_speed, m.lateral_speed, m.yaw_rate, omega, gain_floor, bias)
     }
 
-    fn at_body(model: &SlipRobot, u: f64, w: f64, r: f64, omega: [f64; 2], gain_floor: f64) -> Self {
+    fn at_body(model: &SlipRobot, u: f64, w: f64, r: f64, omega: [f64; 2], gain_floor: f64, bias: [f64; 2]) -> Self {
         let p = &model.params;
-        let c = model.contact_body(u, w, r, omega[0], omega[1]);
+        let mut c = model.contact_body(u, w, r, omega[0], omega[1]);
+        c.forces.f1 += bias[0];
+        c.forces.f2 += bias[1];
         let (f1, f2, f3) = (c.forces.f1, c.forces.f2, c.forces.f3);
         let (m, i, b, d, rw, iw) =
             (p.mass, p.yaw_inertia, p.half_track, p.axle_offset, p.wheel_radius, p.wheel_inertia);
@@ -191,6 +188,21 @@ impl OutputDynamics {
         }
     }
 
+    /// The mean wheel forces over a hold of `hold` s that this model predicts for torques `tau`:
+    /// `Fi(0) + (gi·τi + fi)·(1 − φ(λiΔ))/λi` (the relaxation of the module docs), N.
+    pub fn predicted_mean_forces(&self, tau: Torques, hold: f64) -> [f64; 2] {
+        let f0 = [self.contact.forces.f1, self.contact.forces.f2];
+        let t = [tau.tau1, tau.tau2];
+        let mut out = [0.0; 2];
+        for i in 0..2 {
+            let x = self.wheel_rates[i] * hold;
+            // (1 − φ(x))/x → 1/2 − x/6 as x → 0.
+            let w = if x < 1e-6 { 0.5 - x / 6.0 } else { (1.0 + (-x).exp_m1() / x) / x };
+            out[i] = f0[i] + (self.gains[i] * t[i] + self.force_drift[i]) * hold * w;
+        }
+        out
+    }
+
     /// The torques, held over a control period `hold` (s), that give on average over it
     /// `v̈ = nu[0]` and `r̈ = nu[1]` (before saturation). See the module docs, "Sampled data".
     pub fn torques_for(&self, model: &SlipRobot, nu: [f64; 2], hold: f64) -> Torques {
@@ -209,6 +221,46 @@ impl OutputDynamics {
             ((q[i] + f) / mean - f) / self.gains[i]
         };
         Torques { tau1: tau(0), tau2: tau(1) }
+    }
+}
+
+/// Learns what the controller's model misses in each wheel's longitudinal force. Over the last
+/// hold the wheel equation gives the mean force exactly from measurements,
+/// `F̄i = (τi − Iw·(θ̇i(t) − θ̇i(t − Δ))/Δ)/rw`; the model (with the current bias) predicted
+/// [`OutputDynamics::predicted_mean_forces`]; the bias integrates the difference with time constant
+/// `tc`. On the exact model the prediction is exact to the slow terms' change over a hold, so the
+/// bias stays near 0; with a wrong μ it converges to the force error, and the linearizing law's
+/// equilibrium torque `rw·(Fi,model + bias)` becomes right.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WheelForceBias {
+    prev: Option<([f64; 2], [f64; 2], Torques)>,
+    bias: [f64; 2],
+}
+
+impl WheelForceBias {
+    /// The current bias, N.
+    pub fn bias(&self) -> [f64; 2] {
+        self.bias
+    }
+
+    /// Updates with the measurement at a sample (after the hold of the last recorded torques).
+    pub fn update(&mut self, model: &SlipRobot, m: &Measurement, period: f64, tc: f64) -> [f64; 2] {
+        let p = &model.params;
+        let omega = m.wheel_spin.unwrap_or([0.0, 0.0]);
+        if let Some((w0, predicted, tau)) = self.prev.take() {
+            let a = -(-period / tc).exp_m1();
+            let t = [tau.tau1, tau.tau2];
+            for i in 0..2 {
+                let measured = (t[i] - p.wheel_inertia * (omega[i] - w0[i]) / period) / p.wheel_radius;
+                self.bias[i] += a * (measured - predicted[i]);
+            }
+        }
+        self.bias
+    }
+
+    /// Records the torques applied from this sample and the model's prediction for the hold.
+    pub fn record(&mut self, m: &Measurement, tau: Torques, predicted: [f64; 2]) {
+        self.prev = Some((m.wheel_spin.unwrap_or([0.0, 0.0]), predicted, tau));
     }
 }
 

@@ -70,7 +70,7 @@
 //! speed deficit only costs time and even tightens the friction-limited radius `v²/(μg)`.
 
 use super::feedback::{HeadingHold, IoController, guided_reference};
-use super::io_linearization::OutputDynamics;
+use super::io_linearization::{OutputDynamics, WheelForceBias};
 use crate::frame::Point;
 use crate::guidance::Guidance;
 use crate::robot::{SlipRobot, Torques};
@@ -291,6 +291,7 @@ pub struct NearOptimalPursuer {
     hold: HeadingHold,
     applied: Torques,
     seeking: bool,
+    bias: WheelForceBias,
 }
 
 impl NearOptimalPursuer {
@@ -307,6 +308,7 @@ impl NearOptimalPursuer {
             hold: HeadingHold::default(),
             applied: Torques::default(),
             seeking: false,
+            bias: WheelForceBias::default(),
         }
     }
 }
@@ -315,6 +317,8 @@ impl Pursuer<Torques> for NearOptimalPursuer {
     fn act(&mut self, m: &Measurement, evader: Point) -> Action<Torques> {
         let model = self.straight.model;
         let f3_hat = self.observer.update(&model, m, self.applied);
+        let period = self.straight.control_period;
+        let bias = self.bias.update(&model, m, period, super::feedback::BIAS_TIME_CONSTANT);
         let advice = self.guidance.advise(&m.pose, evader);
         let r = self.guidance.game().turn_radius;
         let (reference, segment) = guided_reference(&advice, m, self.speed_ref, r, &mut self.hold);
@@ -332,9 +336,9 @@ impl Pursuer<Torques> for NearOptimalPursuer {
             _ => None,
         };
         self.seeking = seek.is_some();
-        let tau = match seek {
+        let (tau, predicted) = match seek {
             Some(turn) => {
-                let od = OutputDynamics::measured(&model, m, self.straight.gains.gain_floor);
+                let od = OutputDynamics::measured(&model, m, self.straight.gains.gain_floor, bias);
                 let c = od.contact;
                 let f = [c.forces.f1, c.forces.f2];
                 let g = &self.gains;
@@ -347,10 +351,12 @@ impl Pursuer<Torques> for NearOptimalPursuer {
                 let u2 =
                     -model.params.mass * c_bar - model.params.mass * g.speed_gain * (sv / SPEED_LAYER).clamp(-1.0, 1.0);
                 let desired = [0.5 * (u2 + u1), 0.5 * (u2 - u1)];
-                force_tracking(&od, f, desired, g.force_time_constant, dt, self.straight.torque_limit)
+                let tau = force_tracking(&od, f, desired, g.force_time_constant, dt, self.straight.torque_limit);
+                (tau, od.predicted_mean_forces(tau, dt))
             }
-            _ => self.straight.torques(m, &reference),
+            _ => self.straight.torques_with_bias(m, &reference, bias),
         };
+        self.bias.record(m, tau, predicted);
         self.applied = tau;
         Action { input: tau, segment: Some(segment), f3_hat: Some(f3_hat) }
     }
