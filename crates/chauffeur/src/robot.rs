@@ -311,15 +311,21 @@ impl SlipRobot {
     /// `λ ≈ B·C·D·(r²/Iw + 2/M)/D(vi)`, growing as `1/v` (≈ 1.9·10³ s⁻¹ at 2 m/s on μ = 0.3);
     /// the lateral mode adds `B·C·D_lat·(1/M + d²/I)/D(v)`.
     pub fn stiffness_bound(&self, s: &RobotState) -> f64 {
+        let (cx, wheel_divisor, lateral) = self.stiffness_parts(s);
+        let p = &self.params;
+        cx * (p.wheel_radius * p.wheel_radius / p.wheel_inertia + 2.0 / p.mass) / wheel_divisor + lateral
+    }
+
+    /// The parts shared by the stiffness bounds: the longitudinal cornering stiffness `B·C·D`, the
+    /// smaller wheel's slip divisor `D(vi)`, and the lateral mode `B·C·D_lat·(1/M + d²/I)/D(v)`.
+    fn stiffness_parts(&self, s: &RobotState) -> (f64, f64, f64) {
         let p = &self.params;
         let k = p.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
         let eps = p.slip_speed_epsilon;
-        let vmin = slip_divisor(k.v1.abs().min(k.v2.abs()), eps);
         let cx = self.surface.longitudinal.stiffness(self.wheel_peak()).abs();
         let cy = self.surface.lateral.stiffness(self.lateral_peak()).abs();
-        let r2 = p.wheel_radius * p.wheel_radius;
-        cx * (r2 / p.wheel_inertia + 2.0 / p.mass) / vmin
-            + cy * (1.0 / p.mass + p.axle_offset * p.axle_offset / p.yaw_inertia) / slip_divisor(k.v, eps)
+        let lateral = cy * (1.0 / p.mass + p.axle_offset * p.axle_offset / p.yaw_inertia) / slip_divisor(k.v, eps);
+        (cx, slip_divisor(k.v1.abs().min(k.v2.abs()), eps), lateral)
     }
 
     /// The wheel-spin modes' rates `λi = ki·rw²/(Iw·D(vi))`, s⁻¹, with `ki` the longitudinal
@@ -340,15 +346,10 @@ impl SlipRobot {
     /// body's own traction modes `B·C·D·(2/M)/D(v)` and the lateral one, plus the wheel–body
     /// coupling, whose eigenvalues are `±B·C·D·rw·√(2/(Iw·M))/D(v)` (≈ 2·10² s⁻¹ at 2 m/s).
     pub fn explicit_stiffness_bound(&self, s: &RobotState) -> f64 {
+        let (cx, wheel_divisor, lateral) = self.stiffness_parts(s);
         let p = &self.params;
-        let k = p.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
-        let eps = p.slip_speed_epsilon;
-        let vmin = slip_divisor(k.v1.abs().min(k.v2.abs()), eps);
-        let cx = self.surface.longitudinal.stiffness(self.wheel_peak()).abs();
-        let cy = self.surface.lateral.stiffness(self.lateral_peak()).abs();
         let coupling = cx * p.wheel_radius * (2.0 / (p.wheel_inertia * p.mass)).sqrt();
-        (cx * 2.0 / p.mass + coupling) / vmin
-            + cy * (1.0 / p.mass + p.axle_offset * p.axle_offset / p.yaw_inertia) / slip_divisor(k.v, eps)
+        (cx * 2.0 / p.mass + coupling) / wheel_divisor + lateral
     }
 
     /// Kinetic energy of body and wheels, J.
