@@ -110,21 +110,12 @@ pub fn write_trajectory(path: &Path, samples: &[Sample]) -> Result<(), String> {
     w.flush().map_err(|e| e.to_string())
 }
 
-/// The content of `summary.json`.
+/// The content of `summary.json`: the run's summary fields, its details and the scenario.
 #[derive(Serialize)]
 pub struct SummaryFile<'a, X: Serialize> {
-    /// Captured within the time limit.
-    pub captured: bool,
-    /// Capture time, s, or null.
-    pub capture_time: Option<f64>,
-    /// Distance at the end, m.
-    pub final_distance: f64,
-    /// Smallest distance, m.
-    pub min_distance: f64,
-    /// Time the run stopped, s.
-    pub end_time: f64,
-    /// Why the run ended without capture, or null.
-    pub failure: Option<&'a str>,
+    /// `captured`, `capture_time`, `final_distance`, `min_distance`, `end_time`, `failure`.
+    #[serde(flatten)]
+    pub summary: &'a RunSummary,
     /// Extra figures of the run (pursuer-specific).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub details: Option<X>,
@@ -139,16 +130,7 @@ pub fn write_summary<X: Serialize>(
     scenario: &Scenario,
     details: Option<X>,
 ) -> Result<(), String> {
-    let file = SummaryFile {
-        captured: s.captured,
-        capture_time: s.capture_time,
-        final_distance: s.final_distance,
-        min_distance: s.min_distance,
-        end_time: s.end_time,
-        failure: s.failure,
-        details,
-        scenario,
-    };
+    let file = SummaryFile { summary: s, details, scenario };
     let text = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
-    fs::write(path, text + "\n").map_err(|e| e.to_string())
+    std::fs::write(path, text + "\n").map_err(|e| e.to_string())
 }

@@ -35,11 +35,7 @@ pub fn evader_policy(s: &Scenario, guidance: Option<&Guidance>) -> Box<dyn Evade
 
 /// Solves the scenario's classical game (the expensive part of guidance: share the result).
 pub fn solve_game(s: &Scenario) -> Result<Arc<ValueFunction>, ScenarioError> {
-    ValueFunction::solve(&s.game_params(), &s.solver).map(Arc::new).map_err(|e| ScenarioError {
-        key: e.key.to_string(),
-        value: e.value,
-        allowed: e.allowed.to_string(),
-    })
+    Ok(Arc::new(ValueFunction::solve(&s.game_params(), &s.solver)?))
 }
 
 /// The guidance of a scenario from its solved game.
@@ -54,7 +50,7 @@ pub fn value_at_start(s: &Scenario, value: &ValueFunction) -> f64 {
 }
 
 /// What a run reports, beside its trajectory.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RunSummary {
     /// Whether `|PE| ≤ l` happened within the time limit.
     pub captured: bool,

@@ -260,6 +260,12 @@ pub struct ScenarioError {
     pub allowed: String,
 }
 
+impl From<crate::game::solver::SolverError> for ScenarioError {
+    fn from(e: crate::game::solver::SolverError) -> Self {
+        Self { key: e.key.to_string(), value: e.value, allowed: e.allowed.to_string() }
+    }
+}
+
 fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioError {
     ScenarioError { key: key.into(), value: value.to_string(), allowed: allowed.into() }
 }
@@ -340,11 +346,7 @@ impl Scenario {
                     "below game.pursuer_speed (the game needs w2 < w1)",
                 ));
             }
-            validate_solver(&self.game_params(), &self.solver).map_err(|e| ScenarioError {
-                key: e.key.to_string(),
-                value: e.value,
-                allowed: e.allowed.to_string(),
-            })?;
+            validate_solver(&self.game_params(), &self.solver)?;
             let st = &self.strategy;
             in_range("strategy.boundary_layer", st.boundary_layer, 0.0, 1.0, true, "a number in (0, 1]")?;
             in_range(

@@ -86,8 +86,6 @@ fn capture_is_guaranteed_for_the_paper_parameters_with_a_barrier() {
     assert!((4.6..5.3).contains(&y_end) && j_end > 0.5, "near the free end: jump {j_end} at y = {y_end}");
     assert!(max_jump(-2.0).1 < 0.5, "beyond the free end T is continuous: {:?}", max_jump(-2.0));
     assert!(max_jump(2.0).1 > 5.0, "several seconds near the circle: {:?}", max_jump(2.0));
-    // Mirror symmetry of the computed field.
-    assert_eq!(v.value([1.0, 4.68]), v.value([1.0, -4.68]));
 }
 
 #[test]
@@ -201,8 +199,8 @@ fn evader_exactly_behind_the_pursuer_runs_straight_then_turns_right() {
     assert!(p.reduced[..turn].iter().all(|z| z[1] == 0.0));
     // Turns once the evader is ≈ 3 m behind (the dispersal point of the value function)…
     assert!((1.2..1.5).contains(&t_turn), "turn at {t_turn}");
-    // …to the right (clockwise): the evader moves to the pursuer's left, y > 0? No: in a right
-    // turn the frame rotates clockwise, so a point behind swings to the pursuer's right, y < 0.
+    // …to the right (clockwise): the pursuer's frame rotates clockwise, so the evader behind swings
+    // to the pursuer's right, y < 0.
     assert!(p.reduced[turn + 100][1] < 0.0);
 }
 

@@ -87,22 +87,6 @@ impl Default for IoGains {
     }
 }
 
-/// The robot state a controller reconstructs from a measurement (all of it is measured).
-pub fn measured_state(m: &Measurement) -> RobotState {
-    let (vx, vy) = crate::frame::to_world(m.pose.heading, m.forward_speed, m.lateral_speed);
-    let [omega1, omega2] = m.wheel_spin.unwrap_or([0.0, 0.0]);
-    RobotState {
-        x: m.pose.position.x,
-        y: m.pose.position.y,
-        phi: m.pose.heading,
-        vx,
-        vy,
-        phidot: m.yaw_rate,
-        omega1,
-        omega2,
-    }
-}
-
 /// The output derivatives and the affine torque map at a state, from a model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OutputDynamics {
