@@ -22,7 +22,7 @@
 //! | Fig. 3 | [`tire::MagicFormula::LATERAL`] | coefficients chosen, see [`tire`] |
 //! | Sec. II (the game) | [`game`], [`game::solver::ValueFunction`], [`game::strategy`], [`game::kind`] | semi-Lagrangian tube, strategies from its snapshots |
 //! | Sec. IV (I/O linearization) | [`control::io_linearization`], [`control::feedback`] | derivation in the module docs; sampled-data hold compensation |
-//! | eqs. (7)–(16) (extremum seeking) | [`control::near_optimal::ExtremumSeeking`] | bracket of eq. (7) corrected (ERRATA); boundary layer on Φ |
+//! | eqs. (7)–(16) (extremum seeking) | [`control::near_optimal::ExtremumSeeking`] | bracket of eq. (7) corrected (ERRATA); Φ = sin(2πs/α), the smooth form of sgn sin |
 //! | eqs. (17)–(21) (speed) | [`control::near_optimal::NearOptimalPursuer`] | sign of eq. (21) corrected (ERRATA) |
 //! | eqs. (22)–(28) (observer) | [`control::near_optimal::TractionObserver`] | discrete boundary layer |
 //! | Sec. V.D (force tracking) | [`control::near_optimal::force_tracking`] | designed here (the paper omits it) |

@@ -1,5 +1,6 @@
 //! The default steps are converged: halving both the control period and the plant step changes
-//! each stage's capture time by less than 1 ms (issue 2, "Integration").
+//! each stage's capture time by less than 1 ms (issue 2, "Integration"), and the plant step alone
+//! is converged far below that on every surface of the Stage 3 study.
 
 use chauffeur::run::{run_scenario, solve_game};
 use chauffeur::scenario::preset;
@@ -15,12 +16,10 @@ fn halving_both_steps_moves_every_capture_time_by_less_than_a_millisecond() {
             run_scenario(&s, Some(value.clone()), &mut ()).unwrap().capture_time.unwrap()
         };
         let (full, half) = (t(1.0), t(0.5));
-        // Measured: 0.8 ms (classical), 0.3 ms (feedback), 1.7 ms (near-optimal). Stage 3 decides
-        // three switches (turn-in, hand-over to the extremum seeking, turn-out) at control samples
-        // and its sliding modes act through 1 ms holds: an O(Δ) effect that stayed between 1.0 and
-        // 1.4 ms over F3r ∈ [56.5, 57.5] N, and the wheel-force bias learned from sampled wheel
-        // accelerations adds ≈ 0.4 ms. Stages 1–2 meet the 1 ms criterion; Stage 3 is held to 2 ms.
-        let tol = if name == "near-optimal" { 2e-3 } else { 1e-3 };
+        // Measured: 0.8 ms (classical), 0.4 ms (feedback), 0.84 ms (near-optimal, whose sliding
+        // modes are realised smoothly for this reason: with a 0.2-wide boundary layer on the
+        // periodic switching function it moved by 1.7 ms, with other gains by up to 16 ms).
+        let tol = 1e-3;
         assert!((full - half).abs() < tol, "{name}: {full} s vs {half} s with both steps halved");
     }
 }
@@ -41,5 +40,25 @@ fn the_exponential_integrator_is_converged_at_one_step_per_control_period() {
         };
         let (coarse, fine) = (t(1e-3), t(2.5e-4));
         assert!((coarse - fine).abs() < 1e-3, "{name}: {coarse} s vs {fine} s with 4× smaller steps");
+    }
+}
+
+#[test]
+fn the_plant_step_is_converged_on_every_surface() {
+    // The control period is part of the controller (a 1 kHz digital law); the plant step is the
+    // numerical one. Halving it at the default 1 ms control period moved no capture time by more
+    // than 5 µs (RK4 at h·λ ≈ 0.2). Held to 50 µs, a twentieth of the 1 ms criterion.
+    let value = solve_game(&preset("classical").unwrap()).unwrap();
+    for name in ["feedback", "near-optimal"] {
+        for mu in [0.2, 0.3, 0.5, 0.7, 1.0] {
+            let t = |factor: f64| {
+                let mut s = preset(name).unwrap();
+                s.surface.mu = mu;
+                s.numerics.plant_step *= factor;
+                run_scenario(&s, Some(value.clone()), &mut ()).unwrap().capture_time.unwrap()
+            };
+            let (full, half) = (t(1.0), t(0.5));
+            assert!((full - half).abs() < 5e-5, "{name}, μ = {mu}: {full} s vs {half} s with the plant step halved");
+        }
     }
 }

@@ -67,14 +67,11 @@ fn captures_on_every_surface_faster_than_stage_2_within_the_torque_bound() {
         let (t_esc, t_fb) = (esc.capture_time.expect("captured"), fb.capture_time.expect("captured"));
         let worst = rows.iter().map(|x| x.tau1.unwrap().abs().max(x.tau2.unwrap().abs())).fold(0.0, f64::max);
         assert!(worst <= 1.24, "μ = {mu}: torque {worst}");
-        if mu == 0.2 {
-            // On μ = 0.2 the nominal turn is already at the friction limit (v²/(μg) = 2.04 m > R):
-            // both pursuers turn at the peak, and the extremum seeking's slower approach costs a
-            // little (measured +1.6 %). Within 3 %.
-            assert!(t_esc < 1.03 * t_fb, "μ = {mu}: {t_esc} vs {t_fb}");
-        } else {
-            assert!(t_esc < t_fb, "μ = {mu}: near-optimal {t_esc} s, feedback {t_fb} s");
-        }
+        // On μ = 0.2 the nominal turn already asks for more than the peak (M·v²/R = 34 N against
+        // μMg = 33.4 N), so Stage 2 drives the tyre to the peak too and the margin is thin
+        // (measured 9.518 s against 9.540 s); it is still 20× the capture time's step error
+        // (< 1 ms, tests/convergence.rs).
+        assert!(t_esc < t_fb, "μ = {mu}: near-optimal {t_esc} s, feedback {t_fb} s");
     }
 }
 

@@ -29,17 +29,29 @@
 //! periodic switching then searches — without knowing where the peak is. `Ā` uses the measured
 //! `v`, `η̇`, `φ̇`, the observer's `F̂3` and the model's `F1 + F2`.
 //!
-//! *Sampled data.* Both signs of this controller are realised with thin boundary layers:
-//! `Φ(s) = sat(sin(2πs/α)/0.2)` and the speed loop's `sat(s/0.01 m/s)`. With pure signs sampled at
-//! 1 ms the loops chatter across their surfaces every sample and the capture time varied by
-//! several milliseconds with the control period and with 0.05 % changes of `F3r`.
+//! *Sampled data.* Both signs of this controller are realised smoothly: the periodic switching
+//! function as `Φ(s) = sin(2πs/α)` itself (same zeros, same signs, so the same attracting surfaces
+//! `kα` and repelling ones `(k + ½)α` for `G > 0`, and the reverse for `G < 0`), and the speed
+//! loop's sign as `sat(s/0.01 m/s)`. Sampled at 1 ms, a pure sign — and even a 0.2-wide boundary
+//! layer `sat(sin(2πs/α)/0.2)` — chatters across the surfaces and the capture time moved by up to
+//! 16 ms when the control period was halved; with `sin` it moves by 0.8 ms on μ = 0.2 and 0.3.
 //!
-//! *Gains.* `|ΔA| ≤ δA` bounds what `Ā` misses: mainly the observer's error (≤ 5 % of the peak,
-//! 2.5 N on μ = 0.3) times `1/M + d²/I` = 0.062 kg⁻¹, so `δA` = 0.15 m/s². `N` then sets the width
-//! of the region around the peak where (16) fails, `|∂F3/∂sa| < λ|e|·(v² + η̇²)/(v·N)`; near the
-//! peak `|e|` ≈ 7 N: with `N` = 0.25 m/s² the region is `|∂F3/∂sa| < 56 N/rad`, 7 % of the cornering
-//! stiffness. Larger `N` narrows it but `γ·|B⁻¹|` = 21 N of differential force already uses most of
-//! the 26 N the torque bound allows.
+//! *Gains.* `|ΔA| ≤ δA` bounds what `Ā` misses: mainly the observer's error (< 0.6 N measured)
+//! times `1/M + d²/I` = 0.062 kg⁻¹, 0.04 m/s²: `δA` = 0.05 m/s². `N` must meet two needs of the
+//! sliding condition (16), `|G|·N > λ|e|` with `|G| ≈ |∂F3/∂sa|/v`:
+//! * at the hand-over, `|e| = |F3r| − |F̂3|` on the linear part of the curve (`|∂F3/∂sa| ≈ Cα`,
+//!   the cornering stiffness `B·C·D` of the model): `N ≥ 1.5·λ·|e|·v/Cα` (factor 1.5 for margin);
+//! * next to the peak, `|e| ≈ |F3r| − μ̂·M·g`, where (16) fails on the region
+//!   `|∂F3/∂sa| < λ|e|·v/N` around the peak. Asking that region to be `κ·Cα` with `κ` = 0.1
+//!   gives `N = λ·|e|·v/(κ·Cα)`, which with the default `|F3r| = 1.14·μ̂Mg` is
+//!   `λ·0.14·v/(κ·B·C)` = 0.36 m/s² at 2 m/s on every surface.
+//!
+//! The larger of the two is used (0.36 m/s² on μ = 0.2 … 0.7, 0.375 on μ = 1). Then
+//! `γ·|B⁻¹| = (δA + N)·I/(d·b)` ≈ 22 N of differential force, within the 26 N the torque bound
+//! gives. A smaller `N` leaves the seeking further from the peak: on μ = 0.2, where the nominal
+//! turn already asks for more than the peak (`M·v²/R` = 34 N against `μMg` = 33.4 N) and Stage 2
+//! drives the tyre to it, the entry rule alone (`N` = 0.125) held `|F3|` at 99.4 % of the peak and
+//! lost to Stage 2 by 0.14 s.
 //!
 //! *Hand-over.* A curve starts on Stage 2's yaw-rate law (`φ̇ref = ±v/R`), and the extremum
 //! seeking takes over once the observer's `F̂3` points into the turn with
@@ -82,11 +94,9 @@ use serde::{Deserialize, Serialize};
 /// control period at the millisecond level).
 const SPEED_LAYER: f64 = 0.01;
 
-/// Boundary layer of the periodic switching function: `Φ(s) = sat(sin(2πs/α)/δ)` with δ = 0.2,
-/// a sign everywhere but within ±3 % of α around each switching surface. Sampled at 1 ms the pure
-/// sign chatters across the surfaces every sample and the capture time then depends on the
-/// control period by several milliseconds.
-const SWITCH_LAYER: f64 = 0.2;
+/// `κ`: the extremum seeking's gain `N` is at least the one that confines the failure of the
+/// sliding condition (16) next to the peak to `|∂F3/∂sa| < κ·Cα` (module docs, "Gains").
+const PEAK_REGION: f64 = 0.1;
 
 /// Gains of the near-optimal pursuer (defaults: the paper's λ, α and our choices, module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -104,8 +114,9 @@ pub struct NearOptimalGains {
     pub alpha: Option<f64>,
     /// `δA`, the bound of the unknown part of `A`, m/s². Default 0.05.
     pub delta_a: f64,
-    /// `N` of the extremum seeking, m/s². `None`: from the sliding condition (16) at the curve
-    /// entry, `1.5·λ·|F3r|·v_r/Cα` with the model's cornering stiffness `Cα = B·C·D`.
+    /// `N` of the extremum seeking, m/s². `None`: from the sliding condition (16), the larger of
+    /// the hand-over rule `1.5·λ·|e|·v_r/Cα` and the peak rule `λ·(|F3r| − μ̂Mg)·v_r/(0.1·Cα)`
+    /// with the model's cornering stiffness `Cα = B·C·D` (module docs, "Gains").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub esc_gain: Option<f64>,
     /// `k` of the speed loop, m/s². Default 0.3.
@@ -156,12 +167,15 @@ impl NearOptimalGains {
         self.handover * self.f3_bound_for(model).min(nominal)
     }
 
-    /// `N` for a model, desired speed and nominal turning radius: the given gain or the
-    /// sliding-condition rule (16) at the hand-over, `|e| = |F3r| − |F̂3|`, with a safety factor 1.5.
+    /// `N` for a model, desired speed and nominal turning radius: the given gain or the larger of
+    /// the sliding-condition rules (16) at the hand-over and next to the peak (module docs).
     pub fn esc_gain_for(&self, model: &SlipRobot, speed: f64, turn_radius: f64) -> f64 {
         let c_alpha = model.surface.lateral.stiffness(model.lateral_peak());
         let e_entry = self.f3_bound_for(model) - self.handover_force(model, speed, turn_radius);
-        self.esc_gain.unwrap_or(1.5 * self.lambda * e_entry * speed.abs() / c_alpha)
+        let entry = 1.5 * self.lambda * e_entry * speed.abs() / c_alpha;
+        let e_peak = self.f3_bound_for(model) - model.lateral_peak();
+        let peak = self.lambda * e_peak * speed.abs() / (PEAK_REGION * c_alpha);
+        self.esc_gain.unwrap_or(entry.max(peak))
     }
 }
 
@@ -238,7 +252,7 @@ impl ExtremumSeeking {
         let e = f3_hat - f3r;
         self.integral += e * period;
         let s = e + g.lambda * self.integral;
-        let phi = ((std::f64::consts::TAU * s / g.alpha_for(model)).sin() / SWITCH_LAYER).clamp(-1.0, 1.0);
+        let phi = (std::f64::consts::TAU * s / g.alpha_for(model)).sin();
         let v = od.v.abs().max(p.slip_speed_epsilon).copysign(od.v);
         let (m, i, d) = (p.mass, p.yaw_inertia, p.axle_offset);
         let a_bar = -eta_dot * f_sum / (m * v) + f3_hat * (1.0 / m + d * d / i)
