@@ -27,6 +27,29 @@ impl<const N: usize> OdeVector for [f64; N] {
     }
 }
 
+/// `1/n!` for `n = 0, 1, …, 20`.
+const INV_FACTORIAL: [f64; 21] = {
+    let mut t = [1.0; 21];
+    let mut n = 1;
+    while n < 21 {
+        t[n] = t[n - 1] / n as f64;
+        n += 1;
+    }
+    t
+};
+
+/// `φk(z) = Σ_j z^j/(j + k)!` by Horner's rule on 18 terms: below 1e-16 relative for `|z| < 1`.
+#[inline]
+fn phi_series(z: f64, k: usize) -> f64 {
+    (0..18).rev().fold(0.0, |acc, j| acc * z + INV_FACTORIAL[j + k])
+}
+
+/// `φ1(z) = (e^z − 1)/z`, from `expm1` (accurate to round-off for every `z`, → 1 as `z → 0`).
+#[inline]
+fn phi1(z: f64) -> f64 {
+    if z.abs() < 1e-8 { 1.0 + 0.5 * z } else { z.exp_m1() / z }
+}
+
 /// `φ1, φ2, φ3` of the exponential integrators at `z`: `φk(z) = Σ_j z^j/(j + k)!`
 /// (closed forms `φ1 = (e^z − 1)/z`, … for `|z| ≥ 1`, the series below, where the closed forms
 /// cancel).
@@ -38,19 +61,7 @@ fn phi123(z: f64) -> (f64, f64, f64) {
         let p3 = (e - 1.0 - z - 0.5 * z * z) / (z * z * z);
         (p1, p2, p3)
     } else {
-        // Σ_j z^j/(j + k)! to 18 terms: below 1e-16 relative for |z| < 1.
-        let (mut p1, mut p2, mut p3) = (0.0, 0.0, 0.0);
-        let mut zj = 1.0;
-        let mut fact = [1.0, 2.0, 6.0]; // (j + 1)!, (j + 2)!, (j + 3)! at j = 0
-        for j in 0..18 {
-            p1 += zj / fact[0];
-            p2 += zj / fact[1];
-            p3 += zj / fact[2];
-            zj *= z;
-            let jf = j as f64;
-            fact = [fact[0] * (jf + 2.0), fact[1] * (jf + 3.0), fact[2] * (jf + 4.0)];
-        }
-        (p1, p2, p3)
+        (phi1(z), phi_series(z, 2), phi_series(z, 3))
     }
 }
 
@@ -84,7 +95,7 @@ pub fn etdrk4_step<const N: usize>(
             let z = -rates[i] * h;
             e_half[i] = zh.exp();
             e_full[i] = z.exp();
-            q_half[i] = 0.5 * h * phi123(zh).0;
+            q_half[i] = 0.5 * h * phi1(zh);
             let (p1, p2, p3) = phi123(z);
             w[i] = [h * (p1 - 3.0 * p2 + 4.0 * p3), h * (2.0 * p2 - 4.0 * p3), h * (4.0 * p3 - p2)];
         }
