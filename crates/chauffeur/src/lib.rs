@@ -53,3 +53,4 @@ pub mod run;
 pub mod scenario;
 pub mod sim;
 pub mod tire;
+pub mod trig;

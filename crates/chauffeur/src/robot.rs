@@ -284,7 +284,13 @@ impl SlipRobot {
     /// Time derivative of the state under held torques (eqs. 1.1–1.2), with the contact used.
     #[inline]
     pub fn derivative_with_contact(&self, s: &RobotState, tau: Torques) -> (RobotState, Contact) {
-        let (sin, cos) = s.phi.sin_cos();
+        self.derivative_with_trig(s, tau, s.phi.sin_cos())
+    }
+
+    /// [`SlipRobot::derivative_with_contact`] with `(sin φ, cos φ)` of the state's heading given
+    /// (an integrator's stages can get them cheaply from the step's start).
+    #[inline]
+    pub fn derivative_with_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> (RobotState, Contact) {
         let c = self.contact_with(s, (sin, cos));
         let p = &self.params;
         let Forces { f1, f2, f3 } = c.forces;

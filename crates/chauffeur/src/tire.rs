@@ -24,6 +24,7 @@
 //!
 //! Both can be replaced in a scenario (`surface.lateral`, `surface.longitudinal`).
 
+use crate::trig::sin_cos_bounded;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
@@ -73,13 +74,13 @@ impl MagicFormula {
 
     /// The traction force `F(S)`, N, for peak factor `d` (N).
     pub fn force(&self, s: f64, d: f64) -> f64 {
-        d * (self.c * self.z(s).atan()).sin() + self.sv
+        d * sin_cos_bounded(self.c * self.z(s).atan()).0 + self.sv
     }
 
     /// The slope `dF/dS`, N per unit slip, for peak factor `d`.
     pub fn slope(&self, s: f64, d: f64) -> f64 {
         let z = self.z(s);
-        d * (self.c * z.atan()).cos() * self.c / (1.0 + z * z) * self.dz(s)
+        d * sin_cos_bounded(self.c * z.atan()).1 * self.c / (1.0 + z * z) * self.dz(s)
     }
 
     /// The force and its slope together (one arctangent and one `sin_cos` fewer than calling
@@ -87,7 +88,7 @@ impl MagicFormula {
     #[inline]
     pub fn force_and_slope(&self, s: f64, d: f64) -> (f64, f64) {
         let z = self.z(s);
-        let (sn, cs) = (self.c * z.atan()).sin_cos();
+        let (sn, cs) = sin_cos_bounded(self.c * z.atan());
         (d * sn + self.sv, d * cs * self.c / (1.0 + z * z) * self.dz(s))
     }
 

@@ -87,8 +87,9 @@ impl IoController {
                 third_order(g.heading_pole, wrap_angle(m.pose.heading - heading), od.r - rate, od.r_dot),
             ),
         };
-        let tau = saturate(od.torques_for(&self.model, [nu_v, nu_r], self.control_period), self.torque_limit);
-        (tau, od.predicted_mean_forces(tau, self.control_period))
+        let hold = od.hold(self.control_period);
+        let tau = saturate(od.torques_for(&self.model, [nu_v, nu_r], &hold), self.torque_limit);
+        (tau, od.predicted_mean_forces(tau, &hold))
     }
 }
 

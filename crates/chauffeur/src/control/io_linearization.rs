@@ -172,24 +172,38 @@ impl OutputDynamics {
         }
     }
 
-    /// The mean wheel forces over a hold of `hold` s that this model predicts for torques `tau`:
+    /// How each wheel's force relaxes over a hold of `period` s (one `expm1` per wheel, shared
+    /// by the torque law and the prediction).
+    pub fn hold(&self, period: f64) -> Hold {
+        let mut h = Hold { period, mean: [1.0; 2], relax: [0.5; 2] };
+        for i in 0..2 {
+            let x = self.wheel_rates[i] * period;
+            // φ(x) = (1 − e^{−x})/x → 1 − x/2, and (1 − φ(x))/x → 1/2 − x/6, as x → 0.
+            (h.mean[i], h.relax[i]) = if x < 1e-6 {
+                (1.0 - 0.5 * x, 0.5 - x / 6.0)
+            } else {
+                let phi = -(-x).exp_m1() / x;
+                (phi, (1.0 - phi) / x)
+            };
+        }
+        h
+    }
+
+    /// The mean wheel forces over the hold that this model predicts for torques `tau`:
     /// `Fi(0) + (gi·τi + fi)·(1 − φ(λiΔ))/λi` (the relaxation of the module docs), N.
-    pub fn predicted_mean_forces(&self, tau: Torques, hold: f64) -> [f64; 2] {
+    pub fn predicted_mean_forces(&self, tau: Torques, hold: &Hold) -> [f64; 2] {
         let f0 = [self.contact.forces.f1, self.contact.forces.f2];
         let t = [tau.tau1, tau.tau2];
         let mut out = [0.0; 2];
         for i in 0..2 {
-            let x = self.wheel_rates[i] * hold;
-            // (1 − φ(x))/x → 1/2 − x/6 as x → 0.
-            let w = if x < 1e-6 { 0.5 - x / 6.0 } else { (1.0 + (-x).exp_m1() / x) / x };
-            out[i] = f0[i] + (self.gains[i] * t[i] + self.force_drift[i]) * hold * w;
+            out[i] = f0[i] + (self.gains[i] * t[i] + self.force_drift[i]) * hold.period * hold.relax[i];
         }
         out
     }
 
-    /// The torques, held over a control period `hold` (s), that give on average over it
+    /// The torques, held over the control period, that give on average over it
     /// `v̈ = nu[0]` and `r̈ = nu[1]` (before saturation). See the module docs, "Sampled data".
-    pub fn torques_for(&self, model: &SlipRobot, nu: [f64; 2], hold: f64) -> Torques {
+    pub fn torques_for(&self, model: &SlipRobot, nu: [f64; 2], hold: &Hold) -> Torques {
         let p = &model.params;
         let alpha = nu[0] - self.v_drift;
         let beta = nu[1] - self.r_drift;
@@ -198,14 +212,22 @@ impl OutputDynamics {
             0.5 * (p.mass * alpha - p.yaw_inertia * beta / p.half_track),
         ];
         let tau = |i: usize| {
-            let x = self.wheel_rates[i] * hold;
-            // φ(x) = (1 − e^{−x})/x, the mean of e^{−λt} over the hold (→ 1 as x → 0).
-            let mean = if x < 1e-8 { 1.0 - 0.5 * x } else { -(-x).exp_m1() / x };
             let f = self.force_drift[i];
-            ((q[i] + f) / mean - f) / self.gains[i]
+            ((q[i] + f) / hold.mean[i] - f) / self.gains[i]
         };
         Torques { tau1: tau(0), tau2: tau(1) }
     }
+}
+
+/// The wheel forces' relaxation over one hold of the torques ([`OutputDynamics::hold`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hold {
+    /// The hold `Δ`, s.
+    pub period: f64,
+    /// `φ(λiΔ) = (1 − e^{−λiΔ})/(λiΔ)`, the mean of `e^{−λi·t}` over the hold.
+    pub mean: [f64; 2],
+    /// `(1 − φ(λiΔ))/(λiΔ)`: how much of a force rate the mean force over the hold sees.
+    pub relax: [f64; 2],
 }
 
 /// Learns what the controller's model misses in each wheel's longitudinal force. Over the last
@@ -219,6 +241,8 @@ impl OutputDynamics {
 pub struct WheelForceBias {
     prev: Option<([f64; 2], [f64; 2], Torques)>,
     bias: [f64; 2],
+    /// `(Δ, tc, 1 − e^{−Δ/tc})` of the last update (the weight is constant in a run).
+    weight: (f64, f64, f64),
 }
 
 impl WheelForceBias {
@@ -232,7 +256,10 @@ impl WheelForceBias {
         let p = &model.params;
         let omega = m.wheel_spin.unwrap_or([0.0, 0.0]);
         if let Some((w0, predicted, tau)) = self.prev.take() {
-            let a = -(-period / tc).exp_m1();
+            if (self.weight.0, self.weight.1) != (period, tc) {
+                self.weight = (period, tc, -(-period / tc).exp_m1());
+            }
+            let a = self.weight.2;
             let t = [tau.tau1, tau.tau2];
             for i in 0..2 {
                 let measured = (t[i] - p.wheel_inertia * (omega[i] - w0[i]) / period) / p.wheel_radius;

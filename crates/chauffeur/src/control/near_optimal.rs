@@ -82,7 +82,7 @@
 //! speed deficit only costs time and even tightens the friction-limited radius `v²/(μg)`.
 
 use super::feedback::{HeadingHold, IoController, guided_reference};
-use super::io_linearization::{OutputDynamics, WheelForceBias};
+use super::io_linearization::{Hold, OutputDynamics, WheelForceBias};
 use crate::frame::Point;
 use crate::guidance::Guidance;
 use crate::robot::{SlipRobot, Torques};
@@ -184,7 +184,8 @@ impl NearOptimalGains {
 pub struct TractionObserver {
     gain: f64,
     layer: f64,
-    filter: f64,
+    /// `1 − e^{−Δ/Tf}`: the filter's weight of a new sample (exact discretisation).
+    filter_weight: f64,
     period: f64,
     zeta_hat: Option<f64>,
     v: f64,
@@ -197,7 +198,8 @@ impl TractionObserver {
         let p = &model.params;
         let gain = gains.observer_gain * model.lateral_peak();
         let layer = 2.0 * period * p.axle_offset * gain / p.yaw_inertia;
-        Self { gain, layer, filter: gains.observer_filter, period, zeta_hat: None, v: 0.0, estimate: 0.0 }
+        let filter_weight = -(-period / gains.observer_filter).exp_m1();
+        Self { gain, layer, filter_weight, period, zeta_hat: None, v: 0.0, estimate: 0.0 }
     }
 
     /// Updates with the measurement at a sample and the torques applied over the last period;
@@ -215,8 +217,7 @@ impl TractionObserver {
         };
         self.v = -self.gain * ((zeta - zeta_hat) / self.layer).clamp(-1.0, 1.0);
         self.zeta_hat = Some(zeta_hat);
-        let a = -(-self.period / self.filter).exp_m1();
-        self.estimate += a * (self.v - self.estimate);
+        self.estimate += self.filter_weight * (self.v - self.estimate);
         self.estimate
     }
 }
@@ -268,15 +269,13 @@ pub fn force_tracking(
     current: [f64; 2],
     desired: [f64; 2],
     tc: f64,
-    hold: f64,
+    hold: &Hold,
     limit: f64,
 ) -> Torques {
     let tau = |i: usize| {
         let rate = (desired[i] - current[i]) / tc;
-        let x = od.wheel_rates[i] * hold;
-        let mean = if x < 1e-8 { 1.0 - 0.5 * x } else { -(-x).exp_m1() / x };
         // `rate` is the whole mean force rate wanted: gi·τi = rate/φ(λiΔ) − fi.
-        (rate / mean - od.force_drift[i]) / od.gains[i]
+        (rate / hold.mean[i] - od.force_drift[i]) / od.gains[i]
     };
     allocate(tau(0), tau(1), limit)
 }
@@ -365,8 +364,9 @@ impl Pursuer<Torques> for NearOptimalPursuer {
                 let u2 =
                     -model.params.mass * c_bar - model.params.mass * g.speed_gain * (sv / SPEED_LAYER).clamp(-1.0, 1.0);
                 let desired = [0.5 * (u2 + u1), 0.5 * (u2 - u1)];
-                let tau = force_tracking(&od, f, desired, g.force_time_constant, dt, self.straight.torque_limit);
-                (tau, od.predicted_mean_forces(tau, dt))
+                let hold = od.hold(dt);
+                let tau = force_tracking(&od, f, desired, g.force_time_constant, &hold, self.straight.torque_limit);
+                (tau, od.predicted_mean_forces(tau, &hold))
             }
             _ => self.straight.torques_with_bias(m, &reference, bias),
         };

@@ -175,8 +175,9 @@ impl HalfGrid {
     fn stencil(&self, z: [f64; 2]) -> ([usize; 4], [f64; 4]) {
         let fx = ((z[0] + self.extent) / self.dx).clamp(0.0, (self.nx - 1) as f64);
         let fy = (z[1].abs() / self.dx).clamp(0.0, (self.ny - 1) as f64);
-        let i = (fx.floor() as usize).min(self.nx - 2);
-        let j = (fy.floor() as usize).min(self.ny - 2);
+        // fx, fy ≥ 0 after the clamp: truncation is the floor (and needs no library call).
+        let i = (fx as usize).min(self.nx - 2);
+        let j = (fy as usize).min(self.ny - 2);
         let (a, b) = (fx - i as f64, fy - j as f64);
         (
             [self.index(i, j), self.index(i + 1, j), self.index(i, j + 1), self.index(i + 1, j + 1)],

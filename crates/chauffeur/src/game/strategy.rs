@@ -75,14 +75,16 @@ pub struct Play {
 impl ValueFunction {
     /// The snapshot index used for a state of value `t`: the first snapshot time after `t`.
     fn snapshot_for(&self, t: f64) -> usize {
-        let k = (t / self.settings.snapshot_interval).floor() as usize + 1;
+        // t ≥ 0: truncation is the floor.
+        let k = (t / self.settings.snapshot_interval) as usize + 1;
         k.min(self.snapshots.len() - 1)
     }
 
     fn switching(&self, z: [f64; 2], t: f64) -> (f64, [f64; 2]) {
         let k = if t.is_finite() { self.snapshot_for(t) } else { self.snapshots.len() - 1 };
         let p = self.snapshot_gradient(k, z);
-        let norm = p[0].hypot(p[1]) * z[0].hypot(z[1]);
+        // One square root of the product (no overflow for grid-sized z and gradients of order 1).
+        let norm = ((p[0] * p[0] + p[1] * p[1]) * (z[0] * z[0] + z[1] * z[1])).sqrt();
         let sigma = p[0] * z[1] - p[1] * z[0];
         (if norm > 0.0 { sigma / norm } else { 0.0 }, p)
     }

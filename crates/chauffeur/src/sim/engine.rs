@@ -251,6 +251,14 @@ impl<S> RunResult<S> {
 /// RK4 step budget `h·λ ≤ ρ` for the stiff modes.
 const STABILITY_BUDGET: f64 = 2.0;
 
+/// ETDRK4 step budget `h·λe ≤ ρ` for what it treats explicitly (the body's traction modes and
+/// the wheel–body coupling, [`Vehicle::explicit_stiffness_bound`]). Stability would allow about 2;
+/// this is set by accuracy. `λe` grows with μ (≈ 270 s⁻¹ on μ = 0.3 at 2 m/s, 900 s⁻¹ on μ = 1),
+/// and with one 1 ms step everywhere the capture time of Stage 3 was 0.7 ms off a fine RK4 run on
+/// μ = 0.3 but 14 ms on μ = 0.5 and 173 ms on μ = 1. With `ρ = 0.35`, μ = 0.3 keeps one step per
+/// millisecond down to 1.55 m/s, and higher μ takes 2–3 substeps.
+const EXPONENTIAL_ACCURACY_BUDGET: f64 = 0.35;
+
 /// Runs the pursuit from `state` and `evader` until capture or the time limit.
 pub fn simulate<V: Vehicle>(
     vehicle: &V,
@@ -305,7 +313,8 @@ pub fn simulate<V: Vehicle>(
         let exponential = settings.integrator == Integrator::Etdrk4;
         let lambda =
             if exponential { vehicle.explicit_stiffness_bound(&state) } else { vehicle.stiffness_bound(&state) };
-        let stiff_substeps = (dt * lambda / STABILITY_BUDGET).ceil();
+        let budget = if exponential { EXPONENTIAL_ACCURACY_BUDGET } else { STABILITY_BUDGET };
+        let stiff_substeps = (dt * lambda / budget).ceil();
         let n = if stiff_substeps.is_finite() { base_substeps.max(stiff_substeps as u64) } else { base_substeps };
         let h = dt / n as f64;
         let mut rhs = |_t: f64, y: &V::State| vehicle.derivative(y, &input);

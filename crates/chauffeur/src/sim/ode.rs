@@ -53,15 +53,22 @@ fn phi1(z: f64) -> f64 {
 /// `φ1, φ2, φ3` of the exponential integrators at `z`: `φk(z) = Σ_j z^j/(j + k)!`
 /// (closed forms `φ1 = (e^z − 1)/z`, … for `|z| ≥ 1`, the series below, where the closed forms
 /// cancel).
+#[cfg(test)]
 fn phi123(z: f64) -> (f64, f64, f64) {
+    let (_, p) = exp_phi123(z, z.exp());
+    p
+}
+
+/// `φ1, φ2, φ3` at `z` with `e = e^z` already at hand (returned with them).
+#[inline]
+fn exp_phi123(z: f64, e: f64) -> (f64, (f64, f64, f64)) {
     if z.abs() >= 1.0 {
-        let e = z.exp();
         let p1 = (e - 1.0) / z;
         let p2 = (e - 1.0 - z) / (z * z);
         let p3 = (e - 1.0 - z - 0.5 * z * z) / (z * z * z);
-        (p1, p2, p3)
+        (e, (p1, p2, p3))
     } else {
-        (phi1(z), phi_series(z, 2), phi_series(z, 3))
+        (e, (phi1(z), phi_series(z, 2), phi_series(z, 3)))
     }
 }
 
@@ -93,10 +100,12 @@ pub fn etdrk4_step<const N: usize>(
         if rates[i] != 0.0 {
             let zh = -rates[i] * 0.5 * h;
             let z = -rates[i] * h;
-            e_half[i] = zh.exp();
-            e_full[i] = z.exp();
-            q_half[i] = 0.5 * h * phi1(zh);
-            let (p1, p2, p3) = phi123(z);
+            // e^{z/2} from expm1 (it also gives φ1 of the half step), e^z as its square.
+            let em = zh.exp_m1();
+            e_half[i] = 1.0 + em;
+            q_half[i] = 0.5 * h * if zh.abs() < 1e-8 { 1.0 + 0.5 * zh } else { em / zh };
+            let (e, (p1, p2, p3)) = exp_phi123(z, e_half[i] * e_half[i]);
+            e_full[i] = e;
             w[i] = [h * (p1 - 3.0 * p2 + 4.0 * p3), h * (2.0 * p2 - 4.0 * p3), h * (4.0 * p3 - p2)];
         }
     }

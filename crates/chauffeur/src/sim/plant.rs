@@ -52,12 +52,19 @@ impl Vehicle for SlipPlant {
 
     fn exponential_step(&self, state: &[f64; 8], input: &Torques, h: f64) -> Option<[f64; 8]> {
         // The first stage's evaluation also gives the slips for the rates.
-        let (d0, c0) = self.model.derivative_with_contact(&RobotState::from_array(state), *input);
-        let rates = self.model.wheel_spin_rates_at(&c0);
+        let phi0 = state[2];
+        let (s0, c0) = phi0.sin_cos();
+        let (d0, contact) = self.model.derivative_with_trig(&RobotState::from_array(state), *input, (s0, c0));
+        let rates = self.model.wheel_spin_rates_at(&contact);
         let mut first = Some(d0.to_array());
         let mut f = |y: &[f64; 8]| match first.take() {
             Some(d) => d,
-            None => self.model.derivative(&RobotState::from_array(y), *input).to_array(),
+            None => {
+                // The stage's heading is the step's plus a small turn δ: rotate (sin, cos) by δ.
+                let (sd, cd) = crate::trig::sin_cos_bounded(y[2] - phi0);
+                let trig = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
+                self.model.derivative_with_trig(&RobotState::from_array(y), *input, trig).0.to_array()
+            }
         };
         let mut diag = [0.0; 8];
         diag[6] = rates[0];
