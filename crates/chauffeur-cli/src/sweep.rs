@@ -496,6 +496,28 @@ pub struct PlotResultsArgs {
 
 /// `chauffeur plot results`: one curve per combination of the `--series` columns; runs that did
 /// not capture leave a gap.
+/// An axis label with its unit for a results column: the result columns and the common scenario
+/// keys by name, any other key as itself (its unit is the scenario's SI unit).
+fn axis_label(key: &str) -> String {
+    let known = match key {
+        "capture_time" => "capture time (s)",
+        "final_distance" => "final distance |PE| (m)",
+        "saturation_time" => "time with a torque at its bound (s)",
+        "peak_traction_ratio" => "peak |F3| over the traction peak μ·M·g (–)",
+        "surface.mu" => "friction coefficient μ (–)",
+        "evader.speed" => "evader speed w2 (m/s)",
+        "game.pursuer_speed" => "pursuer speed w1 (m/s)",
+        "game.turn_radius" => "turning radius R (m)",
+        "game.capture_radius" => "capture radius l (m)",
+        "pursuer.torque_limit" => "torque bound (N·m)",
+        "start.evader[0]" => "evader start x (m)",
+        "start.evader[1]" => "evader start y (m)",
+        "start.speed" => "initial speed (m/s)",
+        _ => return format!("{key} (SI units)"),
+    };
+    known.to_string()
+}
+
 pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     use crate::figures::{Chart, Series, Stroke, palette};
     let (header, rows) = read_results(&a.results).map_err(Failure::Input)?;
@@ -515,7 +537,8 @@ pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     }
     let colors = [palette::BLUE, palette::RED, palette::GREEN, palette::ORANGE, palette::GREY];
     let strokes = [Stroke::Solid, Stroke::Dashed, Stroke::Points];
-    let mut chart = Chart::new(format!("{} against {}", a.y, a.x), a.x.clone(), format!("{} (SI units)", a.y));
+    let (lx, ly) = (axis_label(&a.x), axis_label(&a.y));
+    let mut chart = Chart::new(format!("{} against {}", a.y, a.x), lx, ly);
     for (k, (label, mut pts)) in curves.into_iter().enumerate() {
         pts.sort_by(|p, q| p.0.total_cmp(&q.0));
         chart =

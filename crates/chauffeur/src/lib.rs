@@ -53,4 +53,3 @@ pub mod run;
 pub mod scenario;
 pub mod sim;
 pub mod tire;
-pub mod trig;

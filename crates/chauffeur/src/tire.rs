@@ -24,7 +24,6 @@
 //!
 //! Both can be replaced in a scenario (`surface.lateral`, `surface.longitudinal`).
 
-use crate::trig::sin_cos_bounded;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
@@ -74,13 +73,13 @@ impl MagicFormula {
 
     /// The traction force `F(S)`, N, for peak factor `d` (N).
     pub fn force(&self, s: f64, d: f64) -> f64 {
-        d * sin_cos_bounded(self.c * self.z(s).atan()).0 + self.sv
+        d * (self.c * self.z(s).atan()).sin() + self.sv
     }
 
     /// The slope `dF/dS`, N per unit slip, for peak factor `d`.
     pub fn slope(&self, s: f64, d: f64) -> f64 {
         let z = self.z(s);
-        d * sin_cos_bounded(self.c * z.atan()).1 * self.c / (1.0 + z * z) * self.dz(s)
+        d * (self.c * z.atan()).cos() * self.c / (1.0 + z * z) * self.dz(s)
     }
 
     /// The force and its slope together (one arctangent and one `sin_cos` fewer than calling
@@ -88,7 +87,7 @@ impl MagicFormula {
     #[inline]
     pub fn force_and_slope(&self, s: f64, d: f64) -> (f64, f64) {
         let z = self.z(s);
-        let (sn, cs) = sin_cos_bounded(self.c * z.atan());
+        let (sn, cs) = (self.c * z.atan()).sin_cos();
         (d * sn + self.sv, d * cs * self.c / (1.0 + z * z) * self.dz(s))
     }
 

@@ -60,8 +60,9 @@ impl Vehicle for SlipPlant {
         let mut f = |y: &[f64; 8]| match first.take() {
             Some(d) => d,
             None => {
-                // The stage's heading is the step's plus a small turn δ: rotate (sin, cos) by δ.
-                let (sd, cd) = crate::trig::sin_cos_bounded(y[2] - phi0);
+                // The stage's heading is the step's plus a small turn δ: rotate (sin, cos) by δ
+                // (the library's sin_cos is fast for |δ| of a few mrad, slower for a heading).
+                let (sd, cd) = (y[2] - phi0).sin_cos();
                 let trig = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
                 self.model.derivative_with_trig(&RobotState::from_array(y), *input, trig).0.to_array()
             }
