@@ -7,7 +7,9 @@ use crate::game::GameParams;
 use crate::game::solver::ValueFunction;
 use crate::game::strategy::{Play, StrategySettings};
 use crate::sim::{Action, EvaderPolicy, Measurement, Pursuer, Segment};
-use std::sync::{Arc, Mutex};
+use std::cell::Cell;
+use std::rc::Rc;
+use std::sync::Arc;
 
 /// The game's optimal play as guidance.
 #[derive(Debug, Clone)]
@@ -17,8 +19,10 @@ pub struct Guidance {
     /// Strategy settings.
     pub settings: StrategySettings,
     /// The last question and answer, shared by the clones of one run: the pursuer and the
-    /// evader's policy ask the same question at every sample.
-    last: Arc<Mutex<Option<LastAdvice>>>,
+    /// evader's policy ask the same question at every sample. A run lives on one thread, so the
+    /// cache is an `Rc<Cell>` (a `Mutex` cost 4 % of a Stage 3 run); hence `Guidance` is not
+    /// `Send`: build one per run from the shared `Arc<ValueFunction>` (cheap).
+    last: Rc<Cell<Option<LastAdvice>>>,
 }
 
 /// A question to guidance (the bits of the pursuer's pose and the evader's position) and its answer.
@@ -42,7 +46,7 @@ pub struct Advice {
 impl Guidance {
     /// Guidance from a solved game.
     pub fn new(value: Arc<ValueFunction>, settings: StrategySettings) -> Self {
-        Self { value, settings, last: Arc::default() }
+        Self { value, settings, last: Rc::default() }
     }
 
     /// The game parameters.
@@ -53,16 +57,13 @@ impl Guidance {
     /// The advice for a pursuer at `pose` against an evader at `evader`.
     pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
         let key = [pose.position.x, pose.position.y, pose.heading, evader.x, evader.y].map(f64::to_bits);
-        if let Ok(last) = self.last.lock()
-            && let Some((k, a)) = *last
+        if let Some((k, a)) = self.last.get()
             && k == key
         {
             return a;
         }
         let a = self.compute(pose, evader);
-        if let Ok(mut last) = self.last.lock() {
-            *last = Some((key, a));
-        }
+        self.last.set(Some((key, a)));
         a
     }
 

@@ -244,8 +244,12 @@ impl SlipRobot {
     }
 
     /// Traction forces (eq. 6 with the physical sign of `F3`) from the slip quantities.
+    #[inline]
     pub fn forces(&self, slip: &Slip) -> Forces {
-        self.forces_and_slopes(slip).0
+        let dw = self.wheel_peak();
+        let lon = &self.surface.longitudinal;
+        let fl = self.surface.lateral.force(slip.sa, self.lateral_peak());
+        Forces { f1: lon.force(slip.sr1, dw), f2: lon.force(slip.sr2, dw), f3: -fl }
     }
 
     /// Forces and the Magic Formula's slopes `(∂F1/∂sr1, ∂F2/∂sr2, ∂Flat/∂sa)` at the slips.
@@ -292,9 +296,25 @@ impl SlipRobot {
     #[inline]
     pub fn derivative_with_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> (RobotState, Contact) {
         let c = self.contact_with(s, (sin, cos));
+        (self.dynamics(s, tau, (sin, cos), &c.forces), c)
+    }
+
+    /// The time derivative alone, with `(sin φ, cos φ)` given: the forces without the slopes (an
+    /// integrator's later stages need no more).
+    #[inline]
+    pub fn derivative_at_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> RobotState {
+        let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
+        let kinematics = self.params.geometry().kinematics_body(u, w, s.phidot);
+        let forces = self.forces(&self.slip(&kinematics, s.omega1, s.omega2));
+        self.dynamics(s, tau, (sin, cos), &forces)
+    }
+
+    /// Eqs. (1.1)–(1.2) given the forces.
+    #[inline]
+    fn dynamics(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64), forces: &Forces) -> RobotState {
         let p = &self.params;
-        let Forces { f1, f2, f3 } = c.forces;
-        let d = RobotState {
+        let Forces { f1, f2, f3 } = *forces;
+        RobotState {
             x: s.vx,
             y: s.vy,
             phi: s.phidot,
@@ -303,8 +323,7 @@ impl SlipRobot {
             phidot: ((f1 - f2) * p.half_track - f3 * p.axle_offset) / p.yaw_inertia,
             omega1: (tau.tau1 - f1 * p.wheel_radius) / p.wheel_inertia,
             omega2: (tau.tau2 - f2 * p.wheel_radius) / p.wheel_inertia,
-        };
-        (d, c)
+        }
     }
 
     /// Time derivative of the state under held torques.

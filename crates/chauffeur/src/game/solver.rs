@@ -291,6 +291,30 @@ impl ValueFunction {
     /// Gradient of snapshot `k` at `z`: central differences over one cell, in the full plane
     /// (mirror symmetry handled), m/m.
     pub fn snapshot_gradient(&self, k: usize, z: [f64; 2]) -> [f64; 2] {
+        let g = &self.grid;
+        let (fx, fy) = ((z[0] + g.extent) / g.dx, z[1].abs() / g.dx);
+        if fx >= 1.0 && fx < (g.nx - 2) as f64 && fy >= 1.0 && fy < (g.ny - 2) as f64 {
+            // Inside: the four points one cell away share z's offsets in their cells, so the
+            // differences come from one 4×4 patch with one set of bilinear weights (the same
+            // values as below, to round-off).
+            let s = &self.snapshots[k.min(self.snapshots.len() - 1)];
+            let (i, j) = (fx as usize, fy as usize);
+            let (a, b) = (fx - i as f64, fy - j as f64);
+            let at = |di: usize, dj: usize| {
+                let n = (j + dj - 1) * g.nx + i + di - 1;
+                let (f00, f10, f01, f11) = (s[n] as f64, s[n + 1] as f64, s[n + g.nx] as f64, s[n + g.nx + 1] as f64);
+                (1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11)
+            };
+            let gx = (at(2, 1) - at(0, 1)) / (2.0 * g.dx);
+            // Mirrored below y = 0: one cell up in y is one cell down in |y|.
+            let gy = (at(1, 2) - at(1, 0)) / (2.0 * g.dx);
+            return [gx, if z[1] < 0.0 { -gy } else { gy }];
+        }
+        self.snapshot_gradient_by_points(k, z)
+    }
+
+    /// [`ValueFunction::snapshot_gradient`] from four interpolations (any `z`).
+    fn snapshot_gradient_by_points(&self, k: usize, z: [f64; 2]) -> [f64; 2] {
         let h = self.grid.dx;
         let f = |x: f64, y: f64| self.snapshot_value(k, [x, y]);
         let gx = (f(z[0] + h, z[1]) - f(z[0] - h, z[1])) / (2.0 * h);
@@ -460,5 +484,26 @@ impl ValueFunction {
         let mirrored: Vec<[f64; 2]> = out.iter().filter(|p| p[1] > 0.0).map(|p| [p[0], -p[1]]).collect();
         out.extend(mirrored);
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_patch_gradient_equals_the_four_point_one() {
+        let game = GameParams::default();
+        let v = ValueFunction::solve(&game, &SolverSettings { nodes: 101, ..SolverSettings::default() }).unwrap();
+        let k = v.snapshots.len() / 2;
+        // A scatter of points over the plane (both half planes, near the axis and the edges).
+        for n in 0..2000 {
+            let t = n as f64;
+            let z = [8.2 * (0.37 * t).sin(), 8.2 * (0.91 * t + 0.3).sin()];
+            let (fast, slow) = (v.snapshot_gradient(k, z), v.snapshot_gradient_by_points(k, z));
+            let scale = slow[0].abs().max(slow[1].abs()).max(1.0);
+            // The same bilinear values in another order: round-off of f32 data over 2·dx.
+            assert!((fast[0] - slow[0]).abs() < 1e-9 * scale && (fast[1] - slow[1]).abs() < 1e-9 * scale, "{z:?}");
+        }
     }
 }

@@ -64,7 +64,7 @@ impl Vehicle for SlipPlant {
                 // (the library's sin_cos is fast for |δ| of a few mrad, slower for a heading).
                 let (sd, cd) = (y[2] - phi0).sin_cos();
                 let trig = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
-                self.model.derivative_with_trig(&RobotState::from_array(y), *input, trig).0.to_array()
+                self.model.derivative_at_trig(&RobotState::from_array(y), *input, trig).to_array()
             }
         };
         let mut diag = [0.0; 8];
