@@ -123,7 +123,7 @@ pub struct NearOptimalGains {
     pub speed_gain: f64,
     /// Observer gain `N` as a multiple of the model's lateral peak (> 1). Default 1.5.
     pub observer_gain: f64,
-    /// Observer filter time constant `Tf`, s. Default 5 ms.
+    /// Observer filter time constant `Tf`, s. Default 2 ms.
     pub observer_filter: f64,
     /// Time constant of the force-tracking reaching law, s. Default 2 ms.
     pub force_time_constant: f64,
