@@ -194,7 +194,9 @@ pub fn plan(study_path: &Path) -> Result<(Study, Vec<Job>), String> {
     }
     let base_spec = {
         let candidate = study_path.parent().unwrap_or(Path::new(".")).join(&study.base);
-        if candidate.exists() { candidate.to_string_lossy().into_owned() } else { study.base.clone() }
+        // A file beside the study wins; otherwise the name is a preset (a folder of that name, say
+        // an earlier output folder, does not shadow it).
+        if candidate.is_file() { candidate.to_string_lossy().into_owned() } else { study.base.clone() }
     };
     let base = load_scenario(&base_spec).map_err(|e| format!("base: {e}"))?;
     let base_toml = toml::Value::try_from(&base).map_err(|e| e.to_string())?;

@@ -109,3 +109,16 @@ fn bad_studies_are_refused_before_any_run_naming_the_key() {
     refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [3.0]\n", &["surface.mu", "(0, 2]"]);
     refused("base = \"nowhere\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [0.3]\n", &["nowhere"]);
 }
+
+#[test]
+fn a_folder_named_like_the_base_preset_does_not_shadow_it() {
+    // An earlier output folder `feedback/` beside the study: the base is still the preset.
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir(tmp.path().join("feedback")).unwrap();
+    let s = study(
+        tmp.path(),
+        "base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [0.3]\n[[vary]]\nkey = \"solver.nodes\"\nvalues = [101]\n",
+    );
+    let rows = sweep(&s, &tmp.path().join("out"), &[]);
+    assert_eq!(rows.lines().count(), 2, "{rows}");
+}
