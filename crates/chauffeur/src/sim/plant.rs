@@ -13,6 +13,22 @@ pub struct SlipPlant {
     pub torque_limit: f64,
 }
 
+/// `(sin δ, cos δ)` of a small turn: the Taylor series to `δ⁷` and `δ⁶` for `|δ| < 0.01` (the
+/// first omitted terms are below 10⁻²⁰ there; a stage's turn is a few mrad), the library beyond.
+/// Cheaper than the library's general routine, which the integrator would call three times a step.
+#[inline]
+fn small_turn_sin_cos(d: f64) -> (f64, f64) {
+    if d.abs() < 0.01 {
+        let d2 = d * d;
+        (
+            d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0))),
+            1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0)),
+        )
+    } else {
+        d.sin_cos()
+    }
+}
+
 impl Vehicle for SlipPlant {
     type State = [f64; 8];
     type Input = Torques;
@@ -60,9 +76,8 @@ impl Vehicle for SlipPlant {
         let mut f = |y: &[f64; 8]| match first.take() {
             Some(d) => d,
             None => {
-                // The stage's heading is the step's plus a small turn δ: rotate (sin, cos) by δ
-                // (the library's sin_cos is fast for |δ| of a few mrad, slower for a heading).
-                let (sd, cd) = (y[2] - phi0).sin_cos();
+                // The stage's heading is the step's plus a small turn δ: rotate (sin, cos) by δ.
+                let (sd, cd) = small_turn_sin_cos(y[2] - phi0);
                 let trig = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
                 self.model.derivative_at_trig(&RobotState::from_array(y), *input, trig).to_array()
             }
@@ -95,5 +110,18 @@ impl Vehicle for SlipPlant {
         row.sa = Some(c.slip.sa);
         row.v = Some(c.kinematics.v);
         row.eta_dot = Some(c.kinematics.eta_dot);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn small_turn_sin_cos_matches_the_library() {
+        for k in -200..=200 {
+            let d = k as f64 * 6e-5; // ±0.012 rad, across the switch at 0.01
+            let ((s, c), (s0, c0)) = (super::small_turn_sin_cos(d), d.sin_cos());
+            // Within an ulp or two (both round).
+            assert!((s - s0).abs() <= 2.0 * f64::EPSILON * s0.abs() && (c - c0).abs() <= f64::EPSILON, "{d}");
+        }
     }
 }
