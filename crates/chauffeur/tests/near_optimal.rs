@@ -101,3 +101,26 @@ fn near_optimal_beats_classical_which_beats_feedback() {
     let (no, cl, fb) = (t("near-optimal"), t("classical"), t("feedback"));
     assert!(no < cl && cl < fb, "near-optimal {no}, classical {cl}, feedback {fb}");
 }
+
+#[test]
+fn segment_switches_cause_no_torque_spike_or_loss_of_control() {
+    // Turn-in (onto Stage 2's yaw-rate law, before the hand-over to the extremum seeking) and
+    // turn-out (from the seeking onto the heading law). Measured on μ = 0.3: torque jumps of
+    // 0.014 and 0.027 N·m at the switches, against up to 0.63 N·m between samples inside the curve
+    // (the seeking's own periodic switching); the yaw rate changes by at most 0.006 rad/s per
+    // sample around them.
+    let (r, rows) = run(&preset("near-optimal").unwrap());
+    assert!(r.captured);
+    let switches: Vec<usize> = (1..rows.len()).filter(|&k| rows[k].segment != rows[k - 1].segment).collect();
+    assert!(switches.len() >= 2, "the run has a turn in and a turn out");
+    for &k in &switches {
+        let (a, b) = (&rows[k - 1], &rows[k]);
+        let jump = (b.tau1.unwrap() - a.tau1.unwrap()).abs().max((b.tau2.unwrap() - a.tau2.unwrap()).abs());
+        assert!(jump < 0.1, "torque jump {jump} N·m at t = {}", b.t);
+        let yaw: Vec<f64> = rows[k.saturating_sub(50)..(k + 50).min(rows.len())].iter().map(|x| x.phidot).collect();
+        // Continuous (0.02 rad/s per 1 ms sample is 20 rad/s²) and bounded: the path turns at most
+        // at μg/v = 1.47 rad/s, the body a little faster while the sideslip grows (measured
+        // 1.61 rad/s); a spin-out would pass 2.5 rad/s.
+        assert!(yaw.windows(2).all(|w| (w[1] - w[0]).abs() < 0.02) && yaw.iter().all(|y| y.abs() < 2.5), "t = {}", b.t);
+    }
+}
