@@ -19,8 +19,7 @@ fn halving_both_steps_moves_every_capture_time_by_less_than_a_millisecond() {
         // Measured: 0.8 ms (classical), 0.4 ms (feedback), 0.84 ms (near-optimal, whose sliding
         // modes are realised smoothly for this reason: with a 0.2-wide boundary layer on the
         // periodic switching function it moved by 1.7 ms, with other gains by up to 16 ms).
-        let tol = 1e-3;
-        assert!((full - half).abs() < tol, "{name}: {full} s vs {half} s with both steps halved");
+        assert!((full - half).abs() < 1e-3, "{name}: {full} s vs {half} s with both steps halved");
     }
 }
 
@@ -47,7 +46,8 @@ fn the_exponential_integrator_is_converged_at_one_step_per_control_period() {
 fn the_plant_step_is_converged_on_every_surface() {
     // The control period is part of the controller (a 1 kHz digital law); the plant step is the
     // numerical one. Halving it at the default 1 ms control period moved no capture time by more
-    // than 5 µs (RK4 at h·λ ≈ 0.2). Held to 50 µs, a twentieth of the 1 ms criterion.
+    // than 5 µs (RK4 at h·λ ≈ 0.2 on μ = 0.3, 0.6 on μ = 1). Held to 50 µs, a twentieth of the
+    // 1 ms criterion.
     let value = solve_game(&preset("classical").unwrap()).unwrap();
     for name in ["feedback", "near-optimal"] {
         for mu in [0.2, 0.3, 0.5, 0.7, 1.0] {
@@ -60,5 +60,25 @@ fn the_plant_step_is_converged_on_every_surface() {
             let (full, half) = (t(1.0), t(0.5));
             assert!((full - half).abs() < 5e-5, "{name}, μ = {mu}: {full} s vs {half} s with the plant step halved");
         }
+    }
+}
+
+#[test]
+fn the_exponential_integrator_stays_accurate_on_high_friction() {
+    // The explicit remainder of ETDRK4 stiffens with μ; its substeps follow an accuracy budget
+    // (`h·λe ≤ 0.35`). Stage 2 at "1 ms" against RK4 at 0.1 ms, measured: 0.16, 0.72, 1.15 ms on
+    // μ = 0.5, 0.7, 1 (with one step per millisecond everywhere: 1.5, 6.4, 24.9 ms).
+    use chauffeur::sim::Integrator;
+    let value = solve_game(&preset("classical").unwrap()).unwrap();
+    for mu in [0.5, 0.7, 1.0] {
+        let t = |integrator: Integrator, plant_step: f64| {
+            let mut s = preset("feedback").unwrap();
+            s.surface.mu = mu;
+            s.numerics.integrator = integrator;
+            s.numerics.plant_step = plant_step;
+            run_scenario(&s, Some(value.clone()), &mut ()).unwrap().capture_time.unwrap()
+        };
+        let (fast, reference) = (t(Integrator::Etdrk4, 1e-3), t(Integrator::Rk4, 1e-4));
+        assert!((fast - reference).abs() < 2e-3, "μ = {mu}: ETDRK4 {fast} s, RK4 {reference} s");
     }
 }
