@@ -44,10 +44,11 @@ fn phi_series(z: f64, k: usize) -> f64 {
     (0..18).rev().fold(0.0, |acc, j| acc * z + INV_FACTORIAL[j + k])
 }
 
-/// `φ1(z) = (e^z − 1)/z`, from `expm1` (accurate to round-off for every `z`, → 1 as `z → 0`).
+/// `φ1(z) = (e^z − 1)/z` from `em = expm1(z)` (accurate to round-off for every `z`, → 1 as
+/// `z → 0`).
 #[inline]
-fn phi1(z: f64) -> f64 {
-    if z.abs() < 1e-8 { 1.0 + 0.5 * z } else { z.exp_m1() / z }
+fn phi1_from_expm1(z: f64, em: f64) -> f64 {
+    if z.abs() < 1e-8 { 1.0 + 0.5 * z } else { em / z }
 }
 
 /// `φ1, φ2, φ3` of the exponential integrators at `z`: `φk(z) = Σ_j z^j/(j + k)!`
@@ -68,7 +69,7 @@ fn exp_phi123(z: f64, e: f64) -> (f64, (f64, f64, f64)) {
         let p3 = (e - 1.0 - z - 0.5 * z * z) / (z * z * z);
         (e, (p1, p2, p3))
     } else {
-        (e, (phi1(z), phi_series(z, 2), phi_series(z, 3)))
+        (e, (phi_series(z, 1), phi_series(z, 2), phi_series(z, 3)))
     }
 }
 
@@ -103,7 +104,7 @@ pub fn etdrk4_step<const N: usize>(
             // e^{z/2} from expm1 (it also gives φ1 of the half step), e^z as its square.
             let em = zh.exp_m1();
             e_half[i] = 1.0 + em;
-            q_half[i] = 0.5 * h * if zh.abs() < 1e-8 { 1.0 + 0.5 * zh } else { em / zh };
+            q_half[i] = 0.5 * h * phi1_from_expm1(zh, em);
             let (e, (p1, p2, p3)) = exp_phi123(z, e_half[i] * e_half[i]);
             e_full[i] = e;
             w[i] = [h * (p1 - 3.0 * p2 + 4.0 * p3), h * (2.0 * p2 - 4.0 * p3), h * (4.0 * p3 - p2)];
@@ -290,6 +291,13 @@ mod tests {
         let p = observed_order(err(50), err(100));
         assert!((p - 4.0).abs() < 0.15, "order {p}");
         // And for small non-zero rates the series branch of φk matches the closed form.
+        // Inside, the series against the closed forms (which cancel only mildly at |z| = 0.7).
+        for z in [-0.7, 0.7] {
+            let (p1, p2, p3) = phi123(z);
+            let e = f64::exp(z);
+            let closed = ((e - 1.0) / z, (e - 1.0 - z) / (z * z), (e - 1.0 - z - 0.5 * z * z) / (z * z * z));
+            assert!((p1 - closed.0).abs() < 1e-14 && (p2 - closed.1).abs() < 1e-13 && (p3 - closed.2).abs() < 1e-12);
+        }
         let (a, b) = (phi123(-0.999_999), phi123(-1.000_001));
         assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6 && (a.2 - b.2).abs() < 1e-6);
     }
