@@ -6,27 +6,18 @@ use crate::frame::{Point, Pose, Turn};
 use crate::game::GameParams;
 use crate::game::solver::ValueFunction;
 use crate::game::strategy::{Play, StrategySettings};
-use crate::sim::{Action, EvaderPolicy, Measurement, Pursuer, Segment};
-use std::cell::Cell;
-use std::rc::Rc;
+use crate::sim::{Action, EvaderPolicy, Measurement, Players, Pursuer, Segment};
 use std::sync::Arc;
 
-/// The game's optimal play as guidance.
+/// The game's optimal play as guidance. It holds no run state, so one value (or its clones, which
+/// share the solved game) serves any number of runs on any threads: `Guidance` is `Send + Sync`.
 #[derive(Debug, Clone)]
 pub struct Guidance {
     /// The solved game (shared: solving is the expensive part).
     pub value: Arc<ValueFunction>,
     /// Strategy settings.
     pub settings: StrategySettings,
-    /// The last question and answer, shared by the clones of one run: the pursuer and the
-    /// evader's policy ask the same question at every sample. A run lives on one thread, so the
-    /// cache is an `Rc<Cell>` (a `Mutex` cost 4 % of a Stage 3 run); hence `Guidance` is not
-    /// `Send`: build one per run from the shared `Arc<ValueFunction>` (cheap).
-    last: Rc<Cell<Option<LastAdvice>>>,
 }
-
-/// A question to guidance (the bits of the pursuer's pose and the evader's position) and its answer.
-type LastAdvice = ([u64; 5], Advice);
 
 /// What guidance tells a pursuer.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,7 +37,7 @@ pub struct Advice {
 impl Guidance {
     /// Guidance from a solved game.
     pub fn new(value: Arc<ValueFunction>, settings: StrategySettings) -> Self {
-        Self { value, settings, last: Rc::default() }
+        Self { value, settings }
     }
 
     /// The game parameters.
@@ -56,19 +47,6 @@ impl Guidance {
 
     /// The advice for a pursuer at `pose` against an evader at `evader`.
     pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
-        let key = [pose.position.x, pose.position.y, pose.heading, evader.x, evader.y].map(f64::to_bits);
-        // Compared word by word (`==` on the array is a `memcmp` call, 2 % of a Stage 3 run).
-        if let Some((k, a)) = self.last.get()
-            && k.iter().zip(&key).fold(0, |acc, (a, b)| acc | (a ^ b)) == 0
-        {
-            return a;
-        }
-        let a = self.compute(pose, evader);
-        self.last.set(Some((key, a)));
-        a
-    }
-
-    fn compute(&self, pose: &Pose, evader: Point) -> Advice {
         let z = crate::game::reduced(pose, evader);
         let play = self.value.play(z, &self.settings);
         let turn = match play.segment {
@@ -90,16 +68,95 @@ impl EvaderPolicy for OptimalEvasion {
     }
 }
 
+/// A pursuer that follows [`Guidance`]: it decides from the advice at its measured pose. Any
+/// such pursuer is a [`Pursuer`] that asks its guidance itself, and pairs with the optimal evader
+/// of the same game in [`OptimalPlay`], which asks once per sample for both.
+pub trait GuidedPursuer<I> {
+    /// The guidance it follows.
+    fn guidance(&self) -> &Guidance;
+    /// Decides the input for the period starting at `m.t`, given the advice at `m.pose`.
+    fn act_advised(&mut self, m: &Measurement, evader: Point, advice: &Advice) -> Action<I>;
+    /// Forgets the state of a run.
+    fn reset(&mut self) {}
+}
+
+/// Implements [`Pursuer`] for a [`GuidedPursuer`]: it asks its guidance at the measured pose.
+macro_rules! impl_pursuer_by_guidance {
+    ($t:ty, $input:ty) => {
+        impl Pursuer<$input> for $t {
+            fn act(&mut self, m: &Measurement, evader: Point) -> Action<$input> {
+                let advice = GuidedPursuer::guidance(self).advise(&m.pose, evader);
+                self.act_advised(m, evader, &advice)
+            }
+            fn reset(&mut self) {
+                GuidedPursuer::reset(self)
+            }
+        }
+    };
+}
+pub(crate) use impl_pursuer_by_guidance;
+
+/// A guided pursuer and the optimal evader of the same game, paired explicitly: the pursuer is
+/// asked first, at its measured pose, and the evader — who asks the same question when the
+/// measured pose is the true one — reuses that answer. One guidance look-up per sample instead
+/// of two; the answer is the same either way (a look-up is a pure function of the poses).
+#[derive(Debug, Clone)]
+pub struct OptimalPlay<P> {
+    /// The pursuer.
+    pub pursuer: P,
+    /// The pursuer's question at this sample (pose and evader bits) and the answer.
+    last: Option<([u64; 5], Advice)>,
+}
+
+impl<P> OptimalPlay<P> {
+    /// Pairs `pursuer` with the optimal evader of its guidance's game.
+    pub fn new(pursuer: P) -> Self {
+        Self { pursuer, last: None }
+    }
+}
+
+fn question(pose: &Pose, evader: Point) -> [u64; 5] {
+    [pose.position.x, pose.position.y, pose.heading, evader.x, evader.y].map(f64::to_bits)
+}
+
+impl<I, P: GuidedPursuer<I>> Players<I> for OptimalPlay<P> {
+    fn pursue(&mut self, m: &Measurement, evader: Point) -> Action<I> {
+        let advice = self.pursuer.guidance().advise(&m.pose, evader);
+        self.last = Some((question(&m.pose, evader), advice));
+        self.pursuer.act_advised(m, evader, &advice)
+    }
+
+    fn evade(&mut self, _t: f64, evader: Point, pursuer: &Pose) -> f64 {
+        let key = question(pursuer, evader);
+        let advice = match self.last.take() {
+            // Compared word by word (`==` on the array is a `memcmp` call, 2 % of a Stage 3 run).
+            Some((k, a)) if k.iter().zip(&key).fold(0, |acc, (a, b)| acc | (a ^ b)) == 0 => a,
+            _ => self.pursuer.guidance().advise(pursuer, evader),
+        };
+        pursuer.heading + advice.play.evader_heading
+    }
+
+    fn reset(&mut self) {
+        self.last = None;
+        self.pursuer.reset();
+    }
+}
+
 /// The kinematic pursuer of Stage 1: curvature `u/R` from the game's optimal play.
 #[derive(Debug, Clone)]
 pub struct ClassicalPursuer(pub Guidance);
 
-impl Pursuer<f64> for ClassicalPursuer {
-    fn act(&mut self, m: &Measurement, evader: Point) -> Action<f64> {
-        let a = self.0.advise(&m.pose, evader);
+impl GuidedPursuer<f64> for ClassicalPursuer {
+    fn guidance(&self) -> &Guidance {
+        &self.0
+    }
+
+    fn act_advised(&mut self, _m: &Measurement, _evader: Point, a: &Advice) -> Action<f64> {
         Action { input: a.play.turn / self.0.game().turn_radius, segment: Some(a.segment), f3_hat: None }
     }
 }
+
+impl_pursuer_by_guidance!(ClassicalPursuer, f64);
 
 /// One closed-loop play of the classical game from reduced state `z0`: the kinematic pursuer
 /// and the evader both with the optimal strategies, sampled every `control_period`.
@@ -115,7 +172,7 @@ pub struct PlayOut {
 
 /// Plays the game out from reduced state `z0` (pursuer at the origin heading +x).
 pub fn play_out(guidance: &Guidance, z0: [f64; 2], control_period: f64, time_limit: f64) -> PlayOut {
-    use crate::sim::{SimulationSettings, Unicycle, simulate};
+    use crate::sim::{Simulation, SimulationSettings, Unicycle};
     let g = *guidance.game();
     let body = Unicycle { speed: g.pursuer_speed, min_radius: g.turn_radius };
     let settings = SimulationSettings {
@@ -127,9 +184,8 @@ pub fn play_out(guidance: &Guidance, z0: [f64; 2], control_period: f64, time_lim
         integrator: Default::default(),
     };
     let mut rows = Vec::new();
-    let mut pursuer = ClassicalPursuer(guidance.clone());
-    let mut evader = OptimalEvasion(guidance.clone());
-    let r = simulate(&body, &mut pursuer, &mut evader, &settings, [0.0, 0.0, 0.0], Point::new(z0[0], z0[1]), &mut rows);
+    let players = OptimalPlay::new(ClassicalPursuer(guidance.clone()));
+    let r = Simulation::new(body, players, settings, [0.0, 0.0, 0.0], Point::new(z0[0], z0[1])).run(&mut rows);
     let reduced = rows
         .iter()
         .map(|s| {

@@ -6,10 +6,13 @@ use crate::control::{FeedbackPursuer, NearOptimalPursuer, OpenLoop};
 use crate::evader::{FixedHeading, Flee};
 use crate::frame::{Point, Pose};
 use crate::game::solver::ValueFunction;
-use crate::guidance::{ClassicalPursuer, Guidance, OptimalEvasion};
-use crate::robot::{RobotState, SlipRobot};
+use crate::guidance::{ClassicalPursuer, Guidance, GuidedPursuer, OptimalEvasion, OptimalPlay};
+use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
-use crate::sim::{EvaderPolicy, Outcome, Recorder, RunResult, SimulationSettings, SlipPlant, Unicycle, simulate};
+use crate::sim::{
+    EvaderPolicy, Outcome, Pair, Players, Pursuer, Recorder, RunResult, Simulation, SimulationSettings, SlipPlant,
+    Unicycle,
+};
 use std::sync::Arc;
 
 /// The engine settings of a scenario.
@@ -25,7 +28,7 @@ pub fn settings(s: &Scenario) -> SimulationSettings {
 }
 
 /// The evader policy of a scenario (`guidance` must be given for the optimal evasion).
-pub fn evader_policy(s: &Scenario, guidance: Option<&Guidance>) -> Box<dyn EvaderPolicy> {
+pub fn evader_policy(s: &Scenario, guidance: Option<&Guidance>) -> Box<dyn EvaderPolicy + Send> {
     match (s.evader.policy, guidance) {
         (EvaderPolicyKind::Flee, _) | (EvaderPolicyKind::Optimal, None) => Box::new(Flee),
         (EvaderPolicyKind::Fixed, _) => Box::new(FixedHeading(s.evader.heading)),
@@ -91,13 +94,63 @@ pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
     (SlipPlant { model, torque_limit: s.pursuer.torque_limit }, x0)
 }
 
-/// Validates and runs a scenario, sending each control sample to `recorder`. The solved game
-/// is taken from `value` when given (it must belong to the scenario), else solved here.
-pub fn run_scenario(
-    s: &Scenario,
-    value: Option<Arc<ValueFunction>>,
-    recorder: &mut dyn Recorder,
-) -> Result<RunSummary, ScenarioError> {
+/// A guided pursuer against the scenario's evader: paired with the optimal evader of the same
+/// game (one guidance look-up per sample), or with an independent policy.
+fn guided_players<I, P>(s: &Scenario, pursuer: P) -> Box<dyn Players<I> + Send>
+where
+    P: GuidedPursuer<I> + Pursuer<I> + Send + 'static,
+    I: 'static,
+{
+    match s.evader.policy {
+        EvaderPolicyKind::Optimal => Box::new(OptimalPlay::new(pursuer)),
+        _ => Box::new(Pair { pursuer, evader: evader_policy(s, None) }),
+    }
+}
+
+/// The simulation of a validated scenario's slip-model pursuer (open loop, Stage 2 or 3).
+pub type SlipSimulation = Simulation<SlipPlant, Box<dyn Players<Torques> + Send>>;
+/// The simulation of a validated scenario's kinematic (Stage 1) pursuer.
+pub type KinematicSimulation = Simulation<Unicycle, Box<dyn Players<f64> + Send>>;
+
+/// A scenario's run, ready to be stepped: the slip plant or the classical game's unicycle.
+// One value per run; the kinematic variant being smaller wastes under a kilobyte.
+#[allow(clippy::large_enum_variant)]
+pub enum ScenarioSimulation {
+    /// A pursuer on the slip model, driven by wheel torques.
+    Slip(SlipSimulation),
+    /// The kinematic pursuer of the classical game, driven by its curvature.
+    Kinematic(KinematicSimulation),
+}
+
+impl ScenarioSimulation {
+    /// Steps until the end and returns the summary.
+    pub fn run(&mut self, recorder: &mut dyn Recorder) -> RunSummary {
+        match self {
+            Self::Slip(sim) => RunSummary::from(&sim.run(recorder)),
+            Self::Kinematic(sim) => RunSummary::from(&sim.run(recorder)),
+        }
+    }
+
+    /// Back to the scenario's start; the players forget the run.
+    pub fn reset(&mut self) {
+        match self {
+            Self::Slip(sim) => sim.reset(),
+            Self::Kinematic(sim) => sim.reset(),
+        }
+    }
+
+    /// The summary once the run has ended.
+    pub fn summary(&self) -> Option<RunSummary> {
+        match self {
+            Self::Slip(sim) => sim.outcome().map(RunSummary::from),
+            Self::Kinematic(sim) => sim.outcome().map(RunSummary::from),
+        }
+    }
+}
+
+/// Builds a scenario's run: validates it, solves its game if it needs one and `value` does not
+/// give it (`value` must belong to the scenario), and puts the plant and the players together.
+pub fn build_simulation(s: &Scenario, value: Option<Arc<ValueFunction>>) -> Result<ScenarioSimulation, ScenarioError> {
     s.validate()?;
     let evader = Point::new(s.start.evader[0], s.start.evader[1]);
     let guide = if s.needs_game() {
@@ -109,44 +162,49 @@ pub fn run_scenario(
     } else {
         None
     };
-    let mut policy = evader_policy(s, guide.as_ref());
-    match s.pursuer.kind {
-        PursuerKind::Feedback | PursuerKind::NearOptimal => {
-            let g = guide.expect("the feedback pursuer needs the game");
+    let engine = settings(s);
+    Ok(match (s.pursuer.kind, guide) {
+        (PursuerKind::Feedback | PursuerKind::NearOptimal, Some(g)) => {
             let (plant, x0) = slip_plant(s);
             let controller = IoController {
                 model: s.controller_model(),
                 gains: s.pursuer.gains,
                 torque_limit: s.pursuer.torque_limit,
-                control_period: s.numerics.control_period,
             };
             let speed = s.game.pursuer_speed;
-            let mut pursuer: Box<dyn crate::sim::Pursuer<crate::robot::Torques>> = match s.pursuer.kind {
-                PursuerKind::NearOptimal => {
-                    Box::new(NearOptimalPursuer::new(controller, s.pursuer.near_optimal, g, speed))
-                }
-                _ => Box::new(FeedbackPursuer::new(controller, g, speed)),
+            let players = if s.pursuer.kind == PursuerKind::NearOptimal {
+                guided_players(s, NearOptimalPursuer::new(controller, s.pursuer.near_optimal, g, speed))
+            } else {
+                guided_players(s, FeedbackPursuer::new(controller, g, speed))
             };
-            let r = simulate(&plant, pursuer.as_mut(), policy.as_mut(), &settings(s), x0.to_array(), evader, recorder);
-            Ok(RunSummary::from(&r))
+            ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader))
         }
-        PursuerKind::Classical => {
-            let g = guide.expect("the classical pursuer needs the game");
+        (PursuerKind::Classical, Some(g)) => {
             let body = Unicycle { speed: s.game.pursuer_speed, min_radius: s.game.turn_radius };
             let st = &s.start;
             let x0 = [st.pursuer[0], st.pursuer[1], st.heading];
-            let mut pursuer = ClassicalPursuer(g);
-            let r = simulate(&body, &mut pursuer, policy.as_mut(), &settings(s), x0, evader, recorder);
-            Ok(RunSummary::from(&r))
+            let players = guided_players(s, ClassicalPursuer(g));
+            ScenarioSimulation::Kinematic(Simulation::new(body, players, engine, x0, evader))
         }
-        PursuerKind::OpenLoop => {
+        (kind, guide) => {
+            debug_assert!(kind == PursuerKind::OpenLoop, "every guided pursuer needs the game (needs_game)");
             let (plant, x0) = slip_plant(s);
             let table = s.pursuer.schedule.clone().unwrap_or_default();
-            let mut pursuer = OpenLoop { table };
-            let r = simulate(&plant, &mut pursuer, policy.as_mut(), &settings(s), x0.to_array(), evader, recorder);
-            Ok(RunSummary::from(&r))
+            let players: Box<dyn Players<Torques> + Send> =
+                Box::new(Pair { pursuer: OpenLoop { table }, evader: evader_policy(s, guide.as_ref()) });
+            ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader))
         }
-    }
+    })
+}
+
+/// Validates and runs a scenario, sending each control sample to `recorder`. The solved game
+/// is taken from `value` when given (it must belong to the scenario), else solved here.
+pub fn run_scenario(
+    s: &Scenario,
+    value: Option<Arc<ValueFunction>>,
+    recorder: &mut dyn Recorder,
+) -> Result<RunSummary, ScenarioError> {
+    Ok(build_simulation(s, value)?.run(recorder))
 }
 
 /// A recorder that keeps only the figures a sweep reports: the peak lateral traction over the

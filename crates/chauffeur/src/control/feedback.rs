@@ -21,7 +21,7 @@
 
 use super::io_linearization::{IoGains, OutputDynamics, WheelForceBias, saturate, second_order, third_order};
 use crate::frame::Point;
-use crate::guidance::{Advice, Guidance};
+use crate::guidance::{Advice, Guidance, GuidedPursuer, impl_pursuer_by_guidance};
 use crate::robot::{SlipRobot, Torques};
 use crate::sim::{Action, Measurement, Pursuer, Segment};
 
@@ -62,8 +62,6 @@ pub struct IoController {
     pub gains: IoGains,
     /// Torque bound, N·m.
     pub torque_limit: f64,
-    /// The control period over which the torques are held, s.
-    pub control_period: f64,
 }
 
 impl IoController {
@@ -87,7 +85,7 @@ impl IoController {
                 third_order(g.heading_pole, wrap_angle(m.pose.heading - heading), od.r - rate, od.r_dot),
             ),
         };
-        let hold = od.hold(self.control_period);
+        let hold = od.hold(m.period);
         let tau = saturate(od.torques_for(&self.model, [nu_v, nu_r], &hold), self.torque_limit);
         (tau, od.predicted_mean_forces(tau, &hold))
     }
@@ -166,18 +164,28 @@ impl FeedbackPursuer {
     }
 }
 
-impl Pursuer<Torques> for FeedbackPursuer {
-    fn act(&mut self, m: &Measurement, evader: Point) -> Action<Torques> {
-        let advice = self.guidance.advise(&m.pose, evader);
+impl GuidedPursuer<Torques> for FeedbackPursuer {
+    fn guidance(&self) -> &Guidance {
+        &self.guidance
+    }
+
+    fn act_advised(&mut self, m: &Measurement, _evader: Point, advice: &Advice) -> Action<Torques> {
         let r = self.guidance.game().turn_radius;
-        let (reference, segment) = guided_reference(&advice, m, self.speed_ref, r, &mut self.hold);
+        let (reference, segment) = guided_reference(advice, m, self.speed_ref, r, &mut self.hold);
         let c = &self.controller;
-        let bias = self.bias.update(&c.model, m, c.control_period, BIAS_TIME_CONSTANT);
+        let bias = self.bias.update(&c.model, m, m.period, BIAS_TIME_CONSTANT);
         let (tau, predicted) = c.torques_with_bias(m, &reference, bias);
         self.bias.record(m, tau, predicted);
         Action { input: tau, segment: Some(segment), f3_hat: None }
     }
+
+    fn reset(&mut self) {
+        self.hold = HeadingHold::default();
+        self.bias = WheelForceBias::default();
+    }
 }
+
+impl_pursuer_by_guidance!(FeedbackPursuer, Torques);
 
 #[cfg(test)]
 mod tests {

@@ -84,7 +84,7 @@
 use super::feedback::{HeadingHold, IoController, guided_reference};
 use super::io_linearization::{Hold, OutputDynamics, WheelForceBias};
 use crate::frame::Point;
-use crate::guidance::Guidance;
+use crate::guidance::{Advice, Guidance, GuidedPursuer, impl_pursuer_by_guidance};
 use crate::robot::{SlipRobot, Torques};
 use crate::sim::{Action, Measurement, Pursuer, Segment};
 use serde::{Deserialize, Serialize};
@@ -183,9 +183,12 @@ impl NearOptimalGains {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TractionObserver {
     gain: f64,
+    filter_time_constant: f64,
+    /// The boundary layer `2·Δ·d·N/I` for the sampling period `Δ`.
     layer: f64,
     /// `1 − e^{−Δ/Tf}`: the filter's weight of a new sample (exact discretisation).
     filter_weight: f64,
+    /// The sampling period `Δ` the two above are for (0 until the first sample), s.
     period: f64,
     zeta_hat: Option<f64>,
     v: f64,
@@ -193,19 +196,31 @@ pub struct TractionObserver {
 }
 
 impl TractionObserver {
-    /// An observer for `model`, sampled every `period`.
-    pub fn new(model: &SlipRobot, gains: &NearOptimalGains, period: f64) -> Self {
-        let p = &model.params;
+    /// An observer for `model`; its sampling period is the measurements' ([`Measurement::period`]).
+    pub fn new(model: &SlipRobot, gains: &NearOptimalGains) -> Self {
         let gain = gains.observer_gain * model.lateral_peak();
-        let layer = 2.0 * period * p.axle_offset * gain / p.yaw_inertia;
-        let filter_weight = -(-period / gains.observer_filter).exp_m1();
-        Self { gain, layer, filter_weight, period, zeta_hat: None, v: 0.0, estimate: 0.0 }
+        let filter_time_constant = gains.observer_filter;
+        Self {
+            gain,
+            filter_time_constant,
+            layer: 0.0,
+            filter_weight: 0.0,
+            period: 0.0,
+            zeta_hat: None,
+            v: 0.0,
+            estimate: 0.0,
+        }
     }
 
     /// Updates with the measurement at a sample and the torques applied over the last period;
     /// returns the filtered estimate of `F3`, N.
     pub fn update(&mut self, model: &SlipRobot, m: &Measurement, applied: Torques) -> f64 {
         let p = &model.params;
+        if m.period != self.period {
+            self.period = m.period;
+            self.layer = 2.0 * m.period * p.axle_offset * self.gain / p.yaw_inertia;
+            self.filter_weight = -(-m.period / self.filter_time_constant).exp_m1();
+        }
         let [w1, w2] = m.wheel_spin.unwrap_or([0.0, 0.0]);
         let zeta = m.yaw_rate + p.wheel_inertia * p.half_track / (p.yaw_inertia * p.wheel_radius) * (w1 - w2);
         let zeta_hat = match self.zeta_hat {
@@ -310,7 +325,7 @@ pub struct NearOptimalPursuer {
 impl NearOptimalPursuer {
     /// A pursuer from its parts.
     pub fn new(straight: IoController, gains: NearOptimalGains, guidance: Guidance, speed_ref: f64) -> Self {
-        let observer = TractionObserver::new(&straight.model, &gains, straight.control_period);
+        let observer = TractionObserver::new(&straight.model, &gains);
         Self {
             straight,
             gains,
@@ -326,15 +341,27 @@ impl NearOptimalPursuer {
     }
 }
 
-impl Pursuer<Torques> for NearOptimalPursuer {
-    fn act(&mut self, m: &Measurement, evader: Point) -> Action<Torques> {
+impl GuidedPursuer<Torques> for NearOptimalPursuer {
+    fn guidance(&self) -> &Guidance {
+        &self.guidance
+    }
+
+    fn reset(&mut self) {
+        self.observer = TractionObserver::new(&self.straight.model, &self.gains);
+        self.esc = ExtremumSeeking::default();
+        self.hold = HeadingHold::default();
+        self.applied = Torques::default();
+        self.seeking = false;
+        self.bias = WheelForceBias::default();
+    }
+
+    fn act_advised(&mut self, m: &Measurement, _evader: Point, advice: &Advice) -> Action<Torques> {
         let model = self.straight.model;
         let f3_hat = self.observer.update(&model, m, self.applied);
-        let period = self.straight.control_period;
+        let period = m.period;
         let bias = self.bias.update(&model, m, period, super::feedback::BIAS_TIME_CONSTANT);
-        let advice = self.guidance.advise(&m.pose, evader);
         let r = self.guidance.game().turn_radius;
-        let (reference, segment) = guided_reference(&advice, m, self.speed_ref, r, &mut self.hold);
+        let (reference, segment) = guided_reference(advice, m, self.speed_ref, r, &mut self.hold);
         let seek = match (segment, advice.turn) {
             (Segment::Curve, Some(turn)) => {
                 let into_turn = f3_hat * turn.sign();
@@ -355,7 +382,7 @@ impl Pursuer<Torques> for NearOptimalPursuer {
                 let c = od.contact;
                 let f = [c.forces.f1, c.forces.f2];
                 let g = &self.gains;
-                let dt = self.straight.control_period;
+                let dt = period;
                 let eta = c.kinematics.eta_dot;
                 let gamma = g.delta_a + g.esc_gain_for(&model, self.speed_ref, r);
                 let u1 = self.esc.differential_force(&model, g, gamma, turn.sign(), f3_hat, &od, eta, f[0] + f[1], dt);
@@ -375,6 +402,8 @@ impl Pursuer<Torques> for NearOptimalPursuer {
         Action { input: tau, segment: Some(segment), f3_hat: Some(f3_hat) }
     }
 }
+
+impl_pursuer_by_guidance!(NearOptimalPursuer, Torques);
 
 #[cfg(test)]
 mod tests {

@@ -39,6 +39,10 @@ pub struct Measurement {
     pub yaw_rate: f64,
     /// Wheel spin rates `(θ̇1, θ̇2)`, rad/s, for a wheeled body.
     pub wheel_spin: Option<[f64; 2]>,
+    /// The control period `Δ` over which the coming input will be held, s. Set by the engine
+    /// (a vehicle's [`Vehicle::measure`] leaves it 0), so that a controller's assumed hold is
+    /// always the engine's real one.
+    pub period: f64,
 }
 
 /// Which kind of segment of the nominal pursuit the pursuer is on.
@@ -112,16 +116,134 @@ pub trait Vehicle {
     fn fill_sample(&self, state: &Self::State, input: &Self::Input, row: &mut Sample);
 }
 
+impl<V: Vehicle + ?Sized> Vehicle for &V {
+    type State = V::State;
+    type Input = V::Input;
+    #[inline]
+    fn derivative(&self, state: &Self::State, input: &Self::Input) -> Self::State {
+        (**self).derivative(state, input)
+    }
+    fn pose(&self, state: &Self::State) -> Pose {
+        (**self).pose(state)
+    }
+    fn measure(&self, t: f64, state: &Self::State) -> Measurement {
+        (**self).measure(t, state)
+    }
+    fn actuate(&self, input: Self::Input) -> Self::Input {
+        (**self).actuate(input)
+    }
+    fn stiffness_bound(&self, state: &Self::State) -> f64 {
+        (**self).stiffness_bound(state)
+    }
+    fn exponential_step(&self, state: &Self::State, input: &Self::Input, h: f64) -> Option<Self::State> {
+        (**self).exponential_step(state, input, h)
+    }
+    fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
+        (**self).explicit_stiffness_bound(state)
+    }
+    fn fill_sample(&self, state: &Self::State, input: &Self::Input, row: &mut Sample) {
+        (**self).fill_sample(state, input, row)
+    }
+}
+
 /// The pursuer's controller: measurement and evader position in, input out.
 pub trait Pursuer<I> {
-    /// Decides the input for the period starting at `m.t`.
+    /// Decides the input for the period starting at `m.t`, held for `m.period`.
     fn act(&mut self, m: &Measurement, evader: Point) -> Action<I>;
+    /// Forgets everything learned in a run (observers, integrals, held references), as at a new
+    /// run. Stateless controllers need not implement it.
+    fn reset(&mut self) {}
 }
 
 /// The evader's heading policy (simple motion: constant speed, free heading).
 pub trait EvaderPolicy {
     /// Heading of the evader's velocity, rad, for the period starting at `t`.
     fn heading(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64;
+    /// Forgets the state of a run, if the policy has any.
+    fn reset(&mut self) {}
+}
+
+impl<I, P: Pursuer<I> + ?Sized> Pursuer<I> for &mut P {
+    fn act(&mut self, m: &Measurement, evader: Point) -> Action<I> {
+        (**self).act(m, evader)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
+impl<I, P: Pursuer<I> + ?Sized> Pursuer<I> for Box<P> {
+    fn act(&mut self, m: &Measurement, evader: Point) -> Action<I> {
+        (**self).act(m, evader)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
+impl<E: EvaderPolicy + ?Sized> EvaderPolicy for &mut E {
+    fn heading(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
+        (**self).heading(t, evader, pursuer)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
+impl<E: EvaderPolicy + ?Sized> EvaderPolicy for Box<E> {
+    fn heading(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
+        (**self).heading(t, evader, pursuer)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
+/// Both players of a run, asked once per control sample: first the pursuer, then the evader
+/// (in that order, so that two players who consult the same guidance can share one answer, see
+/// [`crate::guidance::OptimalPlay`]).
+pub trait Players<I> {
+    /// The pursuer's action for the period starting at `m.t`.
+    fn pursue(&mut self, m: &Measurement, evader: Point) -> Action<I>;
+    /// The evader's heading, rad (world frame), for the period starting at `t`; `pursuer` is the
+    /// pursuer's true pose.
+    fn evade(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64;
+    /// Both players forget the state of a run.
+    fn reset(&mut self);
+}
+
+/// Any pursuer with any evader policy, each deciding on its own.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pair<P, E> {
+    /// The pursuer's controller.
+    pub pursuer: P,
+    /// The evader's policy.
+    pub evader: E,
+}
+
+impl<I, P: Pursuer<I>, E: EvaderPolicy> Players<I> for Pair<P, E> {
+    fn pursue(&mut self, m: &Measurement, evader: Point) -> Action<I> {
+        self.pursuer.act(m, evader)
+    }
+    fn evade(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
+        self.evader.heading(t, evader, pursuer)
+    }
+    fn reset(&mut self) {
+        self.pursuer.reset();
+        self.evader.reset();
+    }
+}
+
+impl<I, P: Players<I> + ?Sized> Players<I> for Box<P> {
+    fn pursue(&mut self, m: &Measurement, evader: Point) -> Action<I> {
+        (**self).pursue(m, evader)
+    }
+    fn evade(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
+        (**self).evade(t, evader, pursuer)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
 }
 
 /// One row of a trajectory: the state at a control sample and the input held from then on.
@@ -198,6 +320,21 @@ pub struct SimulationSettings {
     pub integrator: Integrator,
 }
 
+impl Default for SimulationSettings {
+    /// The paper's game (`l` = 0.5 m, `w2` = 0.5 m/s) with the default steps (1 ms control
+    /// period, 0.1 ms RK4 substeps) and a 40-s time limit.
+    fn default() -> Self {
+        Self {
+            control_period: 1e-3,
+            plant_step: 1e-4,
+            capture_radius: 0.5,
+            time_limit: 40.0,
+            evader_speed: 0.5,
+            integrator: Integrator::Rk4,
+        }
+    }
+}
+
 /// The plant integrator of the sampled-data loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -259,42 +396,228 @@ const STABILITY_BUDGET: f64 = 2.0;
 /// millisecond down to 1.55 m/s, and higher μ takes 2–3 substeps.
 const EXPONENTIAL_ACCURACY_BUDGET: f64 = 0.35;
 
-/// Runs the pursuit from `state` and `evader` until capture or the time limit.
-pub fn simulate<V: Vehicle>(
-    vehicle: &V,
-    pursuer: &mut dyn Pursuer<V::Input>,
-    evader_policy: &mut dyn EvaderPolicy,
-    settings: &SimulationSettings,
-    mut state: V::State,
-    mut evader: Point,
-    recorder: &mut dyn Recorder,
-) -> RunResult<V::State> {
-    let l = settings.capture_radius;
-    let dt = settings.control_period;
-    let periods = (settings.time_limit / dt - 1e-9).ceil().max(0.0) as u64;
-    let base_substeps = (dt / settings.plant_step - 1e-9).ceil().max(1.0) as u64;
-    let mut dist = vehicle.pose(&state).position.distance(evader);
-    let mut min_distance = dist;
-    let finish = |outcome, end_time, final_distance, min_distance, state, evader| RunResult {
-        outcome,
-        end_time,
-        final_distance,
-        min_distance,
-        final_state: state,
-        final_evader: evader,
-    };
-    if dist <= l {
-        return finish(Outcome::Captured(0.0), 0.0, dist, dist, state, evader);
+/// What comes from outside the library for one control period: a pursuer input, an evader
+/// heading, or both. A field left `None` is decided by the simulation's own player.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Control<I> {
+    /// The pursuer's input for the period (then the simulation's pursuer is not asked).
+    pub pursuer: Option<I>,
+    /// The evader's heading, rad, world frame (then the simulation's evader is not asked).
+    pub evader_heading: Option<f64>,
+}
+
+/// The last control sample of a stepped run: the row without the vehicle's columns, the state
+/// and the input applied (the vehicle's columns are computed when asked for).
+#[derive(Debug, Clone, Copy)]
+struct LastSample<S, I> {
+    row: Sample,
+    state: S,
+    input: I,
+}
+
+/// A run that is driven one control period at a time: it owns the vehicle, the players, the
+/// clock and the state. [`simulate`] is a loop over [`Simulation::step`]; a program that steps
+/// a run itself gets the same trajectory bit for bit.
+///
+/// ```
+/// use chauffeur::frame::Point;
+/// use chauffeur::sim::{Control, Pair, Simulation, SimulationSettings, Unicycle};
+/// use chauffeur::evader::Flee;
+/// # use chauffeur::sim::{Action, Measurement, Pursuer};
+/// # struct Straight;
+/// # impl Pursuer<f64> for Straight {
+/// #     fn act(&mut self, _m: &Measurement, _e: Point) -> Action<f64> { Action::input(0.0) }
+/// # }
+/// let body = Unicycle { speed: 2.0, min_radius: 2.0 };
+/// let settings = SimulationSettings { time_limit: 10.0, ..SimulationSettings::default() };
+/// let players = Pair { pursuer: Straight, evader: Flee };
+/// let mut sim = Simulation::new(body, players, settings, [0.0, 0.0, 0.0], Point::new(3.0, 0.0));
+/// // The evader's heading comes from outside for the first second (along +x, as the pursuer),
+/// // then from its policy (straight away from the pursuer: +x again).
+/// while sim.outcome().is_none() {
+///     let heading = (sim.time() < 1.0).then_some(0.0);
+///     sim.step_with(Control { pursuer: None, evader_heading: heading }, &mut ());
+/// }
+/// // The gap of 3 m closes at 2 − 0.5 m/s down to the capture radius 0.5 m.
+/// let t = sim.outcome().unwrap().capture_time().unwrap();
+/// assert!((t - 2.5 / 1.5).abs() < 1e-9);
+/// ```
+pub struct Simulation<V: Vehicle, P> {
+    vehicle: V,
+    players: P,
+    settings: SimulationSettings,
+    initial: (V::State, Point),
+    state: V::State,
+    evader: Point,
+    /// Control periods completed.
+    periods_done: u64,
+    /// Control periods until the time limit.
+    periods: u64,
+    base_substeps: u64,
+    dist: f64,
+    min_distance: f64,
+    result: Option<RunResult<V::State>>,
+    last: Option<LastSample<V::State, V::Input>>,
+}
+
+impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
+    /// A run from the pursuer's `state` and the evader's position (time 0). A start inside the
+    /// capture radius is a capture at 0.
+    pub fn new(vehicle: V, players: P, settings: SimulationSettings, state: V::State, evader: Point) -> Self {
+        let dt = settings.control_period;
+        let mut sim = Self {
+            vehicle,
+            players,
+            settings,
+            initial: (state, evader),
+            state,
+            evader,
+            periods_done: 0,
+            periods: (settings.time_limit / dt - 1e-9).ceil().max(0.0) as u64,
+            base_substeps: (dt / settings.plant_step - 1e-9).ceil().max(1.0) as u64,
+            dist: 0.0,
+            min_distance: 0.0,
+            result: None,
+            last: None,
+        };
+        sim.restart(state, evader);
+        sim
     }
-    for k in 0..periods {
-        let t = k as f64 * dt;
-        let m = vehicle.measure(t, &state);
+
+    fn restart(&mut self, state: V::State, evader: Point) {
+        self.state = state;
+        self.evader = evader;
+        self.periods_done = 0;
+        self.last = None;
+        self.dist = self.vehicle.pose(&state).position.distance(evader);
+        self.min_distance = self.dist;
+        self.result = (self.dist <= self.settings.capture_radius).then(|| self.finish(Outcome::Captured(0.0), 0.0));
+    }
+
+    /// Back to the initial conditions at time 0; the players forget the run.
+    pub fn reset(&mut self) {
+        let (state, evader) = self.initial;
+        self.reset_to(state, evader);
+    }
+
+    /// A new run from the given state and evader position (which become the initial conditions).
+    pub fn reset_to(&mut self, state: V::State, evader: Point) {
+        self.initial = (state, evader);
+        self.players.reset();
+        self.restart(state, evader);
+    }
+
+    fn finish(&self, outcome: Outcome, end_time: f64) -> RunResult<V::State> {
+        RunResult {
+            outcome,
+            end_time,
+            final_distance: self.dist,
+            min_distance: self.min_distance,
+            final_state: self.state,
+            final_evader: self.evader,
+        }
+    }
+
+    /// The time of the next control sample, s.
+    pub fn time(&self) -> f64 {
+        self.periods_done as f64 * self.settings.control_period
+    }
+
+    /// The pursuer's state now.
+    pub fn state(&self) -> &V::State {
+        &self.state
+    }
+
+    /// The evader's position now.
+    pub fn evader(&self) -> Point {
+        self.evader
+    }
+
+    /// What the pursuer's sensors give now (with the period of the coming hold).
+    pub fn measurement(&self) -> Measurement {
+        let mut m = self.vehicle.measure(self.time(), &self.state);
+        m.period = self.settings.control_period;
+        m
+    }
+
+    /// The distance `|PE|` now, m.
+    pub fn distance(&self) -> f64 {
+        self.dist
+    }
+
+    /// The vehicle.
+    pub fn vehicle(&self) -> &V {
+        &self.vehicle
+    }
+
+    /// The players.
+    pub fn players(&self) -> &P {
+        &self.players
+    }
+
+    /// The players, to change them between steps.
+    pub fn players_mut(&mut self) -> &mut P {
+        &mut self.players
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SimulationSettings {
+        &self.settings
+    }
+
+    /// How the run ended, once it has; `None` while it goes on.
+    pub fn outcome(&self) -> Option<&RunResult<V::State>> {
+        self.result.as_ref()
+    }
+
+    /// The row of the last control sample (with the vehicle's columns), if a step was taken.
+    pub fn last_sample(&self) -> Option<Sample> {
+        self.last.as_ref().map(|l| {
+            let mut row = l.row;
+            self.vehicle.fill_sample(&l.state, &l.input, &mut row);
+            row
+        })
+    }
+
+    /// One control period with both players deciding; returns the result once the run has ended
+    /// (capture inside the period, divergence, or the time limit). After the end, a step does
+    /// nothing and returns the same result.
+    pub fn step(&mut self, recorder: &mut dyn Recorder) -> Option<&RunResult<V::State>> {
+        self.step_with(Control { pursuer: None, evader_heading: None }, recorder)
+    }
+
+    /// One control period with the pursuer's input and/or the evader's heading given from
+    /// outside (`None`: the simulation's player decides).
+    pub fn step_with(
+        &mut self,
+        control: Control<V::Input>,
+        recorder: &mut dyn Recorder,
+    ) -> Option<&RunResult<V::State>> {
+        if self.result.is_some() {
+            return self.result.as_ref();
+        }
+        if self.periods_done >= self.periods {
+            let end = self.periods as f64 * self.settings.control_period;
+            self.result = Some(self.finish(Outcome::TimeLimit, end));
+            return self.result.as_ref();
+        }
+        let settings = self.settings;
+        let (l, dt) = (settings.capture_radius, settings.control_period);
+        let t = self.time();
+        let m = self.measurement();
         let pose = m.pose;
-        let action = pursuer.act(&m, evader);
-        let input = vehicle.actuate(action.input);
-        let heading = evader_policy.heading(t, evader, &pose);
+        let evader = self.evader;
+        let action = match control.pursuer {
+            Some(input) => Action::input(input),
+            None => self.players.pursue(&m, evader),
+        };
+        let input = self.vehicle.actuate(action.input);
+        let heading = match control.evader_heading {
+            Some(h) => h,
+            None => self.players.evade(t, evader, &pose),
+        };
         let (hs, hc) = heading.sin_cos();
-        let mut row = Sample {
+        let row = Sample {
             t,
             px: pose.position.x,
             py: pose.position.y,
@@ -305,19 +628,28 @@ pub fn simulate<V: Vehicle>(
             f3_hat: action.f3_hat,
             ..Default::default()
         };
+        let sampled = self.state;
         if recorder.needs_vehicle_columns() {
-            vehicle.fill_sample(&state, &input, &mut row);
+            let mut full = row;
+            self.vehicle.fill_sample(&sampled, &input, &mut full);
+            recorder.record(&full);
+        } else {
+            recorder.record(&row);
         }
-        recorder.record(&row);
+        self.last = Some(LastSample { row, state: sampled, input });
 
+        let vehicle = &self.vehicle;
         let exponential = settings.integrator == Integrator::Etdrk4;
         let lambda =
-            if exponential { vehicle.explicit_stiffness_bound(&state) } else { vehicle.stiffness_bound(&state) };
+            if exponential { vehicle.explicit_stiffness_bound(&sampled) } else { vehicle.stiffness_bound(&sampled) };
         let budget = if exponential { EXPONENTIAL_ACCURACY_BUDGET } else { STABILITY_BUDGET };
         let stiff_substeps = (dt * lambda / budget).ceil();
-        let n = if stiff_substeps.is_finite() { base_substeps.max(stiff_substeps as u64) } else { base_substeps };
+        let n =
+            if stiff_substeps.is_finite() { self.base_substeps.max(stiff_substeps as u64) } else { self.base_substeps };
         let h = dt / n as f64;
         let mut rhs = |_t: f64, y: &V::State| vehicle.derivative(y, &input);
+        let mut state = sampled;
+        let mut dist = self.dist;
         for j in 0..n {
             let tj = t + j as f64 * h;
             state = match exponential.then(|| vehicle.exponential_step(&state, &input, h)).flatten() {
@@ -328,24 +660,58 @@ pub fn simulate<V: Vehicle>(
             let travelled = settings.evader_speed * (j + 1) as f64 * h;
             let e_new = Point::new(evader.x + travelled * hc, evader.y + travelled * hs);
             if !state.is_finite() {
-                return finish(Outcome::Diverged(tj + h), tj + h, dist, min_distance, state, e_new);
+                self.state = state;
+                self.evader = e_new;
+                self.dist = dist;
+                self.result = Some(self.finish(Outcome::Diverged(tj + h), tj + h));
+                return self.result.as_ref();
             }
             let p = vehicle.pose(&state).position;
             let d_new = ((p.x - e_new.x).powi(2) + (p.y - e_new.y).powi(2)).sqrt();
-            min_distance = min_distance.min(d_new);
+            self.min_distance = self.min_distance.min(d_new);
             if d_new <= l {
                 let frac = ((dist - l) / (dist - d_new)).clamp(0.0, 1.0);
                 let tc = tj + frac * h;
                 if tc <= settings.time_limit {
-                    return finish(Outcome::Captured(tc), tj + h, d_new, min_distance, state, e_new);
+                    self.state = state;
+                    self.evader = e_new;
+                    self.dist = d_new;
+                    self.result = Some(self.finish(Outcome::Captured(tc), tj + h));
+                    return self.result.as_ref();
                 }
             }
             dist = d_new;
             if j + 1 == n {
-                evader = e_new;
+                self.evader = e_new;
+            }
+        }
+        self.state = state;
+        self.dist = dist;
+        self.periods_done += 1;
+        None
+    }
+
+    /// Steps until the run ends.
+    pub fn run(&mut self, recorder: &mut dyn Recorder) -> RunResult<V::State> {
+        loop {
+            if let Some(r) = self.step(recorder) {
+                return *r;
             }
         }
     }
-    let end = periods as f64 * dt;
-    finish(Outcome::TimeLimit, end, dist, min_distance, state, evader)
+}
+
+/// Runs the pursuit from `state` and `evader` until capture or the time limit, with a pursuer
+/// and an evader policy that decide independently.
+pub fn simulate<V: Vehicle>(
+    vehicle: &V,
+    pursuer: &mut dyn Pursuer<V::Input>,
+    evader_policy: &mut dyn EvaderPolicy,
+    settings: &SimulationSettings,
+    state: V::State,
+    evader: Point,
+    recorder: &mut dyn Recorder,
+) -> RunResult<V::State> {
+    let players = Pair { pursuer, evader: evader_policy };
+    Simulation::new(vehicle, players, *settings, state, evader).run(recorder)
 }

@@ -37,6 +37,7 @@ impl Vehicle for Unicycle {
             lateral_speed: 0.0,
             yaw_rate: 0.0,
             wheel_spin: None,
+            period: 0.0,
         }
     }
 

@@ -6,8 +6,8 @@ pub mod ode;
 pub mod plant;
 
 pub use engine::{
-    Action, EvaderPolicy, Integrator, Measurement, Outcome, Pursuer, Recorder, RunResult, Sample, Segment,
-    SimulationSettings, Vehicle, simulate,
+    Action, Control, EvaderPolicy, Integrator, Measurement, Outcome, Pair, Players, Pursuer, Recorder, RunResult,
+    Sample, Segment, Simulation, SimulationSettings, Vehicle, simulate,
 };
 pub use kinematic::Unicycle;
 pub use plant::SlipPlant;

@@ -52,6 +52,7 @@ impl Vehicle for SlipPlant {
             lateral_speed: w,
             yaw_rate: s.phidot,
             wheel_spin: Some([s.omega1, s.omega2]),
+            period: 0.0,
         }
     }
 
