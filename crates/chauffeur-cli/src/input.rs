@@ -1,8 +1,10 @@
 //! Reading scenarios: a preset name or a TOML file, parsed with the dotted key of any error.
 
 use chauffeur::control::TorqueTable;
+use chauffeur::game::solver::ValueFunction;
 use chauffeur::scenario::{self, Scenario};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Loads a scenario from a preset name or a TOML file, resolves `pursuer.schedule_file` and
 /// validates it.
@@ -63,4 +65,18 @@ pub fn read_torque_csv(path: &Path) -> Result<TorqueTable, String> {
         tab.tau2.push(get(i2, "tau2")?);
     }
     Ok(tab)
+}
+
+/// The largest saved game read, bytes (an 801² game with its snapshots is about 100 MB).
+const MAX_GAME_FILE: u64 = 4 << 30;
+
+/// Reads a saved game (`chauffeur value` writes `game.npz`).
+pub fn load_game(path: &Path) -> Result<Arc<ValueFunction>, String> {
+    let what = |e: &dyn std::fmt::Display| format!("--game {}: {e}", path.display());
+    let meta = std::fs::metadata(path).map_err(|e| what(&e))?;
+    if !meta.is_file() || meta.len() > MAX_GAME_FILE {
+        return Err(what(&format!("not a file of at most {MAX_GAME_FILE} bytes")));
+    }
+    let bytes = std::fs::read(path).map_err(|e| what(&e))?;
+    ValueFunction::from_npz(&bytes).map(Arc::new).map_err(|e| what(&e))
 }

@@ -31,10 +31,14 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/paper")]
         out: PathBuf,
+        /// A saved classical game (`chauffeur value` writes game.npz) instead of solving it; it
+        /// must be the presets' game (401² nodes, ±8 m).
+        #[arg(long)]
+        game: Option<PathBuf>,
     },
     /// Run a scenario (a preset name or a TOML file) and write its outputs.
     #[command(
-        after_help = "Examples:\n  chauffeur run open-loop-turn --out out/turn\n  chauffeur scenario open-loop-turn > my.toml && chauffeur run my.toml --out out/my"
+        after_help = "Examples:\n  chauffeur run open-loop-turn --out out/turn\n  chauffeur scenario open-loop-turn > my.toml && chauffeur run my.toml --out out/my\n  chauffeur value --out out/value && chauffeur run near-optimal --game out/value/game.npz"
     )]
     Run {
         /// Preset name or path to a scenario TOML file.
@@ -42,6 +46,10 @@ enum Command {
         /// Output folder (created; files in it are replaced).
         #[arg(long, default_value = "out/run")]
         out: PathBuf,
+        /// A saved classical game (`chauffeur value` writes game.npz) instead of solving it; it
+        /// must match the scenario's game and solver keys.
+        #[arg(long)]
+        game: Option<PathBuf>,
     },
     /// Print a preset scenario as TOML, to start a scenario file from.
     #[command(after_help = "Examples:\n  chauffeur scenario open-loop-turn\n  chauffeur scenario --list")]
@@ -103,8 +111,8 @@ pub enum Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Reproduce { out } => paper::reproduce(&out),
-        Command::Run { scenario, out } => runs::run(&scenario, &out),
+        Command::Reproduce { out, game } => paper::reproduce(&out, game.as_deref()),
+        Command::Run { scenario, out, game } => runs::run(&scenario, &out, game.as_deref()),
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
         Command::Value(a) => value_cmd::value(&a),
         Command::Sweep(a) => sweep::sweep(&a),

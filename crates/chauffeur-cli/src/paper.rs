@@ -131,12 +131,23 @@ fn html_escape(s: &str) -> String {
 }
 
 /// `chauffeur reproduce`.
-pub fn reproduce(out: &Path) -> Result<(), Failure> {
+pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let t0 = Instant::now();
     let scenarios: Vec<Scenario> =
         ["classical", "feedback", "near-optimal"].iter().map(|n| preset(n).expect("preset")).collect();
-    let value: Arc<ValueFunction> = solve_game(&scenarios[0]).map_err(|e| Failure::Input(e.to_string()))?;
-    println!("[1/5] classical game solved on {}² nodes in {:.2} s", value.grid.nx, t0.elapsed().as_secs_f64());
+    let value: Arc<ValueFunction> = match game {
+        Some(path) => {
+            let v = crate::input::load_game(path).map_err(Failure::Input)?;
+            chauffeur::run::check_game(&scenarios[0], &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
+            println!("[1/5] classical game read from {} ({}² nodes)", path.display(), v.grid.nx);
+            v
+        }
+        None => {
+            let v = solve_game(&scenarios[0]).map_err(|e| Failure::Input(e.to_string()))?;
+            println!("[1/5] classical game solved on {}² nodes in {:.2} s", v.grid.nx, t0.elapsed().as_secs_f64());
+            v
+        }
+    };
     // The three stages in parallel (they share the solved game).
     let runs: Vec<Result<RunOutput, Failure>> = std::thread::scope(|sc| {
         let handles: Vec<_> = scenarios.iter().map(|s| sc.spawn(|| execute(s.clone(), Some(value.clone())))).collect();

@@ -31,6 +31,10 @@ pub struct RegionArgs {
     /// Output folder.
     #[arg(long, default_value = "out/region")]
     pub out: std::path::PathBuf,
+    /// A saved classical game (`chauffeur value` writes game.npz) instead of solving it; it must
+    /// match the scenario's game and solver keys.
+    #[arg(long)]
+    pub game: Option<std::path::PathBuf>,
 }
 
 /// `chauffeur region`.
@@ -51,7 +55,14 @@ pub fn region(a: &RegionArgs) -> Result<(), Failure> {
         return Err(Failure::Input(format!("--nodes {} must lie in [3, 201]", a.nodes)));
     }
     base.validate().map_err(|e| Failure::Input(e.to_string()))?;
-    let value = solve_game(&base).map_err(|e| Failure::Input(e.to_string()))?;
+    let value = match &a.game {
+        Some(path) => {
+            let v = crate::input::load_game(path).map_err(Failure::Input)?;
+            chauffeur::run::check_game(&base, &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
+            v
+        }
+        None => solve_game(&base).map_err(|e| Failure::Input(e.to_string()))?,
+    };
     let n = a.nodes;
     let h = 2.0 * a.extent / (n - 1) as f64;
     let starts: Vec<[f64; 2]> =
@@ -99,7 +110,7 @@ pub fn region(a: &RegionArgs) -> Result<(), Failure> {
     let full = value.full_grid();
     let classical = HeatMap {
         nx: g.nx,
-        ny: 2 * g.ny - 1,
+        ny: value.full_rows(),
         origin: (-g.extent, -g.extent),
         spacing: g.dx,
         values: full.iter().map(|p| p.2).collect(),

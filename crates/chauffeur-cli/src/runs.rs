@@ -3,7 +3,7 @@
 use crate::Failure;
 use crate::commands::runtime;
 use crate::figures::{Chart, Series, Stroke, palette};
-use crate::input::load_scenario;
+use crate::input::{load_game, load_scenario};
 use crate::output::{OutputDir, write_summary, write_trajectory};
 use chauffeur::game::solver::ValueFunction;
 use chauffeur::run::{RunSummary, run_scenario, solve_game, value_at_start};
@@ -136,12 +136,13 @@ pub fn write_run(dir: &Path, run: &RunOutput) -> Result<(), Failure> {
 }
 
 /// `chauffeur run`.
-pub fn run(spec: &str, out: &Path) -> Result<(), Failure> {
+pub fn run(spec: &str, out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let scenario = load_scenario(spec).map_err(Failure::Input)?;
-    if scenario.needs_game() {
+    let saved = game.map(load_game).transpose().map_err(Failure::Input)?;
+    if scenario.needs_game() && saved.is_none() {
         eprintln!("solving the classical game ({} nodes a side)…", scenario.solver.nodes);
     }
-    let run = execute(scenario, None)?;
+    let run = execute(scenario, saved)?;
     let dir = OutputDir::new(out).map_err(runtime)?;
     write_run(dir.path(), &run)?;
     let target = dir.commit().map_err(runtime)?;

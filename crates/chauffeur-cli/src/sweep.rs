@@ -348,6 +348,10 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// A saved classical game (`chauffeur value` writes game.npz): runs whose game and solver
+    /// keys match it use it instead of solving; other games are solved as usual.
+    #[arg(long)]
+    pub game: Option<PathBuf>,
     /// Stop after this many new runs (to test resuming; the file stays resumable).
     #[arg(long, hide = true)]
     pub stop_after: Option<usize>,
@@ -385,19 +389,31 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
         .num_threads(a.threads.unwrap_or(0))
         .build()
         .map_err(|e| runtime(e.to_string()))?;
-    // Solve each distinct game once, up front.
-    let keys: BTreeSet<String> =
-        pending.iter().filter(|j| j.scenario.needs_game()).map(|j| game_key(&j.scenario)).collect();
+    // Solve each distinct game once, up front (a saved game that matches is not solved again).
+    let saved = a.game.as_deref().map(crate::input::load_game).transpose().map_err(Failure::Input)?;
+    let keys: BTreeSet<String> = pending
+        .iter()
+        .filter(|j| j.scenario.needs_game())
+        .filter(|j| saved.as_ref().is_none_or(|v| chauffeur::run::check_game(&j.scenario, v).is_err()))
+        .map(|j| game_key(&j.scenario))
+        .collect();
     let firsts: Vec<&Job> =
         keys.iter().filter_map(|k| pending.iter().find(|j| &game_key(&j.scenario) == k).copied()).collect();
     if !firsts.is_empty() {
         eprintln!("solving {} classical game(s)…", firsts.len());
     }
-    let games: HashMap<String, Arc<ValueFunction>> = pool
+    let mut games: HashMap<String, Arc<ValueFunction>> = pool
         .install(|| {
             firsts.iter().map(|j| solve_game(&j.scenario).map(|v| (game_key(&j.scenario), v))).collect::<Result<_, _>>()
         })
         .map_err(|e| Failure::Input(e.to_string()))?;
+    if let Some(v) = saved {
+        for j in
+            pending.iter().filter(|j| j.scenario.needs_game() && chauffeur::run::check_game(&j.scenario, &v).is_ok())
+        {
+            games.entry(game_key(&j.scenario)).or_insert_with(|| v.clone());
+        }
+    }
     let bar = ProgressBar::new(pending.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, {eta} left")

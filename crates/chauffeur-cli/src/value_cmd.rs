@@ -155,6 +155,8 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     };
     let text = serde_json::to_string_pretty(&summary).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(dir.path().join("value.json"), text + "\n").map_err(|e| runtime(e.to_string()))?;
+    let saved = v.to_npz().map_err(|e| runtime(e.to_string()))?;
+    std::fs::write(dir.path().join("game.npz"), saved).map_err(|e| runtime(e.to_string()))?;
     let target = dir.commit().map_err(runtime)?;
     if let (Some(r), Some(z)) = (at, a.at) {
         println!(
@@ -191,7 +193,7 @@ fn write_value_csv(path: &Path, v: &ValueFunction) -> Result<(), String> {
 pub fn value_map(v: &Arc<ValueFunction>, barrier: &[[f64; 2]], max_t: f64) -> HeatMap {
     let g = &v.grid;
     let full = v.full_grid();
-    let ny = 2 * g.ny - 1;
+    let ny = v.full_rows();
     let game = v.game;
     let mut map = HeatMap {
         title: format!(

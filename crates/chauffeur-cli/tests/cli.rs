@@ -235,3 +235,77 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
     }
     assert!(html.contains("Sensitivity"));
 }
+
+/// A Python with numpy, if there is one: `CHAUFFEUR_PYTHON` (CI's virtual environment) or
+/// `python3`.
+fn python_with_numpy() -> Option<String> {
+    let candidates = std::env::var("CHAUFFEUR_PYTHON").into_iter().chain(["python3".to_string()]);
+    candidates
+        .into_iter()
+        .find(|py| Command::new(py).args(["-c", "import numpy"]).output().is_ok_and(|o| o.status.success()))
+}
+
+#[test]
+fn a_saved_game_replaces_the_solve_and_numpy_reads_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let v = tmp.path().join("v");
+    let o = chauffeur(&["value", "--accuracy", "coarse", "--out", v.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let game = v.join("game.npz");
+    // A scenario on the same game (201² nodes): the run from the saved game is the solved one's.
+    let scenario = tmp.path().join("coarse.toml");
+    std::fs::write(
+        &scenario,
+        "[pursuer]\nkind = \"classical\"\n[evader]\npolicy = \"optimal\"\n[solver]\nnodes = 201\n",
+    )
+    .unwrap();
+    let (solved, saved) = (tmp.path().join("solved"), tmp.path().join("saved"));
+    let o = chauffeur(&["run", scenario.to_str().unwrap(), "--out", solved.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = chauffeur(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        saved.to_str().unwrap(),
+        "--game",
+        game.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["trajectory.csv", "summary.json"] {
+        assert_eq!(std::fs::read(solved.join(f)).unwrap(), std::fs::read(saved.join(f)).unwrap(), "{f}");
+    }
+    // Another game's file is refused, naming the key that differs; nothing is written.
+    let bad = tmp.path().join("bad");
+    let o = chauffeur(&["run", "classical", "--out", bad.to_str().unwrap(), "--game", game.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("solver.nodes") && stderr(&o).contains("201"), "{}", stderr(&o));
+    assert!(!bad.exists());
+    // A file that is not a game is refused.
+    let o = chauffeur(&["run", "classical", "--out", bad.to_str().unwrap(), "--game", scenario.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("npz"), "{}", stderr(&o));
+    // The file is a zip of .npy members that numpy loads.
+    let bytes = std::fs::read(&game).unwrap();
+    assert_eq!(&bytes[..4], b"PK\x03\x04");
+    match python_with_numpy() {
+        Some(py) => {
+            let script = "import json, sys, numpy as np\n\
+                d = np.load(sys.argv[1])\n\
+                h = json.loads(d['header'].tobytes())\n\
+                assert h['format'] == 'chauffeur-game' and h['version'] == 1, h\n\
+                x, y, T = d['x'], d['y'], d['T']\n\
+                assert T.shape == (y.size, x.size) == (201, 201), T.shape\n\
+                assert np.array_equal(T, T[::-1, :])\n\
+                assert d['phi_snapshots'].shape[1:] == (101, 201)\n\
+                i, j = np.argmin(abs(x - 0.0)), np.argmin(abs(y - 0.0))\n\
+                assert T[j, i] == 0.0\n\
+                print(float(T[np.argmin(abs(y - 0.0)), np.argmin(abs(x + 1.0))]))\n";
+            let o = Command::new(py).args(["-c", script, game.to_str().unwrap()]).output().unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            // T at the paper's start (−1, 0), a node of the 201² grid: the game's 8.7 s within 2 %.
+            let t: f64 = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
+            assert!((t - 8.7).abs() < 0.02 * 8.7, "{t}");
+        }
+        None => eprintln!("no Python with numpy here: the .npz was checked by its zip signature only"),
+    }
+}

@@ -41,6 +41,32 @@ pub fn solve_game(s: &Scenario) -> Result<Arc<ValueFunction>, ScenarioError> {
     Ok(Arc::new(ValueFunction::solve(&s.game_params(), &s.solver)?))
 }
 
+/// Checks that a solved (or saved) game is the scenario's: the same game parameters and solver
+/// settings. The error names the first key that differs, the game's value and the scenario's.
+pub fn check_game(s: &Scenario, value: &ValueFunction) -> Result<(), ScenarioError> {
+    let (g, w) = (s.game_params(), value.game);
+    let (a, b) = (s.solver, value.settings);
+    let differs = [
+        ("game.pursuer_speed", w.pursuer_speed, g.pursuer_speed),
+        ("evader.speed", w.evader_speed, g.evader_speed),
+        ("game.capture_radius", w.capture_radius, g.capture_radius),
+        ("game.turn_radius", w.turn_radius, g.turn_radius),
+        ("solver.extent", b.extent, a.extent),
+        ("solver.nodes", b.nodes as f64, a.nodes as f64),
+        ("solver.t_max", b.t_max, a.t_max),
+        ("solver.snapshot_interval", b.snapshot_interval, a.snapshot_interval),
+        ("solver.sl_courant", b.sl_courant, a.sl_courant),
+    ];
+    match differs.iter().find(|d| d.1 != d.2) {
+        None => Ok(()),
+        Some((key, given, wanted)) => Err(ScenarioError {
+            key: (*key).into(),
+            value: format!("{wanted} (the given game was solved with {given})"),
+            allowed: "the value the given game was solved with, or no given game".into(),
+        }),
+    }
+}
+
 /// The guidance of a scenario from its solved game.
 pub fn guidance(s: &Scenario, value: Arc<ValueFunction>) -> Guidance {
     Guidance::new(value, s.strategy)
@@ -155,7 +181,10 @@ pub fn build_simulation(s: &Scenario, value: Option<Arc<ValueFunction>>) -> Resu
     let evader = Point::new(s.start.evader[0], s.start.evader[1]);
     let guide = if s.needs_game() {
         let v = match value {
-            Some(v) => v,
+            Some(v) => {
+                check_game(s, &v)?;
+                v
+            }
             None => solve_game(s)?,
         };
         Some(guidance(s, v))

@@ -28,6 +28,7 @@
 //! The solver ([`solver`]) computes the capture-time tube and `T`; [`strategy`] turns it into
 //! feedback for both players; [`kind`] is Isaacs' game of kind.
 
+pub mod archive;
 pub mod kind;
 pub mod solver;
 pub mod strategy;

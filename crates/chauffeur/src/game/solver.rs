@@ -336,6 +336,21 @@ impl ValueFunction {
         out
     }
 
+    /// The full plane as arrays: node abscissae `x` (`nx`), ordinates `y` from −L to L
+    /// (`2·ny − 1`), and `T` row by row, `T[j·nx + i]` at `(x[i], y[j])`.
+    pub fn full_plane(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let g = &self.grid;
+        let x = (0..g.nx).map(|i| g.x(i)).collect();
+        let rows = self.full_grid();
+        let y = rows.iter().step_by(g.nx).map(|p| p.1).collect();
+        (x, y, rows.into_iter().map(|p| p.2).collect())
+    }
+
+    /// Rows of the full plane (`2·ny − 1`).
+    pub fn full_rows(&self) -> usize {
+        2 * self.grid.ny - 1
+    }
+
     /// Whether every node of the grid was reached (capture guaranteed everywhere on the grid).
     pub fn all_captured(&self) -> bool {
         self.capture_time.iter().all(|t| t.is_finite())
