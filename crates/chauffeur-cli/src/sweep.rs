@@ -9,179 +9,17 @@
 
 use crate::Failure;
 use crate::commands::runtime;
-use crate::input::{load_scenario, parse_scenario};
-use chauffeur::game::solver::ValueFunction;
-use chauffeur::run::{RunStats, run_scenario, solve_game};
-use chauffeur::scenario::Scenario;
+use crate::input::load_scenario;
+use chauffeur::study::{Games, Job, Study, header, row, run_job};
 use indicatif::{ProgressBar, ProgressStyle};
-use rand::Rng;
-use rand::SeedableRng;
 use rayon::prelude::*;
-use serde::Deserialize;
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 
-/// A study file.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Study {
-    /// The base scenario: a preset name or a scenario file (relative to the study file).
-    pub base: String,
-    /// How the varied parameters combine: `product` (Cartesian, default) or `zip` (in step).
-    #[serde(default)]
-    pub combine: Combine,
-    /// The parameters to vary.
-    pub vary: Vec<Vary>,
-}
-
-/// How varied parameters combine.
-#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum Combine {
-    /// Every combination.
-    #[default]
-    Product,
-    /// The i-th values of all parameters together (equal lengths).
-    Zip,
-}
-
-/// One varied parameter: exactly one of `values`, `range`, `random`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Vary {
-    /// Dotted scenario key, e.g. `surface.mu` or `start.evader`.
-    pub key: String,
-    /// Explicit values (numbers, or arrays such as `[x, y]`).
-    pub values: Option<Vec<toml::Value>>,
-    /// A linear range, both ends included.
-    pub range: Option<Range>,
-    /// Seeded uniform random samples.
-    pub random: Option<Random>,
-}
-
-/// A linear range of numbers.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Range {
-    /// First value.
-    pub start: f64,
-    /// Last value.
-    pub stop: f64,
-    /// Number of values (≥ 1).
-    pub count: usize,
-}
-
-/// Uniform random samples of a number or a point.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Random {
-    /// Lower bounds (a number or one per component).
-    pub low: toml::Value,
-    /// Upper bounds.
-    pub high: toml::Value,
-    /// Number of samples (≥ 1).
-    pub count: usize,
-    /// Seed of the generator (ChaCha8): the same seed gives the same samples everywhere.
-    pub seed: u64,
-}
-
-fn numbers(v: &toml::Value) -> Option<Vec<f64>> {
-    match v {
-        toml::Value::Float(x) => Some(vec![*x]),
-        toml::Value::Integer(i) => Some(vec![*i as f64]),
-        toml::Value::Array(a) => a.iter().map(|x| numbers(x).and_then(|n| (n.len() == 1).then(|| n[0]))).collect(),
-        _ => None,
-    }
-}
-
-impl Vary {
-    /// The values of this parameter.
-    fn expand(&self) -> Result<Vec<toml::Value>, String> {
-        let k = &self.key;
-        let given = [self.values.is_some(), self.range.is_some(), self.random.is_some()].iter().filter(|x| **x).count();
-        if given != 1 {
-            return Err(format!("vary `{k}`: give exactly one of `values`, `range`, `random`"));
-        }
-        let out: Vec<toml::Value> = if let Some(v) = &self.values {
-            v.clone()
-        } else if let Some(r) = &self.range {
-            if r.count == 0 || !r.start.is_finite() || !r.stop.is_finite() {
-                return Err(format!(
-                    "vary `{k}`: range needs finite start and stop and count ≥ 1 (count = {})",
-                    r.count
-                ));
-            }
-            (0..r.count)
-                .map(|i| {
-                    let w = if r.count == 1 { 0.0 } else { i as f64 / (r.count - 1) as f64 };
-                    // Rounded to 12 significant digits: 0.6, not 0.6000000000000001, in the results.
-                    let x = r.start + w * (r.stop - r.start);
-                    let scale = 10f64.powi(11 - x.abs().max(1e-300).log10().floor() as i32);
-                    toml::Value::Float(if x == 0.0 { 0.0 } else { (x * scale).round() / scale })
-                })
-                .collect()
-        } else {
-            let r = self.random.as_ref().expect("one is given");
-            let (lo, hi) = (numbers(&r.low), numbers(&r.high));
-            let (Some(lo), Some(hi)) = (lo, hi) else {
-                return Err(format!("vary `{k}`: random.low and random.high must be numbers or arrays of numbers"));
-            };
-            if lo.len() != hi.len()
-                || r.count == 0
-                || lo.iter().zip(&hi).any(|(a, b)| !(a.is_finite() && b.is_finite() && a <= b))
-            {
-                return Err(format!("vary `{k}`: random needs low ≤ high of equal shape and count ≥ 1"));
-            }
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(r.seed);
-            let scalar = matches!(r.low, toml::Value::Float(_) | toml::Value::Integer(_));
-            (0..r.count)
-                .map(|_| {
-                    let p: Vec<toml::Value> = lo
-                        .iter()
-                        .zip(&hi)
-                        .map(|(a, b)| toml::Value::Float(a + (b - a) * rng.random::<f64>()))
-                        .collect();
-                    if scalar { p[0].clone() } else { toml::Value::Array(p) }
-                })
-                .collect()
-        };
-        if out.is_empty() {
-            return Err(format!("vary `{k}`: no values (an empty list)"));
-        }
-        Ok(out)
-    }
-}
-
-/// Sets a dotted key in a TOML table, creating tables on the way.
-fn set_key(root: &mut toml::Value, key: &str, value: toml::Value) -> Result<(), String> {
-    let mut cur = root;
-    let parts: Vec<&str> = key.split('.').collect();
-    for (i, p) in parts.iter().enumerate() {
-        let table =
-            cur.as_table_mut().ok_or_else(|| format!("key `{key}`: `{}` is not a table", parts[..i].join(".")))?;
-        if i + 1 == parts.len() {
-            table.insert(p.to_string(), value);
-            return Ok(());
-        }
-        cur = table.entry(p.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
-    }
-    Err(format!("key `{key}` is empty"))
-}
-
-/// One run of a study: its index, the varied values and the scenario.
-#[derive(Debug, Clone)]
-pub struct Job {
-    /// Run index (0-based).
-    pub index: usize,
-    /// The varied values, in study order.
-    pub values: Vec<toml::Value>,
-    /// The scenario.
-    pub scenario: Scenario,
-}
-
-/// Expands and validates every run of a study (no run happens on a bad study).
+/// Reads a study file and expands and validates every run (no run happens on a bad study). The
+/// base is a scenario file beside the study, or else a preset name.
 pub fn plan(study_path: &Path) -> Result<(Study, Vec<Job>), String> {
     let text = std::fs::read_to_string(study_path).map_err(|e| format!("cannot read {}: {e}", study_path.display()))?;
     let de = toml::Deserializer::new(&text);
@@ -189,9 +27,6 @@ pub fn plan(study_path: &Path) -> Result<(Study, Vec<Job>), String> {
         let path = e.path().to_string();
         format!("{}: key `{path}`: {}", study_path.display(), e.into_inner().message().trim())
     })?;
-    if study.vary.is_empty() {
-        return Err(format!("{}: `vary` is empty: name at least one parameter", study_path.display()));
-    }
     let base_spec = {
         let candidate = study_path.parent().unwrap_or(Path::new(".")).join(&study.base);
         // A file beside the study wins; otherwise the name is a preset (a folder of that name, say
@@ -199,92 +34,8 @@ pub fn plan(study_path: &Path) -> Result<(Study, Vec<Job>), String> {
         if candidate.is_file() { candidate.to_string_lossy().into_owned() } else { study.base.clone() }
     };
     let base = load_scenario(&base_spec).map_err(|e| format!("base: {e}"))?;
-    let base_toml = toml::Value::try_from(&base).map_err(|e| e.to_string())?;
-    let axes: Vec<Vec<toml::Value>> = study.vary.iter().map(|v| v.expand()).collect::<Result<_, _>>()?;
-    let combos: Vec<Vec<toml::Value>> = match study.combine {
-        Combine::Zip => {
-            let n = axes[0].len();
-            if let Some((v, a)) = study.vary.iter().zip(&axes).find(|(_, a)| a.len() != n) {
-                return Err(format!(
-                    "vary `{}`: {} values, but zip needs {n} like `{}`",
-                    v.key,
-                    a.len(),
-                    study.vary[0].key
-                ));
-            }
-            (0..n).map(|i| axes.iter().map(|a| a[i].clone()).collect()).collect()
-        }
-        Combine::Product => axes.iter().fold(vec![Vec::new()], |acc, axis| {
-            acc.iter().flat_map(|c| axis.iter().map(move |v| [c.clone(), vec![v.clone()]].concat())).collect()
-        }),
-    };
-    let mut jobs = Vec::with_capacity(combos.len());
-    for (index, values) in combos.into_iter().enumerate() {
-        let mut t = base_toml.clone();
-        for (v, val) in study.vary.iter().zip(&values) {
-            set_key(&mut t, &v.key, val.clone())?;
-        }
-        let text = toml::to_string(&t).map_err(|e| e.to_string())?;
-        let scenario = parse_scenario(&text).map_err(|e| format!("run {index}: {e}"))?;
-        scenario.validate().map_err(|e| format!("run {index}: {e}"))?;
-        jobs.push(Job { index, values, scenario });
-    }
+    let jobs = study.expand(&base).map_err(|e| format!("{}: {e}", study_path.display()))?;
     Ok((study, jobs))
-}
-
-fn value_columns(study: &Study, job: &Job) -> Vec<(String, String)> {
-    let mut out = Vec::new();
-    for (v, val) in study.vary.iter().zip(&job.values) {
-        match numbers(val) {
-            Some(n) if n.len() > 1 || matches!(val, toml::Value::Array(_)) => {
-                for (i, x) in n.iter().enumerate() {
-                    out.push((format!("{}[{i}]", v.key), format!("{x}")));
-                }
-            }
-            Some(n) => out.push((v.key.clone(), format!("{}", n[0]))),
-            None => out.push((v.key.clone(), val.to_string().trim_matches('"').to_string())),
-        }
-    }
-    out
-}
-
-const RESULT_COLUMNS: [&str; 6] =
-    ["captured", "capture_time", "final_distance", "peak_traction_ratio", "saturation_time", "failure"];
-
-fn header(study: &Study, jobs: &[Job]) -> Vec<String> {
-    let mut h = vec!["index".to_string()];
-    if let Some(j) = jobs.first() {
-        h.extend(value_columns(study, j).into_iter().map(|c| c.0));
-    }
-    h.extend(RESULT_COLUMNS.iter().map(|s| s.to_string()));
-    h
-}
-
-/// Runs one job; the game comes from the cache.
-fn run_job(study: &Study, job: &Job, games: &HashMap<String, Arc<ValueFunction>>) -> Vec<String> {
-    let s = &job.scenario;
-    let value = s.needs_game().then(|| games.get(&game_key(s)).cloned()).flatten();
-    let mut stats = RunStats::for_scenario(s);
-    let mut row = vec![job.index.to_string()];
-    row.extend(value_columns(study, job).into_iter().map(|c| c.1));
-    match run_scenario(s, value, &mut stats) {
-        Ok(r) => {
-            row.push(r.captured.to_string());
-            row.push(r.capture_time.map(|t| format!("{t}")).unwrap_or_default());
-            row.push(format!("{}", r.final_distance));
-            row.push(format!("{}", stats.peak_traction_ratio));
-            row.push(format!("{}", stats.saturation_time));
-            row.push(r.failure.unwrap_or_default().to_string());
-        }
-        Err(e) => {
-            row.extend(["false".into(), String::new(), String::new(), String::new(), String::new(), e.to_string()]);
-        }
-    }
-    row
-}
-
-fn game_key(s: &Scenario) -> String {
-    format!("{:?}|{:?}", s.game_params(), s.solver)
 }
 
 /// Parses `--shard k/n`.
@@ -390,30 +141,16 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
         .build()
         .map_err(|e| runtime(e.to_string()))?;
     // Solve each distinct game once, up front (a saved game that matches is not solved again).
-    let saved = a.game.as_deref().map(crate::input::load_game).transpose().map_err(Failure::Input)?;
-    let keys: BTreeSet<String> = pending
-        .iter()
-        .filter(|j| j.scenario.needs_game())
-        .filter(|j| saved.as_ref().is_none_or(|v| chauffeur::run::check_game(&j.scenario, v).is_err()))
-        .map(|j| game_key(&j.scenario))
-        .collect();
-    let firsts: Vec<&Job> =
-        keys.iter().filter_map(|k| pending.iter().find(|j| &game_key(&j.scenario) == k).copied()).collect();
-    if !firsts.is_empty() {
-        eprintln!("solving {} classical game(s)…", firsts.len());
+    let mut games = Games::default();
+    if let Some(path) = a.game.as_deref() {
+        let saved = crate::input::load_game(path).map_err(Failure::Input)?;
+        games.offer(&saved, pending.iter().copied());
     }
-    let mut games: HashMap<String, Arc<ValueFunction>> = pool
-        .install(|| {
-            firsts.iter().map(|j| solve_game(&j.scenario).map(|v| (game_key(&j.scenario), v))).collect::<Result<_, _>>()
-        })
-        .map_err(|e| Failure::Input(e.to_string()))?;
-    if let Some(v) = saved {
-        for j in
-            pending.iter().filter(|j| j.scenario.needs_game() && chauffeur::run::check_game(&j.scenario, &v).is_ok())
-        {
-            games.entry(game_key(&j.scenario)).or_insert_with(|| v.clone());
-        }
+    let missing = games.missing(pending.iter().copied()).len();
+    if missing > 0 {
+        eprintln!("solving {missing} classical game(s)…");
     }
+    pool.install(|| games.solve_missing(pending.iter().copied())).map_err(|e| Failure::Input(e.to_string()))?;
     let bar = ProgressBar::new(pending.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, {eta} left")
@@ -425,7 +162,7 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
         pending
             .par_iter()
             .map(|job| {
-                let row = run_job(&study, job, &games);
+                let row = row(&study, job, &run_job(job, &games));
                 if let Ok(mut w) = writer.lock() {
                     // Appended and flushed at once: an interruption loses at most the runs in flight.
                     let _ = w.write_record(&row).and_then(|_| w.flush().map_err(csv::Error::from));
@@ -443,7 +180,8 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
         }
     }
     write_sorted(&path, &header, &done).map_err(runtime)?;
-    let captured = done.values().filter(|r| r.get(header.len() - 6).map(String::as_str) == Some("true")).count();
+    let at = header.len() - chauffeur::study::RESULT_COLUMNS.len();
+    let captured = done.values().filter(|r| r.get(at).map(String::as_str) == Some("true")).count();
     println!("{} of {} runs done ({captured} captured); results in {}", done.len(), jobs.len(), path.display());
     std::io::stdout().flush().ok();
     Ok(())

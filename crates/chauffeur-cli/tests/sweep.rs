@@ -122,3 +122,34 @@ fn a_folder_named_like_the_base_preset_does_not_shadow_it() {
     let rows = sweep(&s, &tmp.path().join("out"), &[]);
     assert_eq!(rows.lines().count(), 2, "{rows}");
 }
+
+/// The same study as JSON (what a notebook or the Python package would hand the library).
+const STUDY_JSON: &str = r#"{
+  "base": "near-optimal",
+  "vary": [
+    {"key": "pursuer.kind", "values": ["feedback", "near-optimal"]},
+    {"key": "surface.mu", "values": [0.3, 0.7]},
+    {"key": "start.evader", "random": {"low": [-1.0, -1.0], "high": [1.0, 0.5], "count": 3, "seed": 11}},
+    {"key": "solver.nodes", "values": [201]}
+  ]
+}"#;
+
+#[test]
+fn a_second_front_end_gets_the_programs_rows_from_the_library_alone() {
+    use chauffeur::study::{Games, Study, header, row, run_job};
+    let tmp = tempfile::tempdir().unwrap();
+    let program = sweep(&study(tmp.path(), STUDY), &tmp.path().join("p"), &["--threads", "2"]);
+    // The library alone: expand, share the games, run, format.
+    let s: Study = serde_json::from_str(STUDY_JSON).unwrap();
+    let base = chauffeur::scenario::preset(&s.base).unwrap();
+    let jobs = s.expand(&base).unwrap();
+    let mut games = Games::default();
+    assert_eq!(games.solve_missing(&jobs).unwrap(), 1, "12 runs, one classical game");
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header(&s, &jobs)).unwrap();
+    for j in &jobs {
+        w.write_record(row(&s, j, &run_job(j, &games))).unwrap();
+    }
+    let library = String::from_utf8(w.into_inner().unwrap()).unwrap();
+    assert_eq!(program, library);
+}

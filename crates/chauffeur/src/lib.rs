@@ -52,4 +52,5 @@ pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod sim;
+pub mod study;
 pub mod tire;

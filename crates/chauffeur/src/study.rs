@@ -1,0 +1,499 @@
+//! Studies: a base scenario with parameters varied by their dotted scenario keys, expanded into
+//! runs, planned so that each distinct classical game is solved once, and run into typed rows.
+//!
+//! A study is data (it deserializes from the study file's TOML, or from any serde format); the
+//! program reads the file, keeps the output bookkeeping (resume, shards, merge) and writes
+//! `results.csv`. Everything that decides *what* is run and *what* a row says lives here, so a
+//! second front end (a notebook, the Python package) gets the same rows from the library alone.
+//!
+//! # Expansion
+//!
+//! Each varied parameter gives a list of values: `values` (as given), `range` (linear, both ends,
+//! rounded to 12 significant digits so that 0.6 stays 0.6) or `random` (uniform, ChaCha8 from the
+//! seed: the same seed gives the same samples on every machine). `combine = "product"` takes every
+//! combination (the last key varying fastest), `zip` the i-th values together. Each run's scenario
+//! is the base scenario's tree with the dotted keys set, deserialized and validated again, so
+//! every scenario key can be varied and every run is checked before the first one starts.
+//!
+//! ```
+//! use chauffeur::study::{Study, Vary, Values};
+//! let study = Study {
+//!     vary: vec![Vary::new("surface.mu", Values::List(vec![0.3.into(), 0.7.into()]))],
+//!     ..Study::default()
+//! };
+//! let base = chauffeur::scenario::preset("near-optimal").unwrap();
+//! let runs = study.expand(&base).unwrap();
+//! assert_eq!(runs.len(), 2);
+//! assert_eq!(runs[1].scenario.surface.mu, 0.7);
+//! assert_eq!(runs[1].columns(&study)[0], ("surface.mu".to_string(), "0.7".to_string()));
+//! ```
+
+use crate::game::solver::ValueFunction;
+use crate::run::{RunStats, run_scenario, solve_game};
+use crate::scenario::{Scenario, ScenarioError};
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// The most runs a study may expand to (a larger one is refused before anything is built).
+pub const MAX_RUNS: usize = 1_000_000;
+
+/// A study: the base scenario and the parameters to vary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Study {
+    /// The base scenario: a preset name or a scenario file (resolved by the front end).
+    pub base: String,
+    /// How the varied parameters combine.
+    #[serde(default)]
+    pub combine: Combine,
+    /// The parameters to vary.
+    pub vary: Vec<Vary>,
+}
+
+impl Default for Study {
+    fn default() -> Self {
+        Self { base: "near-optimal".into(), combine: Combine::Product, vary: Vec::new() }
+    }
+}
+
+/// How varied parameters combine.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Combine {
+    /// Every combination.
+    #[default]
+    Product,
+    /// The i-th values of all parameters together (equal lengths).
+    Zip,
+}
+
+/// One varied parameter: its dotted key and exactly one of `values`, `range`, `random`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vary {
+    /// Dotted scenario key, e.g. `surface.mu` or `start.evader`.
+    pub key: String,
+    /// Explicit values (numbers, strings, or arrays such as `[x, y]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<Value>>,
+    /// A linear range, both ends included.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<Range>,
+    /// Seeded uniform random samples.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random: Option<Random>,
+}
+
+/// The values of a varied parameter, for building a [`Vary`] in code.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// Explicit values.
+    List(Vec<Value>),
+    /// A linear range.
+    Range(Range),
+    /// Seeded random samples.
+    Random(Random),
+}
+
+impl Vary {
+    /// A varied parameter from its key and values.
+    pub fn new(key: impl Into<String>, values: Values) -> Self {
+        let mut v = Self { key: key.into(), values: None, range: None, random: None };
+        match values {
+            Values::List(l) => v.values = Some(l),
+            Values::Range(r) => v.range = Some(r),
+            Values::Random(r) => v.random = Some(r),
+        }
+        v
+    }
+}
+
+/// A linear range of numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    /// First value.
+    pub start: f64,
+    /// Last value.
+    pub stop: f64,
+    /// Number of values (≥ 1).
+    pub count: usize,
+}
+
+/// Uniform random samples of a number or a point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Random {
+    /// Lower bounds (a number or one per component).
+    pub low: Value,
+    /// Upper bounds.
+    pub high: Value,
+    /// Number of samples (≥ 1).
+    pub count: usize,
+    /// Seed of the generator (ChaCha8): the same seed gives the same samples everywhere.
+    pub seed: u64,
+}
+
+/// Why a study cannot be expanded or run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StudyError {
+    /// A varied parameter is malformed.
+    #[error("vary `{key}`: {reason}")]
+    Vary {
+        /// Its dotted key.
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A run's scenario does not deserialize or validate.
+    #[error("run {index}: {reason}")]
+    Run {
+        /// The run index.
+        index: usize,
+        /// The scenario's message (it names the dotted key).
+        reason: String,
+    },
+    /// The study as a whole.
+    #[error("{0}")]
+    Study(String),
+}
+
+fn vary_err(key: &str, reason: impl Into<String>) -> StudyError {
+    StudyError::Vary { key: key.into(), reason: reason.into() }
+}
+
+/// The numbers of a value: a number, or an array of numbers.
+fn numbers(v: &Value) -> Option<Vec<f64>> {
+    match v {
+        Value::Number(n) => n.as_f64().map(|x| vec![x]),
+        Value::Array(a) => a.iter().map(|x| numbers(x).and_then(|n| (n.len() == 1).then(|| n[0]))).collect(),
+        _ => None,
+    }
+}
+
+fn number(x: f64) -> Value {
+    // Finite by construction (ranges and bounds are checked finite).
+    serde_json::Number::from_f64(x).map(Value::Number).unwrap_or(Value::Null)
+}
+
+impl Vary {
+    /// The values of this parameter.
+    pub fn expand(&self) -> Result<Vec<Value>, StudyError> {
+        let k = &self.key;
+        let given = [self.values.is_some(), self.range.is_some(), self.random.is_some()].iter().filter(|x| **x).count();
+        if given != 1 {
+            return Err(vary_err(k, "give exactly one of `values`, `range`, `random`"));
+        }
+        let too_many = |count: usize| {
+            (count > MAX_RUNS).then(|| vary_err(k, format!("count = {count} is more than the {MAX_RUNS} runs allowed")))
+        };
+        let out: Vec<Value> = if let Some(v) = &self.values {
+            v.clone()
+        } else if let Some(r) = &self.range {
+            if r.count == 0 || !r.start.is_finite() || !r.stop.is_finite() {
+                return Err(vary_err(
+                    k,
+                    format!("range needs finite start and stop and count ≥ 1 (count = {})", r.count),
+                ));
+            }
+            if let Some(e) = too_many(r.count) {
+                return Err(e);
+            }
+            (0..r.count)
+                .map(|i| {
+                    let w = if r.count == 1 { 0.0 } else { i as f64 / (r.count - 1) as f64 };
+                    // Rounded to 12 significant digits: 0.6, not 0.6000000000000001, in the results.
+                    let x = r.start + w * (r.stop - r.start);
+                    let scale = 10f64.powi(11 - x.abs().max(1e-300).log10().floor() as i32);
+                    number(if x == 0.0 { 0.0 } else { (x * scale).round() / scale })
+                })
+                .collect()
+        } else {
+            let r = self.random.as_ref().expect("one is given");
+            let (Some(lo), Some(hi)) = (numbers(&r.low), numbers(&r.high)) else {
+                return Err(vary_err(k, "random.low and random.high must be numbers or arrays of numbers"));
+            };
+            if lo.len() != hi.len()
+                || r.count == 0
+                || lo.iter().zip(&hi).any(|(a, b)| !(a.is_finite() && b.is_finite() && a <= b))
+            {
+                return Err(vary_err(k, "random needs low ≤ high of equal shape and count ≥ 1"));
+            }
+            if let Some(e) = too_many(r.count) {
+                return Err(e);
+            }
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(r.seed);
+            let scalar = matches!(r.low, Value::Number(_));
+            (0..r.count)
+                .map(|_| {
+                    let p: Vec<Value> =
+                        lo.iter().zip(&hi).map(|(a, b)| number(a + (b - a) * rng.random::<f64>())).collect();
+                    if scalar { p[0].clone() } else { Value::Array(p) }
+                })
+                .collect()
+        };
+        if out.is_empty() {
+            return Err(vary_err(k, "no values (an empty list)"));
+        }
+        Ok(out)
+    }
+}
+
+/// Sets a dotted key in a tree of tables, creating tables on the way.
+fn set_key(root: &mut Value, key: &str, value: Value) -> Result<(), String> {
+    let mut cur = root;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, p) in parts.iter().enumerate() {
+        let table =
+            cur.as_object_mut().ok_or_else(|| format!("key `{key}`: `{}` is not a table", parts[..i].join(".")))?;
+        if p.is_empty() {
+            return Err(format!("key `{key}` has an empty part"));
+        }
+        if i + 1 == parts.len() {
+            table.insert(p.to_string(), value);
+            return Ok(());
+        }
+        cur = table.entry(p.to_string()).or_insert_with(|| Value::Object(Default::default()));
+    }
+    Err(format!("key `{key}` is empty"))
+}
+
+/// A scenario from a tree (JSON-like values, as any serde front end gives), its errors naming the
+/// dotted key.
+pub fn scenario_from_tree(tree: Value) -> Result<Scenario, String> {
+    serde_path_to_error::deserialize(tree).map_err(|e| {
+        let path = e.path().to_string();
+        let msg = e.into_inner().to_string();
+        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
+    })
+}
+
+/// One run of a study: its index, the varied values (in study order) and the scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    /// Run index (0-based).
+    pub index: usize,
+    /// The varied values, in study order.
+    pub values: Vec<Value>,
+    /// The scenario, validated.
+    pub scenario: Scenario,
+}
+
+impl Job {
+    /// The varied values as result columns `(name, text)`: arrays give one column per component
+    /// (`start.evader[0]`, …), strings stand unquoted.
+    pub fn columns(&self, study: &Study) -> Vec<(String, String)> {
+        let mut out = Vec::new();
+        for (v, val) in study.vary.iter().zip(&self.values) {
+            match (numbers(val), val) {
+                (Some(n), Value::Array(_)) => {
+                    out.extend(n.iter().enumerate().map(|(i, x)| (format!("{}[{i}]", v.key), format!("{x}"))));
+                }
+                (Some(n), _) => out.push((v.key.clone(), format!("{}", n[0]))),
+                (None, Value::String(s)) => out.push((v.key.clone(), s.clone())),
+                (None, other) => out.push((v.key.clone(), other.to_string())),
+            }
+        }
+        out
+    }
+}
+
+impl Study {
+    /// Expands and validates every run from the base scenario (no run happens on a bad study).
+    pub fn expand(&self, base: &Scenario) -> Result<Vec<Job>, StudyError> {
+        if self.vary.is_empty() {
+            return Err(StudyError::Study("`vary` is empty: name at least one parameter".into()));
+        }
+        let axes: Vec<Vec<Value>> = self.vary.iter().map(Vary::expand).collect::<Result<_, _>>()?;
+        let count = match self.combine {
+            Combine::Zip => {
+                let n = axes[0].len();
+                if let Some((v, a)) = self.vary.iter().zip(&axes).find(|(_, a)| a.len() != n) {
+                    return Err(vary_err(
+                        &v.key,
+                        format!("{} values, but zip needs {n} like `{}`", a.len(), self.vary[0].key),
+                    ));
+                }
+                n
+            }
+            Combine::Product => axes.iter().try_fold(1usize, |acc, a| acc.checked_mul(a.len())).unwrap_or(usize::MAX),
+        };
+        if count > MAX_RUNS {
+            return Err(StudyError::Study(format!(
+                "the study expands to {count} runs, more than the {MAX_RUNS} allowed"
+            )));
+        }
+        let base_tree = serde_json::to_value(base).map_err(|e| StudyError::Study(e.to_string()))?;
+        let mut jobs = Vec::with_capacity(count);
+        for index in 0..count {
+            // Product: the last parameter varies fastest.
+            let mut rest = index;
+            let mut values = vec![Value::Null; axes.len()];
+            for (slot, axis) in values.iter_mut().zip(&axes).rev() {
+                let i = match self.combine {
+                    Combine::Zip => index,
+                    Combine::Product => {
+                        let i = rest % axis.len();
+                        rest /= axis.len();
+                        i
+                    }
+                };
+                *slot = axis[i].clone();
+            }
+            let mut tree = base_tree.clone();
+            for (v, val) in self.vary.iter().zip(&values) {
+                set_key(&mut tree, &v.key, val.clone()).map_err(|reason| StudyError::Run { index, reason })?;
+            }
+            let scenario = scenario_from_tree(tree).map_err(|reason| StudyError::Run { index, reason })?;
+            scenario.validate().map_err(|e| StudyError::Run { index, reason: e.to_string() })?;
+            jobs.push(Job { index, values, scenario });
+        }
+        Ok(jobs)
+    }
+}
+
+/// The identity of a scenario's classical game: runs with the same key share one solve.
+pub fn game_key(s: &Scenario) -> String {
+    format!("{:?}|{:?}", s.game_params(), s.solver)
+}
+
+/// The solved games of a set of runs, each distinct game once.
+#[derive(Debug, Clone, Default)]
+pub struct Games(HashMap<String, Arc<ValueFunction>>);
+
+impl Games {
+    /// The distinct games the runs need that are not here yet: one representative run each.
+    pub fn missing<'a>(&self, jobs: impl IntoIterator<Item = &'a Job>) -> Vec<&'a Job> {
+        let mut seen = std::collections::BTreeMap::new();
+        for j in jobs.into_iter().filter(|j| j.scenario.needs_game()) {
+            let k = game_key(&j.scenario);
+            if !self.0.contains_key(&k) {
+                seen.entry(k).or_insert(j);
+            }
+        }
+        seen.into_values().collect()
+    }
+
+    /// Solves the missing games (in parallel on the current rayon pool).
+    pub fn solve_missing<'a>(&mut self, jobs: impl IntoIterator<Item = &'a Job>) -> Result<usize, ScenarioError> {
+        use rayon::prelude::*;
+        let todo = self.missing(jobs);
+        let solved: Vec<(String, Arc<ValueFunction>)> = todo
+            .par_iter()
+            .map(|j| solve_game(&j.scenario).map(|v| (game_key(&j.scenario), v)))
+            .collect::<Result<_, _>>()?;
+        let n = solved.len();
+        self.0.extend(solved);
+        Ok(n)
+    }
+
+    /// Adds a solved (or saved) game for every run whose game it is; returns how many runs use it.
+    pub fn offer<'a>(&mut self, value: &Arc<ValueFunction>, jobs: impl IntoIterator<Item = &'a Job>) -> usize {
+        let mut n = 0;
+        for j in jobs.into_iter().filter(|j| j.scenario.needs_game()) {
+            if crate::run::check_game(&j.scenario, value).is_ok() {
+                self.0.entry(game_key(&j.scenario)).or_insert_with(|| value.clone());
+                n += 1;
+            }
+        }
+        n
+    }
+
+    /// The game of a scenario, if here.
+    pub fn get(&self, s: &Scenario) -> Option<Arc<ValueFunction>> {
+        self.0.get(&game_key(s)).cloned()
+    }
+
+    /// Number of distinct games.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+/// The names of the result columns that follow the varied values, in order.
+pub const RESULT_COLUMNS: [&str; 6] =
+    ["captured", "capture_time", "final_distance", "peak_traction_ratio", "saturation_time", "failure"];
+
+/// What one run of a study reports.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyResult {
+    /// Whether `|PE| ≤ l` within the time limit.
+    pub captured: bool,
+    /// Capture time, s.
+    pub capture_time: Option<f64>,
+    /// Distance at the end, m (`None` if the run could not be built).
+    pub final_distance: Option<f64>,
+    /// Largest `|F3|` over the plant's lateral peak (0 for a kinematic run).
+    pub peak_traction_ratio: Option<f64>,
+    /// Time with a torque at its bound, s.
+    pub saturation_time: Option<f64>,
+    /// Why the run did not capture (`time limit`, `non-finite state`, or the scenario's error).
+    pub failure: Option<String>,
+}
+
+impl StudyResult {
+    /// The result columns as text, in [`RESULT_COLUMNS`] order (empty for `None`).
+    pub fn texts(&self) -> [String; 6] {
+        let opt = |x: Option<f64>| x.map(|v| format!("{v}")).unwrap_or_default();
+        [
+            self.captured.to_string(),
+            opt(self.capture_time),
+            opt(self.final_distance),
+            opt(self.peak_traction_ratio),
+            opt(self.saturation_time),
+            self.failure.clone().unwrap_or_default(),
+        ]
+    }
+}
+
+/// Runs one job with its game from `games` (solved here if missing), keeping only the study's
+/// figures (no trajectory).
+pub fn run_job(job: &Job, games: &Games) -> StudyResult {
+    let s = &job.scenario;
+    let value = if s.needs_game() { games.get(s) } else { None };
+    let mut stats = RunStats::for_scenario(s);
+    match run_scenario(s, value, &mut stats) {
+        Ok(r) => StudyResult {
+            captured: r.captured,
+            capture_time: r.capture_time,
+            final_distance: Some(r.final_distance),
+            peak_traction_ratio: Some(stats.peak_traction_ratio),
+            saturation_time: Some(stats.saturation_time),
+            failure: r.failure.map(str::to_string),
+        },
+        Err(e) => StudyResult {
+            captured: false,
+            capture_time: None,
+            final_distance: None,
+            peak_traction_ratio: None,
+            saturation_time: None,
+            failure: Some(e.to_string()),
+        },
+    }
+}
+
+/// The header of a study's results: `index`, the varied values' columns, [`RESULT_COLUMNS`].
+pub fn header(study: &Study, jobs: &[Job]) -> Vec<String> {
+    let mut h = vec!["index".to_string()];
+    if let Some(j) = jobs.first() {
+        h.extend(j.columns(study).into_iter().map(|c| c.0));
+    }
+    h.extend(RESULT_COLUMNS.iter().map(|s| s.to_string()));
+    h
+}
+
+/// A results row as text: the index, the varied values, the result.
+pub fn row(study: &Study, job: &Job, result: &StudyResult) -> Vec<String> {
+    let mut r = vec![job.index.to_string()];
+    r.extend(job.columns(study).into_iter().map(|c| c.1));
+    r.extend(result.texts());
+    r
+}
