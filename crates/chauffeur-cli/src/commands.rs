@@ -43,8 +43,9 @@ pub fn plot_traction(out: &Path) -> Result<(), Failure> {
 
 /// Fig. 3: total lateral traction of the paper's robot against slip angle, μ = 0.7 and 0.3.
 pub fn traction_figure() -> Chart {
+    let mass = SlipRobot::default().params.mass;
     let mut chart = Chart::new(
-        "Fig. 3: lateral traction (default Magic Formula, M = 17 kg)",
+        format!("Fig. 3: lateral traction (default Magic Formula, M = {mass} kg)"),
         "slip angle sa (deg)",
         "lateral traction |F3| (N)",
     );

@@ -7,6 +7,7 @@ mod input;
 mod output;
 mod paper;
 mod region;
+mod run_figures;
 mod runs;
 mod sweep;
 mod value_cmd;

@@ -5,7 +5,7 @@ use crate::commands::runtime;
 use crate::figures::{HeatMap, Series, Stroke, contour_segments, palette};
 use crate::output::OutputDir;
 use chauffeur::game::GameParams;
-use chauffeur::game::solver::{Accuracy, RichardsonEstimate, SolverSettings, ValueFunction, richardson};
+use chauffeur::game::solver::{Accuracy, RichardsonEstimate, SolverSettings, ValueFunction};
 use chauffeur::game::strategy::StrategySettings;
 use chauffeur::guidance::{Guidance, play_out};
 use serde::Serialize;
@@ -111,21 +111,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     let v = Arc::new(ValueFunction::solve(&game, &settings).map_err(|e| Failure::Input(e.to_string()))?);
     let solve_seconds = t0.elapsed().as_secs_f64();
     eprintln!("solved {}² nodes in {solve_seconds:.2} s ({} steps)", settings.nodes, v.steps);
-    let at = match a.at {
-        Some(z) => {
-            let coarse = |n: usize| {
-                let s = SolverSettings { nodes: n, ..settings };
-                ValueFunction::solve(&game, &s).map(|v| (v.value(z), v.grid.dx))
-            };
-            let n = settings.nodes;
-            let (m, q) = ((n - 1) / 2 + 1, (n - 1) / 4 + 1);
-            let err = |e: chauffeur::game::solver::SolverError| Failure::Input(e.to_string());
-            let (tq, hq) = coarse(q | 1).map_err(err)?;
-            let (tm, hm) = coarse(m | 1).map_err(err)?;
-            Some(richardson([tq, tm, v.value(z)], [hq, hm, v.grid.dx]))
-        }
-        None => None,
-    };
+    let at = a.at.map(|z| v.richardson_at(z)).transpose().map_err(|e| Failure::Input(e.to_string()))?;
     let dir = OutputDir::new(&a.out).map_err(runtime)?;
     write_value_csv(&dir.path().join("value.csv"), &v).map_err(runtime)?;
     let barrier = v.barrier_points(BARRIER_JUMP);

@@ -48,6 +48,7 @@ pub mod evader;
 pub mod frame;
 pub mod game;
 pub mod guidance;
+pub mod paper;
 pub mod robot;
 pub mod run;
 pub mod scenario;

@@ -10,8 +10,8 @@ use crate::guidance::{ClassicalPursuer, Guidance, GuidedPursuer, OptimalEvasion,
 use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
 use crate::sim::{
-    EvaderPolicy, Outcome, Pair, Players, Pursuer, Recorder, RunResult, Simulation, SimulationSettings, SlipPlant,
-    Unicycle,
+    EvaderPolicy, Outcome, Pair, Players, Pursuer, Recorder, RunResult, Sample, Simulation, SimulationSettings,
+    SlipPlant, Unicycle,
 };
 use std::sync::Arc;
 
@@ -72,10 +72,16 @@ pub fn guidance(s: &Scenario, value: Arc<ValueFunction>) -> Guidance {
     Guidance::new(value, s.strategy)
 }
 
+/// The scenario's start in the classical game's reduced coordinates (evader in the pursuer's
+/// frame), m.
+pub fn reduced_start(s: &Scenario) -> [f64; 2] {
+    let pose = Pose { position: Point::new(s.start.pursuer[0], s.start.pursuer[1]), heading: s.start.heading };
+    crate::game::reduced(&pose, Point::new(s.start.evader[0], s.start.evader[1]))
+}
+
 /// The value of the classical game at the scenario's start, `T(z0)`, s.
 pub fn value_at_start(s: &Scenario, value: &ValueFunction) -> f64 {
-    let pose = Pose { position: Point::new(s.start.pursuer[0], s.start.pursuer[1]), heading: s.start.heading };
-    value.value(crate::game::reduced(&pose, Point::new(s.start.evader[0], s.start.evader[1])))
+    value.value(reduced_start(s))
 }
 
 /// What a run reports, beside its trajectory.
@@ -273,5 +279,139 @@ impl Recorder for RunStats {
         {
             self.saturation_time += self.period;
         }
+    }
+}
+
+/// A run with its rows and what is read off them: the input of every writer and figure.
+#[derive(Debug, Clone)]
+pub struct RecordedRun {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The rows, one per control sample.
+    pub samples: Vec<Sample>,
+    /// The summary.
+    pub summary: RunSummary,
+    /// Figures read off the rows (phases, first straight and turn).
+    pub details: RunDetails,
+    /// The solved game the run used, if any.
+    pub value: Option<Arc<ValueFunction>>,
+}
+
+/// Figures of a run beyond the summary's core fields.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct RunDetails {
+    /// `T` of the classical game at the start, s (runs that use the game).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub game_value_at_start: Option<f64>,
+    /// Contiguous segments of the nominal pursuit.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<Phase>,
+    /// Duration of the first straight run, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub straight_run_time: Option<f64>,
+    /// Duration of the first turn, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turn_time: Option<f64>,
+    /// Direction of the first turn.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turn_direction: Option<&'static str>,
+}
+
+/// A contiguous segment of a run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Phase {
+    /// `straight` or `curve`.
+    pub segment: &'static str,
+    /// Start, s.
+    pub start: f64,
+    /// End, s.
+    pub end: f64,
+}
+
+/// The contiguous segments of a run's rows that end at `end`.
+pub fn phases(samples: &[Sample], end: f64) -> Vec<Phase> {
+    let mut out: Vec<Phase> = Vec::new();
+    for s in samples {
+        let Some(seg) = s.segment else { continue };
+        if out.last().is_none_or(|p| p.segment != seg.as_str()) {
+            if let Some(p) = out.last_mut() {
+                p.end = s.t;
+            }
+            out.push(Phase { segment: seg.as_str(), start: s.t, end });
+        }
+    }
+    out
+}
+
+/// The first curve segment's time window of a run, s.
+pub fn curve_window(samples: &[Sample]) -> Option<(f64, f64)> {
+    let a = samples.iter().position(|s| s.segment == Some(crate::sim::Segment::Curve))?;
+    let b = samples[a..].iter().position(|s| s.segment != Some(crate::sim::Segment::Curve)).map(|k| a + k);
+    Some((samples[a].t, b.map(|k| samples[k].t).unwrap_or(samples[samples.len() - 1].t)))
+}
+
+impl RunDetails {
+    /// The details of a run's rows.
+    pub fn of(samples: &[Sample], summary: &RunSummary, game_value_at_start: Option<f64>) -> Self {
+        let end = summary.capture_time.unwrap_or(summary.end_time);
+        let mut details = RunDetails { game_value_at_start, phases: phases(samples, end), ..Default::default() };
+        if let Some(i) = details.phases.iter().position(|p| p.segment == crate::sim::Segment::Curve.as_str()) {
+            let p = &details.phases[i];
+            details.turn_time = Some(p.end - p.start);
+            let yaw = samples.iter().find(|s| s.t >= p.start).map(|s| s.curvature.unwrap_or(s.phidot));
+            details.turn_direction = yaw.map(|k| if k > 0.0 { "left" } else { "right" });
+            if i == 1 {
+                details.straight_run_time = Some(details.phases[0].end - details.phases[0].start);
+            }
+        }
+        details
+    }
+}
+
+/// Runs a scenario keeping every row (its game solved here if it needs one and `value` does not
+/// give it).
+pub fn record(scenario: Scenario, value: Option<Arc<ValueFunction>>) -> Result<RecordedRun, ScenarioError> {
+    let value = match (scenario.needs_game(), value) {
+        (true, None) => Some(solve_game(&scenario)?),
+        (_, v) => v,
+    };
+    let mut samples: Vec<Sample> = Vec::new();
+    let summary = run_scenario(&scenario, value.clone(), &mut samples)?;
+    let start = value.as_ref().map(|v| value_at_start(&scenario, v));
+    let details = RunDetails::of(&samples, &summary, start);
+    Ok(RecordedRun { scenario, samples, summary, details, value })
+}
+
+/// The same start and game with another pursuer, for comparison (the Stage 1 counterpart plays
+/// against the optimal evader, as in the classical game). `None` for a run without a game.
+pub fn counterpart(run: &RecordedRun, kind: PursuerKind) -> Result<Option<RecordedRun>, ScenarioError> {
+    let Some(value) = run.value.clone() else { return Ok(None) };
+    let mut s = run.scenario.clone();
+    s.pursuer.kind = kind;
+    if kind == PursuerKind::Classical {
+        s.evader.policy = EvaderPolicyKind::Optimal;
+    }
+    record(s, Some(value)).map(Some)
+}
+
+/// The runs a run's figures compare with: Stage 1 for a slipping pursuer's paths, Stage 2 for
+/// Stage 3's traction and slip figures. Computed once by whoever orchestrates.
+#[derive(Debug, Clone, Default)]
+pub struct Counterparts {
+    /// The Stage 1 (kinematic, optimal) run from the same start.
+    pub classical: Option<RecordedRun>,
+    /// The Stage 2 run from the same start (for a Stage 3 run).
+    pub feedback: Option<RecordedRun>,
+}
+
+impl Counterparts {
+    /// The counterparts a run's figures need, computed.
+    pub fn of(run: &RecordedRun) -> Result<Self, ScenarioError> {
+        let kind = run.scenario.pursuer.kind;
+        let slipping = matches!(kind, PursuerKind::Feedback | PursuerKind::NearOptimal);
+        Ok(Self {
+            classical: if slipping { counterpart(run, PursuerKind::Classical)? } else { None },
+            feedback: if kind == PursuerKind::NearOptimal { counterpart(run, PursuerKind::Feedback)? } else { None },
+        })
     }
 }

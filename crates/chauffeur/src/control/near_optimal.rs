@@ -98,6 +98,16 @@ const SPEED_LAYER: f64 = 0.01;
 /// sliding condition (16) next to the peak to `|∂F3/∂sa| < κ·Cα` (module docs, "Gains").
 const PEAK_REGION: f64 = 0.1;
 
+/// `|F3r|` as a multiple of the model's lateral peak `μ·M·g`, dimensionless: the paper's
+/// −57 N on μ = 0.3 (57.03 N = 1.14 × 50.03 N), scaled with the surface.
+pub const F3_BOUND_FACTOR: f64 = 1.14;
+
+/// The switching period `α` as a fraction of `|F3r|`, dimensionless (2.3 N on μ = 0.3).
+pub const ALPHA_FRACTION: f64 = 0.04;
+
+/// Safety factor of the hand-over rule for `N`, dimensionless (module docs, "Gains").
+pub const HANDOVER_GAIN_MARGIN: f64 = 1.5;
+
 /// Gains of the near-optimal pursuer (defaults: the paper's λ, α and our choices, module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -151,14 +161,14 @@ impl Default for NearOptimalGains {
 }
 
 impl NearOptimalGains {
-    /// `|F3r|` for a model: the given bound or 1.14 × its lateral peak.
+    /// `|F3r|` for a model: the given bound or [`F3_BOUND_FACTOR`] × its lateral peak.
     pub fn f3_bound_for(&self, model: &SlipRobot) -> f64 {
-        self.f3_bound.unwrap_or(1.14 * model.lateral_peak())
+        self.f3_bound.unwrap_or(F3_BOUND_FACTOR * model.lateral_peak())
     }
 
-    /// `α` for a model: the given period or `0.04·|F3r|`.
+    /// `α` for a model: the given period or [`ALPHA_FRACTION`]`·|F3r|`.
     pub fn alpha_for(&self, model: &SlipRobot) -> f64 {
-        self.alpha.unwrap_or(0.04 * self.f3_bound_for(model))
+        self.alpha.unwrap_or(ALPHA_FRACTION * self.f3_bound_for(model))
     }
 
     /// The lateral force `|F̂3|` at which the extremum seeking takes over, N.
@@ -172,7 +182,7 @@ impl NearOptimalGains {
     pub fn esc_gain_for(&self, model: &SlipRobot, speed: f64, turn_radius: f64) -> f64 {
         let c_alpha = model.surface.lateral.stiffness(model.lateral_peak());
         let e_entry = self.f3_bound_for(model) - self.handover_force(model, speed, turn_radius);
-        let entry = 1.5 * self.lambda * e_entry * speed.abs() / c_alpha;
+        let entry = HANDOVER_GAIN_MARGIN * self.lambda * e_entry * speed.abs() / c_alpha;
         let e_peak = self.f3_bound_for(model) - model.lateral_peak();
         let peak = self.lambda * e_peak * speed.abs() / (PEAK_REGION * c_alpha);
         self.esc_gain.unwrap_or(entry.max(peak))

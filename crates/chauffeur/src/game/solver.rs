@@ -478,6 +478,19 @@ pub fn richardson(values: [f64; 3], spacings: [f64; 3]) -> RichardsonEstimate {
 }
 
 impl ValueFunction {
+    /// `T(z)` with its Richardson error estimate from this grid and two coarser ones with the
+    /// same extent (`(N+1)/2` and `(N+3)/4` nodes a side, made odd), solved here.
+    pub fn richardson_at(&self, z: [f64; 2]) -> Result<RichardsonEstimate, SolverError> {
+        let n = self.settings.nodes;
+        let coarse = |nodes: usize| {
+            let s = SolverSettings { nodes: nodes | 1, ..self.settings };
+            ValueFunction::solve(&self.game, &s).map(|v| (v.value(z), v.grid.dx))
+        };
+        let (tq, hq) = coarse((n - 1) / 4 + 1)?;
+        let (tm, hm) = coarse((n - 1) / 2 + 1)?;
+        Ok(richardson([tq, tm, self.value(z)], [hq, hm, self.grid.dx]))
+    }
+
     /// Midpoints of neighbouring node pairs (full plane) across which `T` jumps by more than
     /// `jump` seconds, or between a reached and an unreached node: the barrier, as points.
     pub fn barrier_points(&self, jump: f64) -> Vec<[f64; 2]> {

@@ -1,0 +1,251 @@
+//! The paper's reproduction as plain data: the three stages (each run once), Table I, the game's
+//! value at the start with its error estimate, the sensitivity study over surfaces and model
+//! mismatch, Stage 3 across surfaces (traction or torque bound), a step-halving check, and the
+//! few extra runs the report's account of the differences rests on. The program writes the files,
+//! figures and report from this; every number it prints comes from here.
+//!
+//! All runs go in parallel on the current rayon pool and share one solved game.
+
+use crate::game::solver::{RichardsonEstimate, ValueFunction};
+use crate::run::{Counterparts, RecordedRun, RunStats, record, run_scenario};
+use crate::scenario::{PursuerKind, Scenario, ScenarioError, preset};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// The presets of the paper's three stages, in order.
+pub const STAGES: [&str; 3] = ["classical", "feedback", "near-optimal"];
+
+/// Table I of the paper: problem, preset, capture time (s).
+pub const PAPER_TABLE: [(&str, &str, f64); 3] = [
+    ("Classical P-E with kinematics", "classical", 8.7),
+    ("Feedback control-based P-E", "feedback", 10.12),
+    ("Near-optimal P-E", "near-optimal", 6.8),
+];
+
+/// The surfaces of the sensitivity study, μ.
+pub const SURFACES: [f64; 5] = [0.2, 0.3, 0.5, 0.7, 1.0];
+
+/// The controller model's μ as a multiple of the plant's in the mismatch columns.
+pub const MODEL_MISMATCH: [f64; 2] = [0.8, 1.2];
+
+/// The paper's own Stage 3 gains, which the report compares with ours: `λ` (1/s) and `α` (N).
+pub const PAPER_LAMBDA_ALPHA: (f64, f64) = (0.5, 0.5);
+
+/// A row of Table I.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TableRow {
+    /// The paper's name of the problem.
+    pub problem: &'static str,
+    /// The preset that reproduces it.
+    pub preset: &'static str,
+    /// The paper's capture time, s.
+    pub paper: f64,
+    /// Ours, s (`None`: not captured).
+    pub ours: Option<f64>,
+}
+
+/// What a sensitivity run varies.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub enum Variant {
+    /// The plant (and the controller's model) on this μ.
+    Surface(f64),
+    /// The plant on the base μ, the controller's model on this multiple of it.
+    ModelMu(f64),
+}
+
+/// One run of the sensitivity study.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SensitivityRun {
+    /// The stage's preset.
+    pub preset: &'static str,
+    /// What is varied.
+    pub variant: Variant,
+    /// Capture time, s.
+    pub capture_time: Option<f64>,
+    /// Largest `|F3|` over the plant's lateral peak.
+    pub peak_traction_ratio: f64,
+    /// Time with a torque at its bound, s.
+    pub saturation_time: f64,
+}
+
+/// A stage's capture time at the default steps and with the plant step and the control period
+/// both halved.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StepCheck {
+    /// The stage's preset.
+    pub preset: &'static str,
+    /// At the default steps, s.
+    pub default_steps: Option<f64>,
+    /// With both steps halved, s.
+    pub halved_steps: Option<f64>,
+}
+
+/// Everything `chauffeur reproduce` reports.
+#[derive(Debug, Clone)]
+pub struct Reproduction {
+    /// The classical game, shared by every run.
+    pub value: Arc<ValueFunction>,
+    /// The three stages, in [`STAGES`] order, with every row.
+    pub stages: Vec<RecordedRun>,
+    /// Table I.
+    pub table: Vec<TableRow>,
+    /// `T` at the paper's start on this grid and two coarser ones, extrapolated.
+    pub game_value: RichardsonEstimate,
+    /// The sensitivity runs.
+    pub sensitivity: Vec<SensitivityRun>,
+    /// The base surface's μ (the plant's in the mismatch runs).
+    pub base_mu: f64,
+    /// The stages with both steps halved.
+    pub step_check: Vec<StepCheck>,
+    /// Stage 2 started from rest instead of the desired speed, capture time, s.
+    pub feedback_from_rest: Option<f64>,
+    /// Stage 3 with the paper's `λ` and `α` ([`PAPER_LAMBDA_ALPHA`]), capture time, s.
+    pub near_optimal_paper_gains: Option<f64>,
+}
+
+impl Reproduction {
+    /// A stage's run by preset name.
+    pub fn stage(&self, preset: &str) -> Option<&RecordedRun> {
+        self.stages.iter().find(|r| r.scenario.name == preset)
+    }
+
+    /// The counterparts of a stage's figures, from the stages themselves (no run is repeated):
+    /// Stage 1 for the slipping pursuers, Stage 2 for Stage 3.
+    pub fn counterparts(&self, preset: &str) -> Counterparts {
+        let kind = self.stage(preset).map(|r| r.scenario.pursuer.kind);
+        let slipping = matches!(kind, Some(PursuerKind::Feedback | PursuerKind::NearOptimal));
+        Counterparts {
+            classical: if slipping { self.stage("classical").cloned() } else { None },
+            feedback: if kind == Some(PursuerKind::NearOptimal) { self.stage("feedback").cloned() } else { None },
+        }
+    }
+
+    /// A sensitivity entry.
+    pub fn sensitivity(&self, preset: &str, variant: Variant) -> Option<&SensitivityRun> {
+        self.sensitivity.iter().find(|r| r.preset == preset && r.variant == variant)
+    }
+}
+
+/// The stage presets as scenarios.
+pub fn stage_scenarios() -> Vec<Scenario> {
+    STAGES.iter().map(|n| preset(n).expect("the stage presets exist")).collect()
+}
+
+/// Runs the reproduction with the presets' solved game (`value` must be their game).
+pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioError> {
+    let scenarios = stage_scenarios();
+    for s in &scenarios {
+        crate::run::check_game(s, &value)?;
+    }
+    let base_mu = scenarios[0].surface.mu;
+    // Every run of the reproduction, as one parallel batch: the stages with rows, the rest
+    // without.
+    enum Job {
+        Stage(Scenario),
+        Sensitivity(&'static str, Variant, Scenario),
+        Halved(&'static str, Scenario),
+        FromRest(Scenario),
+        PaperGains(Scenario),
+    }
+    let mut jobs: Vec<Job> = scenarios.iter().cloned().map(Job::Stage).collect();
+    for (name, base) in STAGES.iter().zip(&scenarios) {
+        for mu in SURFACES {
+            let mut s = base.clone();
+            s.surface.mu = mu;
+            jobs.push(Job::Sensitivity(name, Variant::Surface(mu), s));
+        }
+        if base.pursuer.kind != PursuerKind::Classical {
+            for m in MODEL_MISMATCH {
+                let mut s = base.clone();
+                let mut surface = s.surface;
+                surface.mu = base.surface.mu * m;
+                s.pursuer.model.surface = Some(surface);
+                jobs.push(Job::Sensitivity(name, Variant::ModelMu(m), s));
+            }
+        }
+        let mut halved = base.clone();
+        halved.numerics.control_period *= 0.5;
+        halved.numerics.plant_step *= 0.5;
+        jobs.push(Job::Halved(name, halved));
+    }
+    let mut rest = scenarios[1].clone();
+    rest.start.speed = 0.0;
+    jobs.push(Job::FromRest(rest));
+    let mut paper = scenarios[2].clone();
+    (paper.pursuer.near_optimal.lambda, paper.pursuer.near_optimal.alpha) =
+        (PAPER_LAMBDA_ALPHA.0, Some(PAPER_LAMBDA_ALPHA.1));
+    jobs.push(Job::PaperGains(paper));
+
+    enum Done {
+        Stage(Box<RecordedRun>),
+        Sensitivity(SensitivityRun),
+        Halved(&'static str, Option<f64>),
+        FromRest(Option<f64>),
+        PaperGains(Option<f64>),
+    }
+    let capture = |s: &Scenario| -> Result<Option<f64>, ScenarioError> {
+        Ok(run_scenario(s, Some(value.clone()), &mut ())?.capture_time)
+    };
+    let done: Vec<Done> = jobs
+        .into_par_iter()
+        .map(|job| {
+            Ok(match job {
+                Job::Stage(s) => Done::Stage(Box::new(record(s, Some(value.clone()))?)),
+                Job::Sensitivity(preset, variant, s) => {
+                    let mut stats = RunStats::for_scenario(&s);
+                    let r = run_scenario(&s, Some(value.clone()), &mut stats)?;
+                    Done::Sensitivity(SensitivityRun {
+                        preset,
+                        variant,
+                        capture_time: r.capture_time,
+                        peak_traction_ratio: stats.peak_traction_ratio,
+                        saturation_time: stats.saturation_time,
+                    })
+                }
+                Job::Halved(preset, s) => Done::Halved(preset, capture(&s)?),
+                Job::FromRest(s) => Done::FromRest(capture(&s)?),
+                Job::PaperGains(s) => Done::PaperGains(capture(&s)?),
+            })
+        })
+        .collect::<Result<_, ScenarioError>>()?;
+    let game_value = value.richardson_at(crate::run::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
+    let mut out = Reproduction {
+        value,
+        stages: Vec::new(),
+        table: Vec::new(),
+        game_value,
+        sensitivity: Vec::new(),
+        base_mu,
+        step_check: Vec::new(),
+        feedback_from_rest: None,
+        near_optimal_paper_gains: None,
+    };
+    let mut halved = Vec::new();
+    for d in done {
+        match d {
+            Done::Stage(r) => out.stages.push(*r),
+            Done::Sensitivity(r) => out.sensitivity.push(r),
+            Done::Halved(p, t) => halved.push((p, t)),
+            Done::FromRest(t) => out.feedback_from_rest = t,
+            Done::PaperGains(t) => out.near_optimal_paper_gains = t,
+        }
+    }
+    out.table = PAPER_TABLE
+        .iter()
+        .map(|&(problem, preset, paper)| TableRow {
+            problem,
+            preset,
+            paper,
+            ours: out.stage(preset).and_then(|r| r.summary.capture_time),
+        })
+        .collect();
+    out.step_check = halved
+        .into_iter()
+        .map(|(preset, halved_steps)| StepCheck {
+            preset,
+            default_steps: out.stage(preset).and_then(|r| r.summary.capture_time),
+            halved_steps,
+        })
+        .collect();
+    Ok(out)
+}
