@@ -3,16 +3,10 @@
 
 use chauffeur::run::RunSummary;
 use chauffeur::scenario::Scenario;
-use chauffeur::sim::Sample;
+use chauffeur::trajectory::{HEADER, TrajectoryRow};
 use serde::Serialize;
 use std::fs;
 use std::path::{Path, PathBuf};
-
-/// The exact header of `trajectory.csv`.
-pub const TRAJECTORY_HEADER: [&str; 23] = [
-    "t", "px", "py", "phi", "vx", "vy", "phidot", "omega1", "omega2", "tau1", "tau2", "F1", "F2", "F3", "F3_hat",
-    "sr1", "sr2", "sa", "v", "eta_dot", "ex", "ey", "segment",
-];
 
 /// An output folder being written.
 pub struct OutputDir {
@@ -76,9 +70,9 @@ fn opt(x: Option<f64>) -> String {
 }
 
 /// Writes `trajectory.csv`.
-pub fn write_trajectory(path: &Path, samples: &[Sample]) -> Result<(), String> {
+pub fn write_trajectory(path: &Path, samples: &[TrajectoryRow]) -> Result<(), String> {
     let mut w = csv::Writer::from_path(path).map_err(|e| e.to_string())?;
-    w.write_record(TRAJECTORY_HEADER).map_err(|e| e.to_string())?;
+    w.write_record(HEADER).map_err(|e| e.to_string())?;
     for s in samples {
         let rec = [
             format!("{}", s.t),

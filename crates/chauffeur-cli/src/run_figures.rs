@@ -5,7 +5,7 @@ use crate::figures::{Chart, Series, Stroke, palette};
 use chauffeur::robot::SlipRobot;
 use chauffeur::run::{RecordedRun, curve_window};
 use chauffeur::scenario::Scenario;
-use chauffeur::sim::Sample;
+use chauffeur::trajectory::TrajectoryRow as Sample;
 
 /// The paths of both players in the plane, with the start and the ends of each phase marked,
 /// and optionally a reference pursuer path (Stage 1's).

@@ -152,7 +152,11 @@ impl GuidedPursuer<f64> for ClassicalPursuer {
     }
 
     fn act_advised(&mut self, _m: &Measurement, _evader: Point, a: &Advice) -> Action<f64> {
-        Action { input: a.play.turn / self.0.game().turn_radius, segment: Some(a.segment), f3_hat: None }
+        Action {
+            input: a.play.turn / self.0.game().turn_radius,
+            segment: Some(a.segment),
+            diagnostics: Default::default(),
+        }
     }
 }
 

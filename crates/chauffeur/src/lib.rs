@@ -55,3 +55,4 @@ pub mod scenario;
 pub mod sim;
 pub mod study;
 pub mod tire;
+pub mod trajectory;

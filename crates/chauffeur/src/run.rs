@@ -10,9 +10,9 @@ use crate::guidance::{ClassicalPursuer, Guidance, GuidedPursuer, OptimalEvasion,
 use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
 use crate::sim::{
-    EvaderPolicy, Outcome, Pair, Players, Pursuer, Recorder, RunResult, Sample, Simulation, SimulationSettings,
-    SlipPlant, Unicycle,
+    EvaderPolicy, Outcome, Pair, Players, Pursuer, RunResult, Simulation, SimulationSettings, SlipPlant, Unicycle,
 };
+use crate::trajectory::{RowRecorder, Rows, TrajectoryRow};
 use std::sync::Arc;
 
 /// The engine settings of a scenario.
@@ -156,10 +156,11 @@ pub enum ScenarioSimulation {
 
 impl ScenarioSimulation {
     /// Steps until the end and returns the summary.
-    pub fn run(&mut self, recorder: &mut dyn Recorder) -> RunSummary {
+    pub fn run(&mut self, recorder: &mut dyn RowRecorder) -> RunSummary {
+        let mut rows = Rows(recorder);
         match self {
-            Self::Slip(sim) => RunSummary::from(&sim.run(recorder)),
-            Self::Kinematic(sim) => RunSummary::from(&sim.run(recorder)),
+            Self::Slip(sim) => RunSummary::from(&sim.run(&mut rows)),
+            Self::Kinematic(sim) => RunSummary::from(&sim.run(&mut rows)),
         }
     }
 
@@ -237,7 +238,7 @@ pub fn build_simulation(s: &Scenario, value: Option<Arc<ValueFunction>>) -> Resu
 pub fn run_scenario(
     s: &Scenario,
     value: Option<Arc<ValueFunction>>,
-    recorder: &mut dyn Recorder,
+    recorder: &mut dyn RowRecorder,
 ) -> Result<RunSummary, ScenarioError> {
     Ok(build_simulation(s, value)?.run(recorder))
 }
@@ -269,8 +270,8 @@ impl RunStats {
     }
 }
 
-impl Recorder for RunStats {
-    fn record(&mut self, s: &crate::sim::Sample) {
+impl RowRecorder for RunStats {
+    fn record(&mut self, s: &TrajectoryRow) {
         if let Some(f3) = s.f3 {
             self.peak_traction_ratio = self.peak_traction_ratio.max(f3.abs() / self.lateral_peak);
         }
@@ -288,7 +289,7 @@ pub struct RecordedRun {
     /// The scenario.
     pub scenario: Scenario,
     /// The rows, one per control sample.
-    pub samples: Vec<Sample>,
+    pub samples: Vec<TrajectoryRow>,
     /// The summary.
     pub summary: RunSummary,
     /// Figures read off the rows (phases, first straight and turn).
@@ -329,7 +330,7 @@ pub struct Phase {
 }
 
 /// The contiguous segments of a run's rows that end at `end`.
-pub fn phases(samples: &[Sample], end: f64) -> Vec<Phase> {
+pub fn phases(samples: &[TrajectoryRow], end: f64) -> Vec<Phase> {
     let mut out: Vec<Phase> = Vec::new();
     for s in samples {
         let Some(seg) = s.segment else { continue };
@@ -344,7 +345,7 @@ pub fn phases(samples: &[Sample], end: f64) -> Vec<Phase> {
 }
 
 /// The first curve segment's time window of a run, s.
-pub fn curve_window(samples: &[Sample]) -> Option<(f64, f64)> {
+pub fn curve_window(samples: &[TrajectoryRow]) -> Option<(f64, f64)> {
     let a = samples.iter().position(|s| s.segment == Some(crate::sim::Segment::Curve))?;
     let b = samples[a..].iter().position(|s| s.segment != Some(crate::sim::Segment::Curve)).map(|k| a + k);
     Some((samples[a].t, b.map(|k| samples[k].t).unwrap_or(samples[samples.len() - 1].t)))
@@ -352,7 +353,7 @@ pub fn curve_window(samples: &[Sample]) -> Option<(f64, f64)> {
 
 impl RunDetails {
     /// The details of a run's rows.
-    pub fn of(samples: &[Sample], summary: &RunSummary, game_value_at_start: Option<f64>) -> Self {
+    pub fn of(samples: &[TrajectoryRow], summary: &RunSummary, game_value_at_start: Option<f64>) -> Self {
         let end = summary.capture_time.unwrap_or(summary.end_time);
         let mut details = RunDetails { game_value_at_start, phases: phases(samples, end), ..Default::default() };
         if let Some(i) = details.phases.iter().position(|p| p.segment == crate::sim::Segment::Curve.as_str()) {
@@ -375,7 +376,7 @@ pub fn record(scenario: Scenario, value: Option<Arc<ValueFunction>>) -> Result<R
         (true, None) => Some(solve_game(&scenario)?),
         (_, v) => v,
     };
-    let mut samples: Vec<Sample> = Vec::new();
+    let mut samples: Vec<TrajectoryRow> = Vec::new();
     let summary = run_scenario(&scenario, value.clone(), &mut samples)?;
     let start = value.as_ref().map(|v| value_at_start(&scenario, v));
     let details = RunDetails::of(&samples, &summary, start);

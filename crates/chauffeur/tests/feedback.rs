@@ -10,7 +10,8 @@ use chauffeur::evader::FixedHeading;
 use chauffeur::frame::Point;
 use chauffeur::robot::{RobotState, SlipRobot, Torques};
 use chauffeur::scenario::preset;
-use chauffeur::sim::{Action, Measurement, Pursuer, Sample, SimulationSettings, SlipPlant, simulate};
+use chauffeur::sim::{Action, Measurement, Pursuer, SimulationSettings, SlipPlant, simulate};
+use chauffeur::trajectory::TrajectoryRow as Sample;
 
 struct Fixed(IoController, Reference);
 
@@ -38,7 +39,7 @@ fn track(reference: Reference, x0: RobotState, t_end: f64) -> Vec<Sample> {
     let mut rows = Vec::new();
     let far = Point::new(1e4, 1e4);
     simulate(&plant, &mut Fixed(ctrl, reference), &mut FixedHeading(0.0), &s, x0.to_array(), far, &mut rows);
-    rows
+    rows.iter().map(Sample::from).collect()
 }
 
 /// A state rolling without longitudinal slip at forward speed `v` and yaw rate `r`.
@@ -135,7 +136,7 @@ fn segment_switches_cause_no_torque_spike_or_loss_of_control() {
     // period allows elsewhere in the run, and the yaw rate stays continuous and bounded.
     let (r, rows) = run(&preset("feedback").unwrap());
     assert!(r.captured);
-    let jump = |w: &[chauffeur::sim::Sample]| {
+    let jump = |w: &[Sample]| {
         (w[1].tau1.unwrap() - w[0].tau1.unwrap()).abs().max((w[1].tau2.unwrap() - w[0].tau2.unwrap()).abs())
     };
     let switches: Vec<usize> = (1..rows.len()).filter(|&k| rows[k].segment != rows[k - 1].segment).collect();

@@ -6,7 +6,8 @@ use common::run;
 
 use chauffeur::robot::SlipRobot;
 use chauffeur::scenario::{PursuerKind, Scenario, preset};
-use chauffeur::sim::{Sample, Segment};
+use chauffeur::sim::Segment;
+use chauffeur::trajectory::TrajectoryRow as Sample;
 
 /// The preset's scenario on surface μ with the given pursuer.
 fn on(mu: f64, kind: PursuerKind) -> Scenario {

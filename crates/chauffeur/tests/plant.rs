@@ -5,7 +5,8 @@ use chauffeur::evader::FixedHeading;
 use chauffeur::frame::Point;
 use chauffeur::robot::{RobotState, SlipRobot, Torques};
 use chauffeur::sim::ode::{RK4, observed_order};
-use chauffeur::sim::{Sample, SimulationSettings, SlipPlant, simulate};
+use chauffeur::sim::{SimulationSettings, SlipPlant, simulate};
+use chauffeur::trajectory::TrajectoryRow as Sample;
 
 fn plant() -> SlipPlant {
     SlipPlant { model: SlipRobot::default(), torque_limit: 1.24 }
@@ -35,7 +36,7 @@ fn run(p: &SlipPlant, tab: TorqueTable, x0: RobotState, t_end: f64) -> Vec<Sampl
     let mut rows = Vec::new();
     let far = Point::new(1e4, 1e4);
     simulate(p, &mut OpenLoop { table: tab }, &mut FixedHeading(0.0), &settings(t_end), x0.to_array(), far, &mut rows);
-    rows
+    rows.iter().map(Sample::from).collect()
 }
 
 #[test]

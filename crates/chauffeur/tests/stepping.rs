@@ -8,7 +8,8 @@ use chauffeur::frame::{Point, Pose};
 use chauffeur::guidance::Guidance;
 use chauffeur::run::{ScenarioSimulation, build_simulation, guidance, run_scenario, settings, slip_plant, solve_game};
 use chauffeur::scenario::{Scenario, preset};
-use chauffeur::sim::{Control, EvaderPolicy, Sample, simulate};
+use chauffeur::sim::{Control, EvaderPolicy, Sample, SlipRecord, simulate};
+use chauffeur::trajectory::TrajectoryRow;
 use std::sync::Arc;
 
 /// The near-optimal preset on a coarse game grid (the run, not the game, is under test).
@@ -40,7 +41,7 @@ fn a_run_stepped_from_outside_with_a_scripted_evader_is_the_engines_run_bit_for_
     let ScenarioSimulation::Slip(mut sim) = build_simulation(&s, Some(value.clone())).unwrap() else {
         panic!("the near-optimal pursuer drives the slip plant")
     };
-    let mut stepped: Vec<Sample> = Vec::new();
+    let mut stepped: Vec<Sample<SlipRecord>> = Vec::new();
     let mut last_rows = Vec::new();
     while sim.outcome().is_none() {
         let control = Control { pursuer: None, evader_heading: Some(scripted_heading(sim.time())) };
@@ -54,7 +55,7 @@ fn a_run_stepped_from_outside_with_a_scripted_evader_is_the_engines_run_bit_for_
     let mut pursuer =
         NearOptimalPursuer::new(controller, s.pursuer.near_optimal, guidance(&s, value), s.game.pursuer_speed);
     let (plant, x0) = slip_plant(&s);
-    let mut looped: Vec<Sample> = Vec::new();
+    let mut looped: Vec<Sample<SlipRecord>> = Vec::new();
     let evader = Point::new(s.start.evader[0], s.start.evader[1]);
     let looped_result =
         simulate(&plant, &mut pursuer, &mut Scripted, &settings(&s), x0.to_array(), evader, &mut looped);
@@ -68,16 +69,16 @@ fn a_run_stepped_from_outside_with_a_scripted_evader_is_the_engines_run_bit_for_
 fn an_outside_pursuer_input_is_applied_as_given_within_the_torque_bound() {
     let s = scenario();
     let ScenarioSimulation::Slip(mut sim) = build_simulation(&s, None).unwrap() else { panic!("slip plant") };
-    let mut rows: Vec<Sample> = Vec::new();
+    let mut rows: Vec<Sample<SlipRecord>> = Vec::new();
     let demand = chauffeur::robot::Torques { tau1: 0.4, tau2: 5.0 };
     for _ in 0..50 {
         sim.step_with(Control { pursuer: Some(demand), evader_heading: None }, &mut rows);
     }
     let limit = s.pursuer.torque_limit;
     // The right wheel gets what was asked; the left is clipped to the actuators' bound.
-    assert!(rows.iter().all(|r| r.tau1 == Some(0.4) && r.tau2 == Some(limit)));
+    assert!(rows.iter().all(|r| r.body.tau1 == 0.4 && r.body.tau2 == limit));
     // An outside input carries no controller diagnostics.
-    assert!(rows.iter().all(|r| r.segment.is_none() && r.f3_hat.is_none()));
+    assert!(rows.iter().all(|r| r.segment.is_none() && r.diagnostics.is_empty()));
     assert!((sim.time() - 50.0 * s.numerics.control_period).abs() < 1e-12);
 }
 
@@ -85,7 +86,7 @@ fn an_outside_pursuer_input_is_applied_as_given_within_the_torque_bound() {
 fn reset_forgets_the_run_and_replays_it_exactly() {
     let s = scenario();
     let mut sim = build_simulation(&s, None).unwrap();
-    let (mut first, mut second): (Vec<Sample>, Vec<Sample>) = (Vec::new(), Vec::new());
+    let (mut first, mut second): (Vec<TrajectoryRow>, Vec<TrajectoryRow>) = (Vec::new(), Vec::new());
     let a = sim.run(&mut first);
     sim.reset();
     let b = sim.run(&mut second);
@@ -114,7 +115,7 @@ fn eight_runs_share_one_solved_game_and_one_guidance_on_two_threads() {
         })
         .collect();
     let run = |s: &Scenario, v: &Arc<_>| {
-        let mut rows: Vec<Sample> = Vec::new();
+        let mut rows: Vec<TrajectoryRow> = Vec::new();
         (run_scenario(s, Some(Arc::clone(v)), &mut rows).unwrap(), rows)
     };
     let alone: Vec<_> = jobs.iter().map(|s| run(s, &value)).collect();

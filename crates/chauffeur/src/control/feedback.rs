@@ -176,7 +176,7 @@ impl GuidedPursuer<Torques> for FeedbackPursuer {
         let bias = self.bias.update(&c.model, m, m.period, BIAS_TIME_CONSTANT);
         let (tau, predicted) = c.torques_with_bias(m, &reference, bias);
         self.bias.record(m, tau, predicted);
-        Action { input: tau, segment: Some(segment), f3_hat: None }
+        Action { input: tau, segment: Some(segment), diagnostics: Default::default() }
     }
 
     fn reset(&mut self) {

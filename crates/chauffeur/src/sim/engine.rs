@@ -65,6 +65,55 @@ impl Segment {
     }
 }
 
+/// Named scalar diagnostics a controller attaches to an action (an observer's estimate, a
+/// sliding variable, …): at most [`Diagnostics::CAPACITY`] of them, stored inline (no
+/// allocation per sample). Names are the controller's; a writer maps the names it knows to its
+/// columns (trajectory.csv's `F3_hat` is the near-optimal pursuer's [`F3_HAT`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Diagnostics {
+    names: [&'static str; Diagnostics::CAPACITY],
+    values: [f64; Diagnostics::CAPACITY],
+    len: usize,
+}
+
+/// The name of the lateral-traction observer's estimate `F̂3`, N.
+pub const F3_HAT: &str = "F3_hat";
+
+impl Diagnostics {
+    /// How many values an action can carry.
+    pub const CAPACITY: usize = 4;
+
+    /// These diagnostics and one more (`name` replaces an earlier value of the same name; beyond
+    /// the capacity the value is dropped, in debug builds a panic).
+    pub fn with(mut self, name: &'static str, value: f64) -> Self {
+        if let Some(i) = self.names[..self.len].iter().position(|n| *n == name) {
+            self.values[i] = value;
+        } else if self.len < Self::CAPACITY {
+            self.names[self.len] = name;
+            self.values[self.len] = value;
+            self.len += 1;
+        } else {
+            debug_assert!(false, "more than {} diagnostics", Self::CAPACITY);
+        }
+        self
+    }
+
+    /// The value of `name`, if given.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.names[..self.len].iter().position(|n| *n == name).map(|i| self.values[i])
+    }
+
+    /// The `(name, value)` pairs, in the order given.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
+        self.names[..self.len].iter().copied().zip(self.values[..self.len].iter().copied())
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
 /// A controller's decision for one control period.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Action<I> {
@@ -72,14 +121,14 @@ pub struct Action<I> {
     pub input: I,
     /// The segment of the nominal pursuit, where the controller knows it.
     pub segment: Option<Segment>,
-    /// An observer's estimate of the lateral traction `F3`, N, where the controller has one.
-    pub f3_hat: Option<f64>,
+    /// The controller's diagnostics for the period.
+    pub diagnostics: Diagnostics,
 }
 
 impl<I> Action<I> {
     /// An action with only an input.
     pub fn input(input: I) -> Self {
-        Self { input, segment: None, f3_hat: None }
+        Self { input, segment: None, diagnostics: Diagnostics::default() }
     }
 }
 
@@ -112,8 +161,11 @@ pub trait Vehicle {
     fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
         self.stiffness_bound(state)
     }
-    /// Fills the body's columns of a trajectory row.
-    fn fill_sample(&self, state: &Self::State, input: &Self::Input, row: &mut Sample);
+    /// What the body records at a control sample beside the pose (velocities, forces, slips,
+    /// the input applied): its own type, with field names that are its telemetry columns.
+    type Record: Copy + Default + PartialEq + std::fmt::Debug + Serialize;
+    /// The body's record at `state` with `input` applied.
+    fn record(&self, state: &Self::State, input: &Self::Input) -> Self::Record;
 }
 
 impl<V: Vehicle + ?Sized> Vehicle for &V {
@@ -141,8 +193,9 @@ impl<V: Vehicle + ?Sized> Vehicle for &V {
     fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
         (**self).explicit_stiffness_bound(state)
     }
-    fn fill_sample(&self, state: &Self::State, input: &Self::Input, row: &mut Sample) {
-        (**self).fill_sample(state, input, row)
+    type Record = V::Record;
+    fn record(&self, state: &Self::State, input: &Self::Input) -> Self::Record {
+        (**self).record(state, input)
     }
 }
 
@@ -246,59 +299,52 @@ impl<I, P: Players<I> + ?Sized> Players<I> for Box<P> {
     }
 }
 
-/// One row of a trajectory: the state at a control sample and the input held from then on.
-/// Fields a run does not have stay `None`.
+/// One row of a trajectory: the pose of both players at a control sample, the controller's
+/// segment and diagnostics for the period that starts there, and the body's own record `R`
+/// ([`Vehicle::Record`]: velocities, forces, slips, the input applied).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[allow(missing_docs)]
-pub struct Sample {
+pub struct Sample<R> {
+    /// Sample time, s.
     pub t: f64,
+    /// Pursuer's reference point x, m.
     pub px: f64,
+    /// Pursuer's reference point y, m.
     pub py: f64,
+    /// Pursuer's heading φ, rad.
     pub phi: f64,
-    pub vx: f64,
-    pub vy: f64,
-    pub phidot: f64,
-    pub omega1: Option<f64>,
-    pub omega2: Option<f64>,
-    pub tau1: Option<f64>,
-    pub tau2: Option<f64>,
-    pub f1: Option<f64>,
-    pub f2: Option<f64>,
-    pub f3: Option<f64>,
-    pub f3_hat: Option<f64>,
-    pub sr1: Option<f64>,
-    pub sr2: Option<f64>,
-    pub sa: Option<f64>,
-    pub v: Option<f64>,
-    pub eta_dot: Option<f64>,
+    /// Evader x, m.
     pub ex: f64,
+    /// Evader y, m.
     pub ey: f64,
+    /// The controller's segment of the nominal pursuit.
     pub segment: Option<Segment>,
-    /// Curvature input of a kinematic pursuer, 1/m (not a CSV column).
-    pub curvature: Option<f64>,
+    /// The controller's diagnostics.
+    pub diagnostics: Diagnostics,
+    /// The body's record (its default when the recorder does not read it).
+    pub body: R,
 }
 
 /// Receives each trajectory row as the loop produces it (the observer of the run).
-pub trait Recorder {
+pub trait Recorder<R> {
     /// Called once per control sample.
-    fn record(&mut self, sample: &Sample);
-    /// Whether it reads the vehicle's columns (forces, slips, …); if not, the loop skips computing
-    /// them.
-    fn needs_vehicle_columns(&self) -> bool {
+    fn record(&mut self, sample: &Sample<R>);
+    /// Whether it reads the body's record; if not, the loop skips computing it (forces, slips)
+    /// and the row carries the record's default.
+    fn needs_body_record(&self) -> bool {
         true
     }
 }
 
-impl Recorder for Vec<Sample> {
-    fn record(&mut self, sample: &Sample) {
+impl<R: Copy> Recorder<R> for Vec<Sample<R>> {
+    fn record(&mut self, sample: &Sample<R>) {
         self.push(*sample);
     }
 }
 
-impl Recorder for () {
-    fn record(&mut self, _sample: &Sample) {}
+impl<R> Recorder<R> for () {
+    fn record(&mut self, _sample: &Sample<R>) {}
 
-    fn needs_vehicle_columns(&self) -> bool {
+    fn needs_body_record(&self) -> bool {
         false
     }
 }
@@ -406,11 +452,11 @@ pub struct Control<I> {
     pub evader_heading: Option<f64>,
 }
 
-/// The last control sample of a stepped run: the row without the vehicle's columns, the state
-/// and the input applied (the vehicle's columns are computed when asked for).
+/// The last control sample of a stepped run: the row without the body's record, the state and
+/// the input applied (the record is computed when asked for).
 #[derive(Debug, Clone, Copy)]
-struct LastSample<S, I> {
-    row: Sample,
+struct LastSample<S, I, R> {
+    row: Sample<R>,
     state: S,
     input: I,
 }
@@ -457,7 +503,7 @@ pub struct Simulation<V: Vehicle, P> {
     dist: f64,
     min_distance: f64,
     result: Option<RunResult<V::State>>,
-    last: Option<LastSample<V::State, V::Input>>,
+    last: Option<LastSample<V::State, V::Input, V::Record>>,
 }
 
 impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
@@ -570,19 +616,15 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
         self.result.as_ref()
     }
 
-    /// The row of the last control sample (with the vehicle's columns), if a step was taken.
-    pub fn last_sample(&self) -> Option<Sample> {
-        self.last.as_ref().map(|l| {
-            let mut row = l.row;
-            self.vehicle.fill_sample(&l.state, &l.input, &mut row);
-            row
-        })
+    /// The row of the last control sample (with the body's record), if a step was taken.
+    pub fn last_sample(&self) -> Option<Sample<V::Record>> {
+        self.last.as_ref().map(|l| Sample { body: self.vehicle.record(&l.state, &l.input), ..l.row })
     }
 
     /// One control period with both players deciding; returns the result once the run has ended
     /// (capture inside the period, divergence, or the time limit). After the end, a step does
     /// nothing and returns the same result.
-    pub fn step(&mut self, recorder: &mut dyn Recorder) -> Option<&RunResult<V::State>> {
+    pub fn step(&mut self, recorder: &mut dyn Recorder<V::Record>) -> Option<&RunResult<V::State>> {
         self.step_with(Control { pursuer: None, evader_heading: None }, recorder)
     }
 
@@ -591,7 +633,7 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
     pub fn step_with(
         &mut self,
         control: Control<V::Input>,
-        recorder: &mut dyn Recorder,
+        recorder: &mut dyn Recorder<V::Record>,
     ) -> Option<&RunResult<V::State>> {
         if self.result.is_some() {
             return self.result.as_ref();
@@ -625,14 +667,12 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
             ex: evader.x,
             ey: evader.y,
             segment: action.segment,
-            f3_hat: action.f3_hat,
-            ..Default::default()
+            diagnostics: action.diagnostics,
+            body: V::Record::default(),
         };
         let sampled = self.state;
-        if recorder.needs_vehicle_columns() {
-            let mut full = row;
-            self.vehicle.fill_sample(&sampled, &input, &mut full);
-            recorder.record(&full);
+        if recorder.needs_body_record() {
+            recorder.record(&Sample { body: self.vehicle.record(&sampled, &input), ..row });
         } else {
             recorder.record(&row);
         }
@@ -692,7 +732,7 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
     }
 
     /// Steps until the run ends.
-    pub fn run(&mut self, recorder: &mut dyn Recorder) -> RunResult<V::State> {
+    pub fn run(&mut self, recorder: &mut dyn Recorder<V::Record>) -> RunResult<V::State> {
         loop {
             if let Some(r) = self.step(recorder) {
                 return *r;
@@ -710,7 +750,7 @@ pub fn simulate<V: Vehicle>(
     settings: &SimulationSettings,
     state: V::State,
     evader: Point,
-    recorder: &mut dyn Recorder,
+    recorder: &mut dyn Recorder<V::Record>,
 ) -> RunResult<V::State> {
     let players = Pair { pursuer, evader: evader_policy };
     Simulation::new(vehicle, players, *settings, state, evader).run(recorder)

@@ -2,8 +2,26 @@
 //! steering by its curvature `κ`, `|κ| ≤ 1/R`. State `(x, y, φ)`; `ẋ = w1 cos φ`,
 //! `ẏ = w1 sin φ`, `φ̇ = w1 κ`. Positive curvature turns left (see [`crate::frame`]).
 
-use super::engine::{Measurement, Sample, Vehicle};
+use super::engine::{Measurement, Vehicle};
 use crate::frame::{Point, Pose};
+use serde::Serialize;
+
+/// What the unicycle records at a control sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct UnicycleRecord {
+    /// Velocity, world x, m/s.
+    pub vx: f64,
+    /// Velocity, world y, m/s.
+    pub vy: f64,
+    /// Yaw rate, rad/s.
+    pub phidot: f64,
+    /// Speed, m/s.
+    pub v: f64,
+    /// Lateral slip velocity (0: no slip), m/s.
+    pub eta_dot: f64,
+    /// The curvature applied, 1/m.
+    pub curvature: f64,
+}
 
 /// A constant-speed unicycle with bounded curvature.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,14 +64,18 @@ impl Vehicle for Unicycle {
         if kappa.is_nan() { 0.0 } else { kappa.clamp(-k, k) }
     }
 
-    fn fill_sample(&self, s: &[f64; 3], kappa: &f64, row: &mut Sample) {
+    type Record = UnicycleRecord;
+
+    fn record(&self, s: &[f64; 3], kappa: &f64) -> UnicycleRecord {
         let (sin, cos) = s[2].sin_cos();
-        row.vx = self.speed * cos;
-        row.vy = self.speed * sin;
-        row.phidot = self.speed * kappa;
-        row.v = Some(self.speed);
-        row.eta_dot = Some(0.0);
-        row.curvature = Some(*kappa);
+        UnicycleRecord {
+            vx: self.speed * cos,
+            vy: self.speed * sin,
+            phidot: self.speed * kappa,
+            v: self.speed,
+            eta_dot: 0.0,
+            curvature: *kappa,
+        }
     }
 }
 

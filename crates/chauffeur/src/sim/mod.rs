@@ -6,8 +6,8 @@ pub mod ode;
 pub mod plant;
 
 pub use engine::{
-    Action, Control, EvaderPolicy, Integrator, Measurement, Outcome, Pair, Players, Pursuer, Recorder, RunResult,
-    Sample, Segment, Simulation, SimulationSettings, Vehicle, simulate,
+    Action, Control, Diagnostics, EvaderPolicy, F3_HAT, Integrator, Measurement, Outcome, Pair, Players, Pursuer,
+    Recorder, RunResult, Sample, Segment, Simulation, SimulationSettings, Vehicle, simulate,
 };
-pub use kinematic::Unicycle;
-pub use plant::SlipPlant;
+pub use kinematic::{Unicycle, UnicycleRecord};
+pub use plant::{SlipPlant, SlipRecord};

@@ -1,8 +1,49 @@
 //! The slip robot as a body of the engine: the plant of Stages 2 and 3.
 
-use super::engine::{Measurement, Sample, Vehicle};
+use super::engine::{Measurement, Vehicle};
 use crate::frame::{Point, Pose, to_body};
 use crate::robot::{RobotState, SlipRobot, Torques};
+use serde::Serialize;
+
+/// What the slip plant records at a control sample: its velocities, wheel spins, the torques
+/// applied, the traction forces, the slips and the axle's speeds (signs as in [`crate::frame`]).
+/// The field names are trajectory.csv's columns.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct SlipRecord {
+    /// Velocity of `Pc`, world x, m/s.
+    pub vx: f64,
+    /// Velocity of `Pc`, world y, m/s.
+    pub vy: f64,
+    /// Yaw rate φ̇, rad/s.
+    pub phidot: f64,
+    /// Right wheel's spin rate θ̇1, rad/s.
+    pub omega1: f64,
+    /// Left wheel's spin rate θ̇2, rad/s.
+    pub omega2: f64,
+    /// Right wheel's applied torque τ1, N·m.
+    pub tau1: f64,
+    /// Left wheel's applied torque τ2, N·m.
+    pub tau2: f64,
+    /// Right wheel's longitudinal traction F1, N.
+    #[serde(rename = "F1")]
+    pub f1: f64,
+    /// Left wheel's longitudinal traction F2, N.
+    #[serde(rename = "F2")]
+    pub f2: f64,
+    /// Lateral traction F3 at `P0`, N (left positive).
+    #[serde(rename = "F3")]
+    pub f3: f64,
+    /// Right wheel's slip ratio.
+    pub sr1: f64,
+    /// Left wheel's slip ratio.
+    pub sr2: f64,
+    /// Slip angle, rad.
+    pub sa: f64,
+    /// Forward speed of the axle centre `P0`, m/s.
+    pub v: f64,
+    /// Lateral slip velocity η̇ of `P0`, m/s.
+    pub eta_dot: f64,
+}
 
 /// The slipping robot with its actuators: the true plant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,24 +134,28 @@ impl Vehicle for SlipPlant {
         self.model.explicit_stiffness_bound(&RobotState::from_array(state))
     }
 
-    fn fill_sample(&self, state: &[f64; 8], input: &Torques, row: &mut Sample) {
+    type Record = SlipRecord;
+
+    fn record(&self, state: &[f64; 8], input: &Torques) -> SlipRecord {
         let s = RobotState::from_array(state);
         let c = self.model.contact(&s);
-        row.vx = s.vx;
-        row.vy = s.vy;
-        row.phidot = s.phidot;
-        row.omega1 = Some(s.omega1);
-        row.omega2 = Some(s.omega2);
-        row.tau1 = Some(input.tau1);
-        row.tau2 = Some(input.tau2);
-        row.f1 = Some(c.forces.f1);
-        row.f2 = Some(c.forces.f2);
-        row.f3 = Some(c.forces.f3);
-        row.sr1 = Some(c.slip.sr1);
-        row.sr2 = Some(c.slip.sr2);
-        row.sa = Some(c.slip.sa);
-        row.v = Some(c.kinematics.v);
-        row.eta_dot = Some(c.kinematics.eta_dot);
+        SlipRecord {
+            vx: s.vx,
+            vy: s.vy,
+            phidot: s.phidot,
+            omega1: s.omega1,
+            omega2: s.omega2,
+            tau1: input.tau1,
+            tau2: input.tau2,
+            f1: c.forces.f1,
+            f2: c.forces.f2,
+            f3: c.forces.f3,
+            sr1: c.slip.sr1,
+            sr2: c.slip.sr2,
+            sa: c.slip.sa,
+            v: c.kinematics.v,
+            eta_dot: c.kinematics.eta_dot,
+        }
     }
 }
 

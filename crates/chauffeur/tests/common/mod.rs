@@ -3,7 +3,7 @@
 use chauffeur::game::solver::ValueFunction;
 use chauffeur::run::{RunSummary, run_scenario, solve_game};
 use chauffeur::scenario::{Scenario, preset};
-use chauffeur::sim::Sample;
+use chauffeur::trajectory::TrajectoryRow as Sample;
 use std::sync::{Arc, OnceLock};
 
 /// The paper's game (401²), solved once per test binary.

@@ -1,0 +1,254 @@
+//! A run's trajectory in the one schema of `trajectory.csv`, whatever the pursuer's body: rows
+//! ([`TrajectoryRow`]) and columns ([`Columns`], one `Vec<f64>` per field).
+//!
+//! The engine records each body's own [`crate::sim::Vehicle::Record`]; a scenario's run turns it
+//! into this row, so that every run writes the same columns (a field a body does not have is
+//! `None`: forces and slips of the kinematic pursuer, `F3_hat` of a pursuer without an observer).
+//! Units and signs: SI, the conventions of [`crate::frame`].
+
+use crate::sim::{F3_HAT, Sample, Segment, SlipRecord, UnicycleRecord};
+use serde::Serialize;
+
+/// The columns of `trajectory.csv`, in order (the serialized names of [`TrajectoryRow`]).
+pub const HEADER: [&str; 23] = [
+    "t", "px", "py", "phi", "vx", "vy", "phidot", "omega1", "omega2", "tau1", "tau2", "F1", "F2", "F3", "F3_hat",
+    "sr1", "sr2", "sa", "v", "eta_dot", "ex", "ey", "segment",
+];
+
+/// One row of `trajectory.csv`: a control sample of any run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[allow(missing_docs)]
+pub struct TrajectoryRow {
+    /// Sample time, s.
+    pub t: f64,
+    /// Pursuer's reference point and heading: m, m, rad.
+    pub px: f64,
+    pub py: f64,
+    pub phi: f64,
+    /// Velocity of the reference point (world frame), m/s, and yaw rate, rad/s.
+    pub vx: f64,
+    pub vy: f64,
+    pub phidot: f64,
+    /// Wheel spin rates (1 right, 2 left), rad/s.
+    pub omega1: Option<f64>,
+    pub omega2: Option<f64>,
+    /// Applied wheel torques, N·m.
+    pub tau1: Option<f64>,
+    pub tau2: Option<f64>,
+    /// Traction forces, N.
+    #[serde(rename = "F1")]
+    pub f1: Option<f64>,
+    #[serde(rename = "F2")]
+    pub f2: Option<f64>,
+    #[serde(rename = "F3")]
+    pub f3: Option<f64>,
+    /// The observer's estimate of `F3`, N.
+    #[serde(rename = "F3_hat")]
+    pub f3_hat: Option<f64>,
+    /// Slip ratios and slip angle (rad).
+    pub sr1: Option<f64>,
+    pub sr2: Option<f64>,
+    pub sa: Option<f64>,
+    /// Forward speed and lateral slip velocity of the axle centre, m/s.
+    pub v: Option<f64>,
+    pub eta_dot: Option<f64>,
+    /// Evader position, m.
+    pub ex: f64,
+    pub ey: f64,
+    /// The controller's segment.
+    pub segment: Option<Segment>,
+    /// Curvature input of a kinematic pursuer, 1/m (not a CSV column).
+    #[serde(skip)]
+    pub curvature: Option<f64>,
+}
+
+impl TrajectoryRow {
+    fn common<R>(s: &Sample<R>) -> Self {
+        Self {
+            t: s.t,
+            px: s.px,
+            py: s.py,
+            phi: s.phi,
+            ex: s.ex,
+            ey: s.ey,
+            segment: s.segment,
+            f3_hat: s.diagnostics.get(F3_HAT),
+            ..Default::default()
+        }
+    }
+}
+
+impl From<&Sample<SlipRecord>> for TrajectoryRow {
+    fn from(s: &Sample<SlipRecord>) -> Self {
+        let b = &s.body;
+        Self {
+            vx: b.vx,
+            vy: b.vy,
+            phidot: b.phidot,
+            omega1: Some(b.omega1),
+            omega2: Some(b.omega2),
+            tau1: Some(b.tau1),
+            tau2: Some(b.tau2),
+            f1: Some(b.f1),
+            f2: Some(b.f2),
+            f3: Some(b.f3),
+            sr1: Some(b.sr1),
+            sr2: Some(b.sr2),
+            sa: Some(b.sa),
+            v: Some(b.v),
+            eta_dot: Some(b.eta_dot),
+            ..Self::common(s)
+        }
+    }
+}
+
+impl From<&Sample<UnicycleRecord>> for TrajectoryRow {
+    fn from(s: &Sample<UnicycleRecord>) -> Self {
+        let b = &s.body;
+        Self {
+            vx: b.vx,
+            vy: b.vy,
+            phidot: b.phidot,
+            v: Some(b.v),
+            eta_dot: Some(b.eta_dot),
+            curvature: Some(b.curvature),
+            ..Self::common(s)
+        }
+    }
+}
+
+/// Receives the rows of a scenario's run.
+pub trait RowRecorder {
+    /// Called once per control sample.
+    fn record(&mut self, row: &TrajectoryRow);
+    /// Whether it reads the body's fields (velocities, forces, slips); if not, the run skips
+    /// computing them and they are left at their defaults (0 or `None`).
+    fn needs_body(&self) -> bool {
+        true
+    }
+}
+
+impl RowRecorder for Vec<TrajectoryRow> {
+    fn record(&mut self, row: &TrajectoryRow) {
+        self.push(*row);
+    }
+}
+
+impl RowRecorder for () {
+    fn record(&mut self, _row: &TrajectoryRow) {}
+    fn needs_body(&self) -> bool {
+        false
+    }
+}
+
+/// The bridge from the engine's body records to rows.
+pub(crate) struct Rows<'a>(pub &'a mut dyn RowRecorder);
+
+impl<R> crate::sim::Recorder<R> for Rows<'_>
+where
+    for<'s> TrajectoryRow: From<&'s Sample<R>>,
+{
+    fn record(&mut self, sample: &Sample<R>) {
+        self.0.record(&TrajectoryRow::from(sample));
+    }
+    fn needs_body_record(&self) -> bool {
+        self.0.needs_body()
+    }
+}
+
+/// A trajectory as columns: one `Vec<f64>` per numeric field of [`TrajectoryRow`] (`NaN` where
+/// a row has `None`), and the segments. For numpy, dataframes and plotting.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Columns {
+    /// The numeric columns, in [`HEADER`] order (without `segment`): name and values.
+    pub numeric: Vec<(&'static str, Vec<f64>)>,
+    /// The segment of each row.
+    pub segment: Vec<Option<Segment>>,
+}
+
+impl Columns {
+    /// Empty columns.
+    pub fn new() -> Self {
+        Self { numeric: HEADER[..HEADER.len() - 1].iter().map(|&n| (n, Vec::new())).collect(), segment: Vec::new() }
+    }
+
+    /// A column by its CSV name.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.numeric.iter().find(|c| c.0 == name).map(|c| c.1.as_slice())
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.segment.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.segment.is_empty()
+    }
+
+    /// The columns of a list of rows.
+    pub fn of(rows: &[TrajectoryRow]) -> Self {
+        let mut c = Self::new();
+        for r in rows {
+            c.record(r);
+        }
+        c
+    }
+}
+
+impl RowRecorder for Columns {
+    fn record(&mut self, r: &TrajectoryRow) {
+        if self.numeric.is_empty() {
+            *self = Self::new();
+        }
+        let nan = |x: Option<f64>| x.unwrap_or(f64::NAN);
+        let values = [
+            r.t,
+            r.px,
+            r.py,
+            r.phi,
+            r.vx,
+            r.vy,
+            r.phidot,
+            nan(r.omega1),
+            nan(r.omega2),
+            nan(r.tau1),
+            nan(r.tau2),
+            nan(r.f1),
+            nan(r.f2),
+            nan(r.f3),
+            nan(r.f3_hat),
+            nan(r.sr1),
+            nan(r.sr2),
+            nan(r.sa),
+            nan(r.v),
+            nan(r.eta_dot),
+            r.ex,
+            r.ey,
+        ];
+        for (col, v) in self.numeric.iter_mut().zip(values) {
+            col.1.push(v);
+        }
+        self.segment.push(r.segment);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_is_the_rows_serialized_field_names_in_order() {
+        // serde_json keeps field order: the row's serialized names are the header (and
+        // `curvature`, not a column, is skipped).
+        let v = serde_json::to_value(TrajectoryRow::default()).unwrap();
+        let names: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        let mut sorted_header = HEADER.to_vec();
+        let mut sorted_names = names.clone();
+        sorted_header.sort_unstable();
+        sorted_names.sort_unstable();
+        assert_eq!(sorted_names, sorted_header);
+        assert_eq!(Columns::new().numeric.iter().map(|c| c.0).collect::<Vec<_>>(), &HEADER[..22]);
+    }
+}
