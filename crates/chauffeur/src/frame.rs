@@ -140,14 +140,6 @@ impl Turn {
             Turn::Right => -1.0,
         }
     }
-
-    /// The other direction.
-    pub fn mirrored(self) -> Self {
-        match self {
-            Turn::Left => Turn::Right,
-            Turn::Right => Turn::Left,
-        }
-    }
 }
 
 #[cfg(test)]

@@ -1,12 +1,13 @@
 //! Guidance: the classical game's optimal play turned into the nominal action of a pursuer at
 //! every control sample — straight or a turn, its direction and rate — and the evader's optimal
-//! evasion. Any pursuer (kinematic or slipping) can use it; it depends only on poses.
+//! evasion. Any pursuer (kinematic or slipping) can use it; it depends only on poses. The
+//! pursuers that follow it live in [`crate::control`].
 
 use crate::frame::{Point, Pose, Turn};
 use crate::game::GameParams;
 use crate::game::solver::ValueFunction;
 use crate::game::strategy::{Play, StrategySettings};
-use crate::sim::{Action, EvaderPolicy, Measurement, Players, Pursuer, Segment};
+use crate::sim::{Action, EvaderPolicy, Measurement, Players, Segment};
 use std::sync::Arc;
 
 /// The game's optimal play as guidance. It holds no run state, so one value (or its clones, which
@@ -69,7 +70,7 @@ impl EvaderPolicy for OptimalEvasion {
 }
 
 /// A pursuer that follows [`Guidance`]: it decides from the advice at its measured pose. Any
-/// such pursuer is a [`Pursuer`] that asks its guidance itself, and pairs with the optimal evader
+/// such pursuer is a [`Pursuer`](crate::sim::Pursuer) that asks its guidance itself, and pairs with the optimal evader
 /// of the same game in [`OptimalPlay`], which asks once per sample for both.
 pub trait GuidedPursuer<I> {
     /// The guidance it follows.
@@ -80,7 +81,7 @@ pub trait GuidedPursuer<I> {
     fn reset(&mut self) {}
 }
 
-/// Implements [`Pursuer`] for a [`GuidedPursuer`]: it asks its guidance at the measured pose.
+/// Implements [`Pursuer`](crate::sim::Pursuer) for a [`GuidedPursuer`]: it asks its guidance at the measured pose.
 macro_rules! impl_pursuer_by_guidance {
     ($t:ty, $input:ty) => {
         impl Pursuer<$input> for $t {
@@ -142,26 +143,6 @@ impl<I, P: GuidedPursuer<I>> Players<I> for OptimalPlay<P> {
     }
 }
 
-/// The kinematic pursuer of Stage 1: curvature `u/R` from the game's optimal play.
-#[derive(Debug, Clone)]
-pub struct ClassicalPursuer(pub Guidance);
-
-impl GuidedPursuer<f64> for ClassicalPursuer {
-    fn guidance(&self) -> &Guidance {
-        &self.0
-    }
-
-    fn act_advised(&mut self, _m: &Measurement, _evader: Point, a: &Advice) -> Action<f64> {
-        Action {
-            input: a.play.turn / self.0.game().turn_radius,
-            segment: Some(a.segment),
-            diagnostics: Default::default(),
-        }
-    }
-}
-
-impl_pursuer_by_guidance!(ClassicalPursuer, f64);
-
 /// One closed-loop play of the classical game from reduced state `z0`: the kinematic pursuer
 /// and the evader both with the optimal strategies, sampled every `control_period`.
 #[derive(Debug, Clone, PartialEq)]
@@ -188,7 +169,7 @@ pub fn play_out(guidance: &Guidance, z0: [f64; 2], control_period: f64, time_lim
         integrator: Default::default(),
     };
     let mut rows = Vec::new();
-    let players = OptimalPlay::new(ClassicalPursuer(guidance.clone()));
+    let players = OptimalPlay::new(crate::control::ClassicalPursuer(guidance.clone()));
     let r = Simulation::new(body, players, settings, [0.0, 0.0, 0.0], Point::new(z0[0], z0[1])).run(&mut rows);
     let reduced = rows
         .iter()

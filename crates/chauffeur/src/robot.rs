@@ -353,13 +353,9 @@ impl SlipRobot {
         (cx, slip_divisor(k.v1.abs().min(k.v2.abs()), eps), lateral)
     }
 
-    /// The wheel-spin modes' rates `λi = ki·rw²/(Iw·D(vi))`, s⁻¹, with `ki` the longitudinal
-    /// slope at the current slip (negative beyond the peak, where the mode grows).
-    pub fn wheel_spin_rates(&self, s: &RobotState) -> [f64; 2] {
-        self.wheel_spin_rates_at(&self.contact(s))
-    }
-
-    /// [`SlipRobot::wheel_spin_rates`] from a contact already computed.
+    /// The wheel-spin modes' rates `λi = ki·rw²/(Iw·D(vi))`, s⁻¹, at a contact already computed,
+    /// with `ki` the longitudinal slope at the current slip (negative beyond the peak, where the
+    /// mode grows).
     pub fn wheel_spin_rates_at(&self, c: &Contact) -> [f64; 2] {
         let p = &self.params;
         let eps = p.slip_speed_epsilon;

@@ -2,11 +2,11 @@
 //! and drives the engine.
 
 use crate::control::feedback::IoController;
-use crate::control::{FeedbackPursuer, NearOptimalPursuer, OpenLoop};
+use crate::control::{ClassicalPursuer, FeedbackPursuer, NearOptimalPursuer, OpenLoop};
 use crate::evader::{FixedHeading, Flee};
 use crate::frame::{Point, Pose};
 use crate::game::solver::ValueFunction;
-use crate::guidance::{ClassicalPursuer, Guidance, GuidedPursuer, OptimalEvasion, OptimalPlay};
+use crate::guidance::{Guidance, GuidedPursuer, OptimalEvasion, OptimalPlay};
 use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
 use crate::sim::{
@@ -183,6 +183,26 @@ impl ScenarioSimulation {
 
 /// Builds a scenario's run: validates it, solves its game if it needs one and `value` does not
 /// give it (`value` must belong to the scenario), and puts the plant and the players together.
+///
+/// A run stepped from outside, with the evader's heading chosen by the caller (a learning agent,
+/// say) and the Stage 3 pursuer deciding for itself:
+///
+/// ```
+/// use chauffeur::run::{ScenarioSimulation, build_simulation};
+/// use chauffeur::sim::Control;
+/// let mut s = chauffeur::scenario::preset("near-optimal").unwrap();
+/// s.solver.nodes = 101;
+/// let ScenarioSimulation::Slip(mut sim) = build_simulation(&s, None).unwrap() else { unreachable!() };
+/// let mut rows = Vec::new();
+/// while sim.outcome().is_none() {
+///     // Run along −y (away from the pursuer, which starts 1 m behind at (0, 1) heading +y).
+///     let heading = Some(-std::f64::consts::FRAC_PI_2);
+///     sim.step_with(Control { pursuer: None, evader_heading: heading }, &mut rows);
+/// }
+/// let m = sim.measurement(); // what the pursuer's sensors give, e.g. for an observation
+/// assert_eq!(m.wheel_spin.map(|w| w.len()), Some(2));
+/// assert!(sim.outcome().unwrap().capture_time().is_some());
+/// ```
 pub fn build_simulation(s: &Scenario, value: Option<Arc<ValueFunction>>) -> Result<ScenarioSimulation, ScenarioError> {
     s.validate()?;
     let evader = Point::new(s.start.evader[0], s.start.evader[1]);
@@ -235,6 +255,20 @@ pub fn build_simulation(s: &Scenario, value: Option<Arc<ValueFunction>>) -> Resu
 
 /// Validates and runs a scenario, sending each control sample to `recorder`. The solved game
 /// is taken from `value` when given (it must belong to the scenario), else solved here.
+///
+/// ```
+/// use chauffeur::run::run_scenario;
+/// use chauffeur::trajectory::{Columns, TrajectoryRow};
+/// let mut s = chauffeur::scenario::preset("near-optimal").unwrap();
+/// s.solver.nodes = 101; // a coarse game grid, for a quick example
+/// let mut rows: Vec<TrajectoryRow> = Vec::new();
+/// let summary = run_scenario(&s, None, &mut rows).unwrap();
+/// assert!(summary.captured);
+/// // The rows as columns, for numpy or plotting: the lateral traction never exceeds its peak
+/// // μ·M·g = 0.3 · 17 kg · 9.81 m/s² by more than the Magic Formula's shape allows (none here).
+/// let f3 = Columns::of(&rows).get("F3").unwrap().to_vec();
+/// assert!(f3.iter().all(|f| f.abs() <= 0.3 * 17.0 * 9.81 + 1e-9));
+/// ```
 pub fn run_scenario(
     s: &Scenario,
     value: Option<Arc<ValueFunction>>,

@@ -40,7 +40,7 @@ fn value_is_zero_in_the_capture_disc_and_positive_outside() {
 #[test]
 fn straight_ahead_the_capture_time_is_distance_over_closing_speed() {
     let (fine, coarse) = (paper(), solve(201));
-    // Up to 3 m from the ±8 m grid's edge: nearer, values extrapolated beyond the edge reach in
+    // Up to 3 m from the ±8 m grid's edge: nearer, values clamped at the edge reach in
     // (ARCHITECTURE.md, "Numerics").
     for k in 0..=8 {
         let x = 1.0 + 0.5 * k as f64;

@@ -62,7 +62,7 @@
 //! from the controller's own model at the measured state: the controller never sees the plant's
 //! forces.
 
-use crate::robot::{RobotState, SlipRobot, Torques, slip_divisor};
+use crate::robot::{SlipRobot, Torques, slip_divisor};
 use crate::sim::Measurement;
 use serde::{Deserialize, Serialize};
 
@@ -115,12 +115,6 @@ pub struct OutputDynamics {
 }
 
 impl OutputDynamics {
-    /// Evaluates the derivation above with `model` at state `s`.
-    pub fn at(model: &SlipRobot, s: &RobotState, gain_floor: f64) -> Self {
-        let (u, w) = crate::frame::to_body(s.phi, s.vx, s.vy);
-        Self::at_body(model, u, w, s.phidot, [s.omega1, s.omega2], gain_floor, [0.0, 0.0])
-    }
-
     /// The same from a measurement (body-frame velocities: no rotation needed), with the wheel
     /// forces corrected by `bias` (N; see [`WheelForceBias`]).
     pub fn measured(model: &SlipRobot, m: &Measurement, gain_floor: f64, bias: [f64; 2]) -> Self {

@@ -29,12 +29,33 @@
 //! feedback for both players; [`kind`] is Isaacs' game of kind.
 
 pub mod archive;
+pub mod grid;
 pub mod kind;
 pub mod solver;
 pub mod strategy;
 
 use crate::frame::{Point, Pose, to_body};
 use serde::{Deserialize, Serialize};
+
+/// Which kind of segment of the nominal pursuit the pursuer is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Segment {
+    /// A straight run.
+    Straight,
+    /// A turn.
+    Curve,
+}
+
+impl Segment {
+    /// The name used in output files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Segment::Straight => "straight",
+            Segment::Curve => "curve",
+        }
+    }
+}
 
 /// The parameters of the game.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

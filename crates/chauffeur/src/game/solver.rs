@@ -143,53 +143,7 @@ pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError
     Ok(())
 }
 
-/// The half grid `x ∈ [−L, L]`, `y ∈ [0, L]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HalfGrid {
-    /// Nodes along x.
-    pub nx: usize,
-    /// Rows along y ≥ 0.
-    pub ny: usize,
-    /// Spacing, m.
-    pub dx: f64,
-    /// Half-width, m.
-    pub extent: f64,
-}
-
-impl HalfGrid {
-    /// x of column `i`.
-    pub fn x(&self, i: usize) -> f64 {
-        -self.extent + i as f64 * self.dx
-    }
-    /// y of row `j`.
-    pub fn y(&self, j: usize) -> f64 {
-        j as f64 * self.dx
-    }
-    /// Index of node `(i, j)`.
-    pub fn index(&self, i: usize, j: usize) -> usize {
-        j * self.nx + i
-    }
-
-    /// Bilinear interpolation of a half-grid field at `z` (mirrored for `y < 0`, clamped to the
-    /// grid). Returns the four weights and indices.
-    fn stencil(&self, z: [f64; 2]) -> ([usize; 4], [f64; 4]) {
-        let fx = ((z[0] + self.extent) / self.dx).clamp(0.0, (self.nx - 1) as f64);
-        let fy = (z[1].abs() / self.dx).clamp(0.0, (self.ny - 1) as f64);
-        // fx, fy ≥ 0 after the clamp: truncation is the floor (and needs no library call).
-        let i = (fx as usize).min(self.nx - 2);
-        let j = (fy as usize).min(self.ny - 2);
-        let (a, b) = (fx - i as f64, fy - j as f64);
-        (
-            [self.index(i, j), self.index(i + 1, j), self.index(i, j + 1), self.index(i + 1, j + 1)],
-            [(1.0 - a) * (1.0 - b), a * (1.0 - b), (1.0 - a) * b, a * b],
-        )
-    }
-
-    /// Whether `z` lies inside the grid.
-    pub fn contains(&self, z: [f64; 2]) -> bool {
-        z[0].abs() <= self.extent && z[1].abs() <= self.extent
-    }
-}
+pub use super::grid::HalfGrid;
 
 /// The solved game: capture time on the grid and snapshots of the tube.
 #[derive(Debug, Clone)]
@@ -214,6 +168,21 @@ pub struct ValueFunction {
 
 impl ValueFunction {
     /// Solves the game on the grid of `settings`.
+    ///
+    /// ```
+    /// use chauffeur::game::GameParams;
+    /// use chauffeur::game::solver::{SolverSettings, ValueFunction};
+    /// let game = GameParams::default(); // the paper's: w1 = 2, w2 = 0.5, l = 0.5, R = 2
+    /// let v = ValueFunction::solve(&game, &SolverSettings { nodes: 201, ..SolverSettings::default() }).unwrap();
+    /// // Straight ahead the capture time is the gap over the closing speed, (3 − 0.5)/(2 − 0.5)
+    /// // s (within 1 ms on this 8-cm grid).
+    /// assert!((v.value([3.0, 0.0]) - 2.5 / 1.5).abs() < 1e-3);
+    /// // Both players' optimal controls at a state, and the game saved for another process.
+    /// let play = v.play([-1.0, 0.5], &Default::default());
+    /// assert!(play.turn.abs() <= 1.0);
+    /// let back = ValueFunction::from_npz(&v.to_npz().unwrap()).unwrap();
+    /// assert_eq!(back.value([-1.0, 0.5]), v.value([-1.0, 0.5]));
+    /// ```
     pub fn solve(game: &GameParams, settings: &SolverSettings) -> Result<Self, SolverError> {
         validate(game, settings)?;
         let nx = settings.nodes;
@@ -292,16 +261,14 @@ impl ValueFunction {
     /// (mirror symmetry handled), m/m.
     pub fn snapshot_gradient(&self, k: usize, z: [f64; 2]) -> [f64; 2] {
         let g = &self.grid;
-        let (fx, fy) = ((z[0] + g.extent) / g.dx, z[1].abs() / g.dx);
-        if fx >= 1.0 && fx < (g.nx - 2) as f64 && fy >= 1.0 && fy < (g.ny - 2) as f64 {
+        if g.interior(z) {
             // Inside: the four points one cell away share z's offsets in their cells, so the
             // differences come from one 4×4 patch with one set of bilinear weights (the same
             // values as below, to round-off).
             let s = &self.snapshots[k.min(self.snapshots.len() - 1)];
-            let (i, j) = (fx as usize, fy as usize);
-            let (a, b) = (fx - i as f64, fy - j as f64);
+            let super::grid::Cell { k: c, a, b } = g.cell(z);
             let at = |di: usize, dj: usize| {
-                let n = (j + dj - 1) * g.nx + i + di - 1;
+                let n = c + dj * g.nx + di - g.nx - 1;
                 let (f00, f10, f01, f11) = (s[n] as f64, s[n + 1] as f64, s[n + g.nx] as f64, s[n + g.nx + 1] as f64);
                 (1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11)
             };
@@ -365,12 +332,7 @@ fn interp_with_gradient(grid: &HalfGrid, f: &[f64], z: [f64; 2]) -> (f64, [f64; 
     // Beyond the edges the edge value holds (clamped). Linear extrapolation was tried: it lets
     // decreasing edge values run negative outside, a spurious front enters from the boundary and
     // fills the escape region of the game of kind.
-    let fx = ((z[0] + grid.extent) / grid.dx).clamp(0.0, (grid.nx - 1) as f64);
-    let fy = (z[1].abs() / grid.dx).clamp(0.0, (grid.ny - 1) as f64);
-    let i = (fx as usize).min(grid.nx - 2);
-    let j = (fy as usize).min(grid.ny - 2);
-    let (a, b) = (fx - i as f64, fy - j as f64);
-    let k = j * grid.nx + i;
+    let super::grid::Cell { k, a, b } = grid.cell(z);
     let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + grid.nx], f[k + grid.nx + 1]);
     let v = (1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11);
     let gx = ((1.0 - b) * (f10 - f00) + b * (f11 - f01)) / grid.dx;

@@ -28,15 +28,15 @@
 //!   Elsewhere in the band it runs straight as the symmetric gradient says. The choice comes
 //!   from the band, not from round-off.
 
+use super::Segment;
 use super::solver::ValueFunction;
-use crate::sim::Segment;
 use serde::{Deserialize, Serialize};
 
 /// Settings of the feedback strategies.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StrategySettings {
-    /// Width `ε` of the boundary layer in `σ̂` (dimensionless, in (0, 1)). Default 0.05.
+    /// Width `ε` of the boundary layer in `σ̂` (dimensionless, in (0, 1)). Default 0.002.
     pub boundary_layer: f64,
     /// Half-width of the dispersal band behind the pursuer, in grid spacings (≥ 1). Default 2.
     pub dispersal_band: f64,

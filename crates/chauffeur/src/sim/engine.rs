@@ -45,25 +45,7 @@ pub struct Measurement {
     pub period: f64,
 }
 
-/// Which kind of segment of the nominal pursuit the pursuer is on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Segment {
-    /// A straight run.
-    Straight,
-    /// A turn.
-    Curve,
-}
-
-impl Segment {
-    /// The name used in output files.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Segment::Straight => "straight",
-            Segment::Curve => "curve",
-        }
-    }
-}
+pub use crate::game::Segment;
 
 /// Named scalar diagnostics a controller attaches to an action (an observer's estimate, a
 /// sliding variable, …): at most [`Diagnostics::CAPACITY`] of them, stored inline (no

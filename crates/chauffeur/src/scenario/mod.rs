@@ -1,0 +1,272 @@
+//! Scenarios: every parameter of a run, as one serde structure, its validation and the presets.
+//!
+//! The structure is the TOML scenario file's (`chauffeur scenario PRESET` prints one). Every
+//! field has a default (the paper's values where the paper gives one), unknown keys are errors,
+//! and [`Scenario::validate`] range-checks every value, naming the dotted key, the value and
+//! what is allowed. Parsing text is the program's job; this module holds only data.
+//!
+//! * this module: the schema (the structure, its defaults and its documentation);
+//! * [`keys`]: the dotted key of every value, read off the schema itself — the one list that
+//!   validation messages and study keys are checked against;
+//! * `validate`: range checks ([`Scenario::validate`]);
+//! * `presets`: the named scenarios of the paper ([`preset`], [`PRESETS`]).
+
+pub mod keys;
+mod presets;
+mod validate;
+
+pub use presets::{PRESETS, preset};
+
+use crate::control::{IoGains, NearOptimalGains, TorqueTable};
+use crate::game::GameParams;
+use crate::game::solver::SolverSettings;
+use crate::game::strategy::StrategySettings;
+use crate::robot::SlipRobot;
+use crate::robot::{RobotParams, Surface};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A complete run description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Short name, used in reports.
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// The robot (the paper's by default).
+    pub robot: RobotParams,
+    /// The surface (μ = 0.3 and the default Magic-Formula shapes by default).
+    pub surface: Surface,
+    /// Initial conditions.
+    pub start: Start,
+    /// The pursuer's controller.
+    pub pursuer: PursuerSpec,
+    /// The evader.
+    pub evader: EvaderSpec,
+    /// Capture and time limit.
+    pub game: GameSpec,
+    /// Steps of the sampled-data loop.
+    pub numerics: Numerics,
+    /// The classical game's value-function solver (guidance and optimal evasion).
+    pub solver: SolverSettings,
+    /// The classical game's feedback strategies.
+    pub strategy: StrategySettings,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: "custom".into(),
+            description: String::new(),
+            robot: RobotParams::default(),
+            surface: Surface::default(),
+            start: Start::default(),
+            pursuer: PursuerSpec::default(),
+            evader: EvaderSpec::default(),
+            game: GameSpec::default(),
+            numerics: Numerics::default(),
+            solver: SolverSettings::default(),
+            strategy: StrategySettings::default(),
+        }
+    }
+}
+
+impl Scenario {
+    /// The classical game of this scenario: `w1 = game.pursuer_speed`, `w2 = evader.speed`,
+    /// `l = game.capture_radius`, `R = game.turn_radius`.
+    pub fn game_params(&self) -> GameParams {
+        GameParams {
+            pursuer_speed: self.game.pursuer_speed,
+            evader_speed: self.evader.speed,
+            capture_radius: self.game.capture_radius,
+            turn_radius: self.game.turn_radius,
+        }
+    }
+
+    /// The controller's model: the plant's robot and surface unless the scenario gives its own.
+    pub fn controller_model(&self) -> SlipRobot {
+        SlipRobot::new(
+            self.pursuer.model.robot.unwrap_or(self.robot),
+            self.pursuer.model.surface.unwrap_or(self.surface),
+        )
+    }
+
+    /// Whether a run needs the solved game (guidance or optimal evasion).
+    pub fn needs_game(&self) -> bool {
+        self.pursuer.kind != PursuerKind::OpenLoop || self.evader.policy == EvaderPolicyKind::Optimal
+    }
+}
+
+/// Initial conditions (world frame).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Start {
+    /// Pursuer's centre of mass `[x, y]`, m. Default `[0, 1]` (the paper's start).
+    pub pursuer: [f64; 2],
+    /// Pursuer's heading, rad. Default π/2 (+y, away from the evader).
+    pub heading: f64,
+    /// Pursuer's initial forward speed, m/s, wheels rolling without slip. Default 0.
+    pub speed: f64,
+    /// Evader's position `[x, y]`, m. Default `[0, 0]`.
+    pub evader: [f64; 2],
+}
+
+impl Default for Start {
+    fn default() -> Self {
+        Self { pursuer: [0.0, 1.0], heading: std::f64::consts::FRAC_PI_2, speed: 0.0, evader: [0.0, 0.0] }
+    }
+}
+
+/// Which controller drives the pursuer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum PursuerKind {
+    /// Replays a torque schedule on the slip model.
+    #[default]
+    OpenLoop,
+    /// Stage 1: the kinematic pursuer (constant speed `game.pursuer_speed`, turning radius
+    /// ≥ `game.turn_radius`) with the game's optimal strategy.
+    Classical,
+    /// Stage 2: the slip model following the game's guidance by input–output linearization,
+    /// desired speed `game.pursuer_speed`.
+    Feedback,
+    /// Stage 3: extremum seeking of the lateral traction on curves, Stage 2's law on straights.
+    NearOptimal,
+}
+
+/// The pursuer's controller and actuators.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PursuerSpec {
+    /// Controller kind: `"open-loop"`, `"classical"` or `"feedback"`.
+    pub kind: PursuerKind,
+    /// Gains of the input–output linearizing controller (`feedback`, and `near-optimal` on
+    /// straights).
+    pub gains: IoGains,
+    /// Gains of the near-optimal pursuer's curve controllers (`near-optimal`).
+    pub near_optimal: NearOptimalGains,
+    /// The controller's model of the plant; omitted parts are the plant's own (`robot`,
+    /// `surface`). A given table starts from the defaults, not from the plant's values.
+    pub model: ControllerModel,
+    /// Actuator bound `|τi|`, N·m (> 0). Default 1.24 (the paper's).
+    pub torque_limit: f64,
+    /// Open loop: the torque schedule inline.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<TorqueTable>,
+    /// Open loop: a CSV file with columns `t,tau1,tau2`, relative to the scenario file. The
+    /// program loads it into `schedule`, so a run's summary holds the table itself.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule_file: Option<String>,
+}
+
+impl Default for PursuerSpec {
+    fn default() -> Self {
+        Self {
+            kind: PursuerKind::OpenLoop,
+            gains: IoGains::default(),
+            near_optimal: NearOptimalGains::default(),
+            model: ControllerModel::default(),
+            torque_limit: 1.24,
+            schedule: None,
+            schedule_file: None,
+        }
+    }
+}
+
+/// The controller's model of the plant: `None` parts are the plant's own.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerModel {
+    /// The robot the controller believes in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<RobotParams>,
+    /// The surface the controller believes in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub surface: Option<Surface>,
+}
+
+/// The evader's heading policy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EvaderPolicyKind {
+    /// Runs directly away from the pursuer.
+    #[default]
+    Flee,
+    /// Keeps `evader.heading`.
+    Fixed,
+    /// The classical game's optimal evasion against the pursuer's actual pose.
+    Optimal,
+}
+
+/// The evader: a simple-motion point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaderSpec {
+    /// Speed `w2`, m/s (≥ 0). Default 0.5 (the paper's).
+    pub speed: f64,
+    /// Heading policy: `"flee"`, `"fixed"` or `"optimal"`.
+    pub policy: EvaderPolicyKind,
+    /// Heading of the `"fixed"` policy, rad.
+    pub heading: f64,
+}
+
+impl Default for EvaderSpec {
+    fn default() -> Self {
+        Self { speed: 0.5, policy: EvaderPolicyKind::Flee, heading: 0.0 }
+    }
+}
+
+/// Capture condition and time limit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GameSpec {
+    /// Capture radius `l`, m (> 0). Default 0.5 (the paper's).
+    pub capture_radius: f64,
+    /// Time limit of the run, s (> 0). Default 20.
+    pub time_limit: f64,
+    /// Pursuer speed `w1` of the classical game, m/s: the kinematic pursuer's speed and the
+    /// slipping pursuer's desired speed (> 0). Default 2 (the paper's).
+    pub pursuer_speed: f64,
+    /// Minimum turning radius `R` of the classical game, m (> 0). Default 2 (the paper's).
+    pub turn_radius: f64,
+}
+
+impl Default for GameSpec {
+    fn default() -> Self {
+        Self { capture_radius: 0.5, time_limit: 20.0, pursuer_speed: 2.0, turn_radius: 2.0 }
+    }
+}
+
+/// Steps of the sampled-data loop.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Numerics {
+    /// Control period `Δ`, s (> 0). Default 1 ms.
+    pub control_period: f64,
+    /// Largest RK4 plant substep `h`, s (> 0, `Δ` a whole multiple of it). Default 0.1 ms. The
+    /// engine takes smaller substeps where the wheel-spin modes need them (see `sim::engine`).
+    pub plant_step: f64,
+    /// Plant integrator: `"rk4"` (default) or `"etdrk4"` (the wheel-spin modes integrated
+    /// exactly: converged with `plant_step` = the control period, ≈ 3× faster; see
+    /// BENCHMARKS.md).
+    pub integrator: crate::sim::Integrator,
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Self { control_period: 1e-3, plant_step: 1e-4, integrator: crate::sim::Integrator::Rk4 }
+    }
+}
+
+/// A scenario value outside what is allowed.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
+pub struct ScenarioError {
+    /// Dotted key, e.g. `robot.mass`.
+    pub key: String,
+    /// The offending value, as written.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
+}

@@ -1,0 +1,84 @@
+//! The named scenarios: the paper's three stages and an open-loop turn.
+
+use super::*;
+
+/// The names of the presets, with a one-line description each.
+pub const PRESETS: &[(&str, &str)] = &[
+    ("open-loop-turn", "open-loop torques on μ = 0.3: accelerate, turn hard enough to slide, straighten"),
+    ("classical", "Stage 1: the classical Homicidal Chauffeur, both players optimal (paper: 8.7 s)"),
+    ("feedback", "Stage 2: the slipping robot on μ = 0.3 follows the guidance by I/O linearization (paper: 10.12 s)"),
+    ("near-optimal", "Stage 3: extremum seeking of the lateral traction in the curve on μ = 0.3 (paper: 6.8 s)"),
+];
+
+fn describe(name: &str) -> String {
+    PRESETS.iter().find(|p| p.0 == name).map(|p| p.1).unwrap_or_default().to_string()
+}
+
+/// A preset scenario by name.
+pub fn preset(name: &str) -> Option<Scenario> {
+    match name {
+        "open-loop-turn" => Some(open_loop_turn()),
+        "classical" => Some(classical()),
+        "feedback" => Some(feedback()),
+        "near-optimal" => Some(near_optimal()),
+        _ => None,
+    }
+}
+
+fn open_loop_turn() -> Scenario {
+    Scenario {
+        name: "open-loop-turn".into(),
+        description: describe("open-loop-turn"),
+        start: Start { pursuer: [0.0, 0.0], heading: 0.0, speed: 0.0, evader: [40.0, 40.0] },
+        pursuer: PursuerSpec {
+            schedule: Some(TorqueTable {
+                t: vec![0.0, 2.0, 2.0, 2.9, 2.9, 6.0],
+                tau1: vec![0.8, 0.8, 1.24, 1.24, 0.3, 0.3],
+                tau2: vec![0.8, 0.8, 0.0, 0.0, 0.3, 0.3],
+            }),
+            ..PursuerSpec::default()
+        },
+        evader: EvaderSpec { speed: 0.0, policy: EvaderPolicyKind::Fixed, heading: 0.0 },
+        game: GameSpec { time_limit: 6.0, ..GameSpec::default() },
+        ..Scenario::default()
+    }
+}
+
+/// Stage 1 (Section VI): pursuer at (0, 1) heading +y, evader at (0, 0); w1 = 2 m/s,
+/// w2 = 0.5 m/s, l = 0.5 m, R = 2 m; both optimal.
+fn classical() -> Scenario {
+    Scenario {
+        name: "classical".into(),
+        description: describe("classical"),
+        pursuer: PursuerSpec { kind: PursuerKind::Classical, ..PursuerSpec::default() },
+        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0 },
+        ..Scenario::default()
+    }
+}
+
+/// Stage 2 (Section VI): the paper's robot on μ = 0.3 at the Stage 1 start, rolling at the
+/// desired speed (the paper gives no initial speed: starting as the Stage 1 pursuer does makes
+/// the stages differ only in the pursuer's model), torques
+/// bounded by 1.24 N·m, desired speed 2 m/s; the evader plays the optimal evasion against the
+/// pursuer's actual pose.
+fn feedback() -> Scenario {
+    Scenario {
+        name: "feedback".into(),
+        description: describe("feedback"),
+        start: Start { speed: 2.0, ..Start::default() },
+        pursuer: PursuerSpec { kind: PursuerKind::Feedback, ..PursuerSpec::default() },
+        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0 },
+        ..Scenario::default()
+    }
+}
+
+/// Stage 3 (Section VI): as Stage 2, with the near-optimal pursuer; `|F3r|` by the rule
+/// 1.14·μ·M·g, which gives the paper's 57 N on μ = 0.3 (57.03 N) and scales with the surface;
+/// `λ` and `α` as in `NearOptimalGains`.
+fn near_optimal() -> Scenario {
+    let mut s = feedback();
+    s.name = "near-optimal".into();
+    s.description = describe("near-optimal");
+    s.pursuer.kind = PursuerKind::NearOptimal;
+    s
+}

@@ -1,0 +1,242 @@
+//! Range checks of a scenario: every value, naming its dotted key, the value and what is
+//! allowed.
+
+use super::*;
+use crate::game::solver::validate as validate_solver;
+use crate::tire::MagicFormula;
+
+impl From<crate::game::solver::SolverError> for ScenarioError {
+    fn from(e: crate::game::solver::SolverError) -> Self {
+        Self { key: e.key.to_string(), value: e.value, allowed: e.allowed.to_string() }
+    }
+}
+
+fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioError {
+    ScenarioError { key: key.into(), value: value.to_string(), allowed: allowed.into() }
+}
+
+fn positive(key: &str, x: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() && x > 0.0 { Ok(()) } else { Err(err(key, x, "a finite number > 0")) }
+}
+
+fn non_negative(key: &str, x: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() && x >= 0.0 { Ok(()) } else { Err(err(key, x, "a finite number ≥ 0")) }
+}
+
+fn finite(key: &str, x: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() { Ok(()) } else { Err(err(key, x, "a finite number")) }
+}
+
+fn in_range(key: &str, x: f64, lo: f64, hi: f64, lo_open: bool, allowed: &str) -> Result<(), ScenarioError> {
+    let above = if lo_open { x > lo } else { x >= lo };
+    if x.is_finite() && above && x <= hi { Ok(()) } else { Err(err(key, x, allowed)) }
+}
+
+fn check_magic_formula(key: &str, mf: &MagicFormula) -> Result<(), ScenarioError> {
+    positive(&format!("{key}.B"), mf.b)?;
+    if !(mf.c.is_finite() && mf.c > 1.0 && mf.c < 2.0) {
+        return Err(err(&format!("{key}.C"), mf.c, "a number in (1, 2): the curve must have a peak and stay positive"));
+    }
+    if !(mf.e.is_finite() && mf.e < 1.0 && mf.e >= -10.0) {
+        return Err(err(&format!("{key}.E"), mf.e, "a number in [-10, 1): the curve must be single-peaked"));
+    }
+    finite(&format!("{key}.Sv"), mf.sv)
+}
+
+fn check_robot(key: &str, r: &RobotParams) -> Result<(), ScenarioError> {
+    let k = |f: &str| format!("{key}.{f}");
+    positive(&k("mass"), r.mass)?;
+    positive(&k("yaw_inertia"), r.yaw_inertia)?;
+    positive(&k("wheel_inertia"), r.wheel_inertia)?;
+    positive(&k("wheel_radius"), r.wheel_radius)?;
+    positive(&k("half_track"), r.half_track)?;
+    non_negative(&k("axle_offset"), r.axle_offset)?;
+    in_range(&k("drive_load_fraction"), r.drive_load_fraction, 0.0, 1.0, true, "a number in (0, 1]")?;
+    positive(&k("gravity"), r.gravity)?;
+    positive(&k("slip_speed_epsilon"), r.slip_speed_epsilon)
+}
+
+fn check_surface(key: &str, s: &Surface) -> Result<(), ScenarioError> {
+    in_range(&format!("{key}.mu"), s.mu, 0.0, 2.0, true, "a number in (0, 2]")?;
+    check_magic_formula(&format!("{key}.lateral"), &s.lateral)?;
+    check_magic_formula(&format!("{key}.longitudinal"), &s.longitudinal)
+}
+
+impl Scenario {
+    /// Checks every value; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        check_robot("robot", &self.robot)?;
+        check_surface("surface", &self.surface)?;
+        let s = &self.start;
+        for (i, x) in s.pursuer.iter().enumerate() {
+            finite(&format!("start.pursuer[{i}]"), *x)?;
+        }
+        for (i, x) in s.evader.iter().enumerate() {
+            finite(&format!("start.evader[{i}]"), *x)?;
+        }
+        finite("start.heading", s.heading)?;
+        finite("start.speed", s.speed)?;
+        positive("pursuer.torque_limit", self.pursuer.torque_limit)?;
+        self.validate_pursuer()?;
+        non_negative("evader.speed", self.evader.speed)?;
+        finite("evader.heading", self.evader.heading)?;
+        positive("game.capture_radius", self.game.capture_radius)?;
+        positive("game.pursuer_speed", self.game.pursuer_speed)?;
+        positive("game.turn_radius", self.game.turn_radius)?;
+        if self.needs_game() {
+            if self.evader.speed >= self.game.pursuer_speed {
+                return Err(err(
+                    "evader.speed",
+                    self.evader.speed,
+                    "below game.pursuer_speed (the game needs w2 < w1)",
+                ));
+            }
+            validate_solver(&self.game_params(), &self.solver)?;
+            let st = &self.strategy;
+            in_range("strategy.boundary_layer", st.boundary_layer, 0.0, 1.0, true, "a number in (0, 1]")?;
+            in_range(
+                "strategy.dispersal_band",
+                st.dispersal_band,
+                1.0,
+                100.0,
+                false,
+                "a number in [1, 100] grid spacings",
+            )?;
+            in_range("strategy.chase_cone", st.chase_cone, 0.0, 1.5, true, "a number in (0, 1.5] rad")?;
+            in_range(
+                "strategy.chase_linear",
+                st.chase_linear,
+                0.0,
+                st.chase_cone,
+                true,
+                "a number in (0, chase_cone] rad",
+            )?;
+        }
+        positive("game.time_limit", self.game.time_limit)?;
+        if self.game.time_limit > 3600.0 {
+            return Err(err("game.time_limit", self.game.time_limit, "at most 3600 s"));
+        }
+        let n = &self.numerics;
+        in_range("numerics.control_period", n.control_period, 0.0, 0.1, true, "a number in (0, 0.1] s")?;
+        positive("numerics.plant_step", n.plant_step)?;
+        let ratio = n.control_period / n.plant_step;
+        if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) {
+            return Err(err(
+                "numerics.plant_step",
+                n.plant_step,
+                &format!("a whole fraction of numerics.control_period = {} s", n.control_period),
+            ));
+        }
+        if n.control_period < 1e-6 || ratio > 1e4 {
+            return Err(err(
+                "numerics.plant_step",
+                n.plant_step,
+                "at most 10 000 substeps per control period, control period ≥ 1 µs",
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_controller(&self) -> Result<(), ScenarioError> {
+        let g = &self.pursuer.gains;
+        positive("pursuer.gains.speed_pole", g.speed_pole)?;
+        positive("pursuer.gains.yaw_rate_pole", g.yaw_rate_pole)?;
+        positive("pursuer.gains.heading_pole", g.heading_pole)?;
+        in_range("pursuer.gains.gain_floor", g.gain_floor, 0.0, 1.0, true, "a number in (0, 1)")?;
+        if g.gain_floor >= 1.0 {
+            return Err(err("pursuer.gains.gain_floor", g.gain_floor, "a number in (0, 1)"));
+        }
+        if let Some(r) = &self.pursuer.model.robot {
+            check_robot("pursuer.model.robot", r)?;
+        }
+        if let Some(s) = &self.pursuer.model.surface {
+            check_surface("pursuer.model.surface", s)?;
+        }
+        Ok(())
+    }
+
+    fn validate_pursuer(&self) -> Result<(), ScenarioError> {
+        match self.pursuer.kind {
+            PursuerKind::Classical => Ok(()),
+            PursuerKind::Feedback => self.validate_controller(),
+            PursuerKind::NearOptimal => {
+                self.validate_controller()?;
+                let g = &self.pursuer.near_optimal;
+                if let Some(b) = g.f3_bound {
+                    positive("pursuer.near_optimal.f3_bound", b)?;
+                }
+                positive("pursuer.near_optimal.lambda", g.lambda)?;
+                if let Some(a) = g.alpha {
+                    positive("pursuer.near_optimal.alpha", a)?;
+                }
+                non_negative("pursuer.near_optimal.delta_a", g.delta_a)?;
+                if let Some(n) = g.esc_gain {
+                    positive("pursuer.near_optimal.esc_gain", n)?;
+                }
+                positive("pursuer.near_optimal.speed_gain", g.speed_gain)?;
+                in_range(
+                    "pursuer.near_optimal.observer_gain",
+                    g.observer_gain,
+                    1.0,
+                    100.0,
+                    true,
+                    "a number in (1, 100]",
+                )?;
+                positive("pursuer.near_optimal.observer_filter", g.observer_filter)?;
+                positive("pursuer.near_optimal.force_time_constant", g.force_time_constant)?;
+                in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.95, false, "a number in [0, 0.95]")
+            }
+            PursuerKind::OpenLoop => {
+                let Some(tab) = &self.pursuer.schedule else {
+                    return Err(err("pursuer.schedule", "missing", "a table {t, tau1, tau2} or pursuer.schedule_file"));
+                };
+                if tab.t.is_empty() {
+                    return Err(err("pursuer.schedule.t", "[]", "at least one knot"));
+                }
+                if tab.tau1.len() != tab.t.len() || tab.tau2.len() != tab.t.len() {
+                    return Err(err(
+                        "pursuer.schedule",
+                        format!("t: {}, tau1: {}, tau2: {} values", tab.t.len(), tab.tau1.len(), tab.tau2.len()),
+                        "columns t, tau1 and tau2 of equal length",
+                    ));
+                }
+                for (i, w) in tab.t.windows(2).enumerate() {
+                    if w[1] < w[0] {
+                        return Err(err(&format!("pursuer.schedule.t[{}]", i + 1), w[1], "non-decreasing times"));
+                    }
+                }
+                for (col, v) in [("t", &tab.t), ("tau1", &tab.tau1), ("tau2", &tab.tau2)] {
+                    for (i, x) in v.iter().enumerate() {
+                        finite(&format!("pursuer.schedule.{col}[{i}]"), *x)?;
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_are_valid() {
+        for (name, _) in PRESETS {
+            preset(name).unwrap().validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn bad_values_name_their_key() {
+        let mut s = preset("open-loop-turn").unwrap();
+        s.robot.mass = -1.0;
+        assert_eq!(s.validate().unwrap_err().key, "robot.mass");
+        let mut s = preset("open-loop-turn").unwrap();
+        s.numerics.plant_step = 3e-4;
+        assert_eq!(s.validate().unwrap_err().key, "numerics.plant_step");
+        let mut s = preset("open-loop-turn").unwrap();
+        s.surface.mu = f64::NAN;
+        assert_eq!(s.validate().unwrap_err().key, "surface.mu");
+    }
+}
