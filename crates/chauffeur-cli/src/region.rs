@@ -7,10 +7,10 @@ use crate::figures::{HeatMap, Series, Stroke, contour_segments, palette};
 use crate::input::load_scenario;
 use crate::output::OutputDir;
 use crate::value_cmd::BARRIER_JUMP;
-use chauffeur::run::{run_scenario, solve_game};
+use chauffeur::run::solve_game;
+use chauffeur::study::capture_region;
 use indicatif::ProgressBar;
 use plotters::style::RGBColor;
-use rayon::prelude::*;
 use std::io::Write;
 
 /// Options of `chauffeur region`.
@@ -43,8 +43,7 @@ pub fn region(a: &RegionArgs) -> Result<(), Failure> {
     if let Some(mu) = a.mu {
         base.surface.mu = mu;
     }
-    base.start.pursuer = [0.0, 0.0];
-    base.start.heading = 0.0;
+    // The arguments are checked before the game is solved (the library checks them again).
     if !(a.extent.is_finite() && a.extent > 0.0 && a.extent <= base.solver.extent) {
         return Err(Failure::Input(format!(
             "--extent {} must lie in (0, {}] (the game grid's solver.extent)",
@@ -65,20 +64,11 @@ pub fn region(a: &RegionArgs) -> Result<(), Failure> {
     };
     let n = a.nodes;
     let h = 2.0 * a.extent / (n - 1) as f64;
-    let starts: Vec<[f64; 2]> =
-        (0..n * n).map(|k| [-a.extent + (k % n) as f64 * h, -a.extent + (k / n) as f64 * h]).collect();
-    let bar = ProgressBar::new(starts.len() as u64);
-    let times: Vec<Option<f64>> = starts
-        .par_iter()
-        .map(|z| {
-            let mut s = base.clone();
-            s.start.evader = *z;
-            let t = run_scenario(&s, Some(value.clone()), &mut ()).ok().and_then(|r| r.capture_time);
-            bar.inc(1);
-            t
-        })
-        .collect();
+    let bar = ProgressBar::new((n * n) as u64);
+    let region = capture_region(&base, Some(value.clone()), a.extent, n, &|| bar.inc(1))
+        .map_err(|e| Failure::Input(e.to_string()))?;
     bar.finish_and_clear();
+    let (starts, times): (Vec<[f64; 2]>, Vec<Option<f64>>) = region.into_iter().unzip();
     let dir = OutputDir::new(&a.out).map_err(runtime)?;
     {
         let f = std::fs::File::create(dir.path().join("region.csv")).map_err(|e| runtime(e.to_string()))?;

@@ -545,3 +545,47 @@ mod tests {
         assert_eq!(pairs(s.expand(&base()).unwrap()), [(0.3, 0.4), (0.7, 0.5)]);
     }
 }
+
+/// The capture times of a pursuer from a square grid of evader starts in its frame: the
+/// pursuer at the origin heading +x, the evader at `(x, y)` for `x, y` in `[−extent, extent]`
+/// (`nodes` a side). Runs in parallel on the current rayon pool; `on_run` is called after each
+/// run (a progress bar). `None`: not captured, or the run could not be built.
+pub fn capture_region(
+    base: &Scenario,
+    value: Option<Arc<ValueFunction>>,
+    extent: f64,
+    nodes: usize,
+    on_run: &(dyn Fn() + Sync),
+) -> Result<Vec<([f64; 2], Option<f64>)>, StudyError> {
+    use rayon::prelude::*;
+    if !(extent.is_finite() && extent > 0.0 && extent <= base.solver.extent) {
+        return Err(StudyError::Study(format!(
+            "the region's extent {extent} must lie in (0, {}] (the game grid's solver.extent)",
+            base.solver.extent
+        )));
+    }
+    if !(3..=201).contains(&nodes) {
+        return Err(StudyError::Study(format!("the region's nodes {nodes} must lie in [3, 201]")));
+    }
+    let mut base = base.clone();
+    base.start.pursuer = [0.0, 0.0];
+    base.start.heading = 0.0;
+    base.validate().map_err(|e| StudyError::Run { index: 0, reason: e.to_string() })?;
+    let value = match (base.needs_game(), value) {
+        (true, None) => Some(solve_game(&base).map_err(|e| StudyError::Study(e.to_string()))?),
+        (_, v) => v,
+    };
+    let h = 2.0 * extent / (nodes - 1) as f64;
+    let starts: Vec<[f64; 2]> =
+        (0..nodes * nodes).map(|k| [-extent + (k % nodes) as f64 * h, -extent + (k / nodes) as f64 * h]).collect();
+    Ok(starts
+        .par_iter()
+        .map(|z| {
+            let mut s = base.clone();
+            s.start.evader = *z;
+            let t = run_scenario(&s, value.clone(), &mut ()).ok().and_then(|r| r.capture_time);
+            on_run();
+            (*z, t)
+        })
+        .collect())
+}
