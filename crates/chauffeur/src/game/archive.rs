@@ -104,8 +104,11 @@ impl ValueFunction {
             ("snapshot_times", npy(&[k as u64], &times)?),
         ];
         let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
+        // Deflate level 1: the paper's 401² game (64 MB of arrays) becomes 40.8 MB in 0.84 s; the
+        // default level 6 gains 2.5 % of size for 3.3 times the time (BENCHMARKS.md).
         let options = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated)
+            .compression_level(Some(1))
             .large_file(true);
         for (name, bytes) in members {
             zip.start_file(format!("{name}.npy"), options).map_err(container)?;
