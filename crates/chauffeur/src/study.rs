@@ -546,6 +546,9 @@ mod tests {
     }
 }
 
+/// An evader start of a capture region, m (pursuer frame), and the capture time from it, s.
+pub type RegionPoint = ([f64; 2], Option<f64>);
+
 /// The capture times of a pursuer from a square grid of evader starts in its frame: the
 /// pursuer at the origin heading +x, the evader at `(x, y)` for `x, y` in `[−extent, extent]`
 /// (`nodes` a side). Runs in parallel on the current rayon pool; `on_run` is called after each
@@ -556,7 +559,7 @@ pub fn capture_region(
     extent: f64,
     nodes: usize,
     on_run: &(dyn Fn() + Sync),
-) -> Result<Vec<([f64; 2], Option<f64>)>, StudyError> {
+) -> Result<Vec<RegionPoint>, StudyError> {
     use rayon::prelude::*;
     if !(extent.is_finite() && extent > 0.0 && extent <= base.solver.extent) {
         return Err(StudyError::Study(format!(
