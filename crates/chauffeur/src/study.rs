@@ -503,49 +503,6 @@ pub fn row(study: &Study, job: &Job, result: &StudyResult) -> Vec<String> {
     r
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn base() -> Scenario {
-        crate::scenario::preset("near-optimal").unwrap()
-    }
-
-    #[test]
-    fn an_unknown_key_is_refused_with_the_nearest_ones() {
-        let s = Study { vary: vec![Vary::new("surface.muu", Values::List(vec![0.3.into()]))], ..Study::default() };
-        let e = s.expand(&base()).unwrap_err().to_string();
-        assert!(e.contains("surface.muu") && e.contains("surface.mu"), "{e}");
-    }
-
-    #[test]
-    fn a_study_too_large_to_hold_is_refused_before_anything_is_built() {
-        let r = Range { start: 0.1, stop: 1.0, count: 2000 };
-        let s = Study {
-            vary: vec![Vary::new("surface.mu", Values::Range(r)), Vary::new("evader.speed", Values::Range(r))],
-            ..Study::default()
-        };
-        let e = s.expand(&base()).unwrap_err().to_string();
-        assert!(e.contains("4000000 runs"), "{e}");
-        let huge = Random { low: 0.0.into(), high: 1.0.into(), count: usize::MAX, seed: 1 };
-        let s = Study { vary: vec![Vary::new("surface.mu", Values::Random(huge))], ..Study::default() };
-        assert!(s.expand(&base()).unwrap_err().to_string().contains("count"));
-    }
-
-    #[test]
-    fn product_varies_the_last_key_fastest_and_zip_goes_in_step() {
-        let mus = Values::List(vec![0.3.into(), 0.7.into()]);
-        let w2 = Values::List(vec![0.4.into(), 0.5.into()]);
-        let mut s =
-            Study { vary: vec![Vary::new("surface.mu", mus), Vary::new("evader.speed", w2)], ..Study::default() };
-        let pairs =
-            |jobs: Vec<Job>| jobs.iter().map(|j| (j.scenario.surface.mu, j.scenario.evader.speed)).collect::<Vec<_>>();
-        assert_eq!(pairs(s.expand(&base()).unwrap()), [(0.3, 0.4), (0.3, 0.5), (0.7, 0.4), (0.7, 0.5)]);
-        s.combine = Combine::Zip;
-        assert_eq!(pairs(s.expand(&base()).unwrap()), [(0.3, 0.4), (0.7, 0.5)]);
-    }
-}
-
 /// An evader start of a capture region, m (pursuer frame), and the capture time from it, s.
 pub type RegionPoint = ([f64; 2], Option<f64>);
 
@@ -591,4 +548,47 @@ pub fn capture_region(
             (*z, t)
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base() -> Scenario {
+        crate::scenario::preset("near-optimal").unwrap()
+    }
+
+    #[test]
+    fn an_unknown_key_is_refused_with_the_nearest_ones() {
+        let s = Study { vary: vec![Vary::new("surface.muu", Values::List(vec![0.3.into()]))], ..Study::default() };
+        let e = s.expand(&base()).unwrap_err().to_string();
+        assert!(e.contains("surface.muu") && e.contains("surface.mu"), "{e}");
+    }
+
+    #[test]
+    fn a_study_too_large_to_hold_is_refused_before_anything_is_built() {
+        let r = Range { start: 0.1, stop: 1.0, count: 2000 };
+        let s = Study {
+            vary: vec![Vary::new("surface.mu", Values::Range(r)), Vary::new("evader.speed", Values::Range(r))],
+            ..Study::default()
+        };
+        let e = s.expand(&base()).unwrap_err().to_string();
+        assert!(e.contains("4000000 runs"), "{e}");
+        let huge = Random { low: 0.0.into(), high: 1.0.into(), count: usize::MAX, seed: 1 };
+        let s = Study { vary: vec![Vary::new("surface.mu", Values::Random(huge))], ..Study::default() };
+        assert!(s.expand(&base()).unwrap_err().to_string().contains("count"));
+    }
+
+    #[test]
+    fn product_varies_the_last_key_fastest_and_zip_goes_in_step() {
+        let mus = Values::List(vec![0.3.into(), 0.7.into()]);
+        let w2 = Values::List(vec![0.4.into(), 0.5.into()]);
+        let mut s =
+            Study { vary: vec![Vary::new("surface.mu", mus), Vary::new("evader.speed", w2)], ..Study::default() };
+        let pairs =
+            |jobs: Vec<Job>| jobs.iter().map(|j| (j.scenario.surface.mu, j.scenario.evader.speed)).collect::<Vec<_>>();
+        assert_eq!(pairs(s.expand(&base()).unwrap()), [(0.3, 0.4), (0.3, 0.5), (0.7, 0.4), (0.7, 0.5)]);
+        s.combine = Combine::Zip;
+        assert_eq!(pairs(s.expand(&base()).unwrap()), [(0.3, 0.4), (0.7, 0.5)]);
+    }
 }
