@@ -67,6 +67,7 @@ struct Tables {
     sensitivity: String,
     limits: String,
     steps: String,
+    beyond: String,
 }
 
 fn tables(r: &Reproduction) -> Tables {
@@ -89,6 +90,22 @@ fn tables(r: &Reproduction) -> Tables {
         let shown = if ours.is_empty() { "not captured".into() } else { ours.clone() };
         let _ = writeln!(md, "| {} | {} | {shown} | {diff} |", row.problem, row.paper);
     }
+    let b = &r.beyond;
+    let bt = b.run.summary.capture_time;
+    let _ = writeln!(
+        md,
+        "| Traction-aware P-E (beyond the paper; matched game R = {:.2} m, T_R(start) = {:.3} s) | — | {} | — |",
+        b.turn_radius,
+        b.game_value,
+        bt.map(|t| format!("{t:.3}")).unwrap_or_else(|| "not captured".into())
+    );
+    let _ = writeln!(
+        csv,
+        "Traction-aware P-E (beyond the paper),{},,{},,{:.3}",
+        chauffeur::paper::BEYOND,
+        bt.map(|t| format!("{t:.3}")).unwrap_or_default(),
+        b.game_value
+    );
     let v = r.game_value.values[2];
     let _ = writeln!(
         md,
@@ -123,6 +140,42 @@ fn tables(r: &Reproduction) -> Tables {
         }
         sens.push('\n');
     }
+    let beyond_cell = |variant: Variant| {
+        cell(r.beyond.sensitivity.iter().find(|x| x.variant == variant).and_then(|x| x.capture_time))
+    };
+    let _ = write!(sens, "| {} |", chauffeur::paper::BEYOND);
+    for mu in SURFACES {
+        let _ = write!(sens, " {} |", beyond_cell(Variant::Surface(mu)));
+    }
+    for m in MODEL_MISMATCH {
+        let _ = write!(sens, " {} |", beyond_cell(Variant::ModelMu(m)));
+    }
+    sens.push('\n');
+    let mut beyond = String::from(
+        "| surface / belief | matched R (m) | T_R(start) (s) | traction-aware capture (s) | above T_R | near-optimal capture (s) | peak ratio max F3 / (μ·M·g) |\n|---|---|---|---|---|---|---|\n",
+    );
+    for x in &r.beyond.sensitivity {
+        let (label, stage3) = match x.variant {
+            Variant::Surface(mu) => {
+                (format!("μ = {mu}"), r.sensitivity("near-optimal", x.variant).and_then(|y| y.capture_time))
+            }
+            Variant::ModelMu(m) => (
+                format!("μ = {}, model μ {}", r.base_mu, pct(m)),
+                r.sensitivity("near-optimal", x.variant).and_then(|y| y.capture_time),
+            ),
+        };
+        let above =
+            x.capture_time.map(|t| format!("{:+.1} %", (t - x.game_value) / x.game_value * 100.0)).unwrap_or_default();
+        let _ = writeln!(
+            beyond,
+            "| {label} | {:.2} | {:.3} | {} | {above} | {} | {:.2} |",
+            x.turn_radius,
+            x.game_value,
+            x.capture_time.map(|t| format!("{t:.3}")).unwrap_or_else(|| "not captured".into()),
+            cell(stage3),
+            x.peak_traction_ratio
+        );
+    }
     let mut limits = String::from(
         "| μ | near-optimal capture (s) | feedback capture (s) | peak ratio max F3 / (μ·M·g), near-optimal | time at the torque bound, near-optimal (s) |\n|---|---|---|---|---|\n",
     );
@@ -146,7 +199,7 @@ fn tables(r: &Reproduction) -> Tables {
         let fine = |t: Option<f64>| t.map(|t| format!("{t:.4}")).unwrap_or_else(|| "not captured".into());
         let _ = writeln!(steps, "| {} | {} | {} | {d} |", c.preset, fine(c.default_steps), fine(c.halved_steps));
     }
-    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps }
+    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond }
 }
 
 /// The figures at the top level, with their captions: stem, title.
@@ -161,6 +214,10 @@ fn top_figures(r: &Reproduction) -> Result<Vec<(&'static str, crate::figures::Ch
     }
     out.insert(1, ("fig3_traction", traction_figure()));
     out.extend(stage3_figures(near, feedback, classical));
+    let beyond = &r.beyond.run;
+    let (_, title) = paths_figure_name(&beyond.scenario);
+    out.push(("beyond_paths", paths_figure(&title, &beyond.scenario, &beyond.samples, Some(&near.samples))));
+    out.push(("beyond_lateral_traction", crate::run_figures::climb_figure(beyond, near)));
     Ok(out)
 }
 
@@ -210,6 +267,10 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     std::fs::write(p.join("sensitivity.md"), &t.sensitivity).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("stage3_limits.md"), &t.limits).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("step_check.md"), &t.steps).map_err(|e| runtime(e.to_string()))?;
+    std::fs::write(p.join("beyond_traction_aware.md"), &t.beyond).map_err(|e| runtime(e.to_string()))?;
+    let bd = p.join("beyond_traction_aware");
+    std::fs::create_dir_all(&bd).map_err(|e| runtime(e.to_string()))?;
+    write_run(&bd, &r.beyond.run, &chauffeur::run::Counterparts::default())?;
     let html = report(&r, &t, &figures, p)?;
     std::fs::write(p.join("report.html"), html).map_err(|e| runtime(e.to_string()))?;
     let target = dir.commit().map_err(runtime)?;
@@ -363,6 +424,11 @@ fn report(
         steps => minijinja::Value::from_safe_string(md_to_html(&t.steps)),
         sensitivity => minijinja::Value::from_safe_string(md_to_html(&t.sensitivity)),
         limits => minijinja::Value::from_safe_string(md_to_html(&t.limits)),
+        beyond => minijinja::Value::from_safe_string(md_to_html(&t.beyond)),
+        beyond_nodes => chauffeur::paper::BEYOND_SENSITIVITY_NODES,
+        beyond_capture => r.beyond.run.summary.capture_time.map(|t| f(t, 3)).unwrap_or_else(|| "—".into()),
+        beyond_radius => f(r.beyond.turn_radius, 2),
+        beyond_value => f(r.beyond.game_value, 3),
         nodes => n,
         extent => r.value.grid.extent,
         mu => s.surface.mu,

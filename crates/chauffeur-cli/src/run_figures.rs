@@ -116,6 +116,31 @@ pub fn stage3_figures(
     ]
 }
 
+/// |F3| against time since the start of the first curve, for two slipping runs on the same
+/// surface, with the traction peak: how fast each climbs to it.
+pub fn climb_figure(a: &RecordedRun, b: &RecordedRun) -> Chart {
+    let peak = SlipRobot::new(a.scenario.robot, a.scenario.surface).lateral_peak();
+    let trace = |r: &RecordedRun| {
+        let Some((t0, t1)) = curve_window(&r.samples) else { return Vec::new() };
+        series(&r.samples, (t0, t1), |s| s.f3.map(f64::abs)).into_iter().map(|(t, f)| (t - t0, f)).collect()
+    };
+    let (ta, tb) = (trace(a), trace(b));
+    let end = ta.last().map_or(0.0, |p| p.0).max(tb.last().map_or(0.0, |p| p.0));
+    Chart::new(
+        format!("Lateral traction from the start of the first curve, μ = {}", a.scenario.surface.mu),
+        "time since the curve started (s)",
+        "lateral traction |F3| (N)",
+    )
+    .with(Series::new(a.scenario.name.clone(), ta, palette::BLUE, Stroke::Solid))
+    .with(Series::new(b.scenario.name.clone(), tb, palette::GREEN, Stroke::Solid))
+    .with(Series::new(
+        format!("traction peak μ·M·g = {peak:.1} N"),
+        vec![(0.0, peak), (end, peak)],
+        palette::GREY,
+        Stroke::Dashed,
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

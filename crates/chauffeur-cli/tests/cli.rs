@@ -198,6 +198,8 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
         "fig8_lateral_slip_velocity",
         "fig9_wheel_spin",
         "fig10_torques",
+        "beyond_paths",
+        "beyond_lateral_traction",
     ];
     for f in figures {
         let png = std::fs::read(out.join(format!("{f}.png"))).unwrap();

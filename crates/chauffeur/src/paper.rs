@@ -80,6 +80,42 @@ pub struct StepCheck {
     pub halved_steps: Option<f64>,
 }
 
+/// The preset that goes beyond the paper: Stage 3 guided by the game of the turn it can make.
+pub const BEYOND: &str = "traction-aware";
+
+/// Nodes a side of the matched games in the beyond-the-paper sensitivity row (one game per
+/// surface and per model belief; 201² keeps `reproduce` quick, at about 1 % in `T`).
+pub const BEYOND_SENSITIVITY_NODES: usize = 201;
+
+/// One run of the traction-aware pursuer with the value of its matched game.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BeyondRun {
+    /// What is varied.
+    pub variant: Variant,
+    /// The matched game's turning radius (from the controller's belief), m.
+    pub turn_radius: f64,
+    /// The matched game's value at the start, `T_R(start)`, s.
+    pub game_value: f64,
+    /// Capture time, s.
+    pub capture_time: Option<f64>,
+    /// Largest `|F3|` over the plant's lateral peak.
+    pub peak_traction_ratio: f64,
+}
+
+/// The traction-aware pursuer ([`BEYOND`]): its run on the base surface (with every row, on the
+/// presets' grid) and its sensitivity row.
+#[derive(Debug, Clone)]
+pub struct Beyond {
+    /// The run on the base surface.
+    pub run: RecordedRun,
+    /// Its matched game's turning radius, m.
+    pub turn_radius: f64,
+    /// `T_R(start)` on the presets' grid, s.
+    pub game_value: f64,
+    /// Over [`SURFACES`] and [`MODEL_MISMATCH`], on [`BEYOND_SENSITIVITY_NODES`]² games.
+    pub sensitivity: Vec<BeyondRun>,
+}
+
 /// Everything `chauffeur reproduce` reports.
 #[derive(Debug, Clone)]
 pub struct Reproduction {
@@ -101,6 +137,8 @@ pub struct Reproduction {
     pub feedback_from_rest: Option<f64>,
     /// Stage 3 with the paper's `λ` and `α` ([`PAPER_LAMBDA_ALPHA`]), capture time, s.
     pub near_optimal_paper_gains: Option<f64>,
+    /// Beyond the paper: the traction-aware pursuer.
+    pub beyond: Beyond,
 }
 
 impl Reproduction {
@@ -209,6 +247,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         })
         .collect::<Result<_, ScenarioError>>()?;
     let game_value = value.richardson_at(crate::run::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
+    let beyond = beyond(&scenarios[2])?;
     let mut out = Reproduction {
         value,
         stages: Vec::new(),
@@ -219,6 +258,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         step_check: Vec::new(),
         feedback_from_rest: None,
         near_optimal_paper_gains: None,
+        beyond,
     };
     let mut halved = Vec::new();
     for d in done {
@@ -248,4 +288,77 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         })
         .collect();
     Ok(out)
+}
+
+/// The traction-aware pursuer from Stage 3's start: its run and its sensitivity row, each
+/// matched game solved once.
+fn beyond(stage3: &Scenario) -> Result<Beyond, ScenarioError> {
+    let base = {
+        let mut s = preset(BEYOND).expect("the beyond preset exists");
+        s.start = stage3.start;
+        s
+    };
+    let mut jobs: Vec<(Option<Variant>, Scenario)> = vec![(None, base.clone())];
+    let mut coarse = base.clone();
+    coarse.solver.nodes = BEYOND_SENSITIVITY_NODES;
+    for mu in SURFACES {
+        let mut s = coarse.clone();
+        s.surface.mu = mu;
+        jobs.push((Some(Variant::Surface(mu)), s));
+    }
+    for m in MODEL_MISMATCH {
+        let mut s = coarse.clone();
+        let mut surface = s.surface;
+        surface.mu = base.surface.mu * m;
+        s.pursuer.model.surface = Some(surface);
+        jobs.push((Some(Variant::ModelMu(m)), s));
+    }
+    let study_jobs: Vec<crate::study::Job> = jobs
+        .iter()
+        .enumerate()
+        .map(|(index, (_, s))| crate::study::Job { index, values: Vec::new(), scenario: s.clone() })
+        .collect();
+    let mut games = crate::study::Games::default();
+    games.solve_missing(&study_jobs)?;
+    type Done = (Option<Variant>, Option<RecordedRun>, BeyondRun);
+    let done: Vec<Done> = jobs
+        .into_par_iter()
+        .map(|(variant, s)| {
+            let value = games.get(&s).expect("solved above");
+            let game_value = crate::run::value_at_start(&s, &value);
+            let turn_radius = s.matched_turn_radius();
+            let mut stats = RunStats::for_scenario(&s);
+            let (recorded, capture_time) = if variant.is_none() {
+                let r = record(s.clone(), Some(value))?;
+                for row in &r.samples {
+                    crate::trajectory::RowRecorder::record(&mut stats, row);
+                }
+                let t = r.summary.capture_time;
+                (Some(r), t)
+            } else {
+                (None, run_scenario(&s, Some(value), &mut stats)?.capture_time)
+            };
+            let row = BeyondRun {
+                variant: variant.unwrap_or(Variant::Surface(s.surface.mu)),
+                turn_radius,
+                game_value,
+                capture_time,
+                peak_traction_ratio: stats.peak_traction_ratio,
+            };
+            Ok((variant, recorded, row))
+        })
+        .collect::<Result<_, ScenarioError>>()?;
+    let mut run = None;
+    let mut sensitivity = Vec::new();
+    let (mut turn_radius, mut game_value) = (f64::NAN, f64::NAN);
+    for (variant, recorded, row) in done {
+        match (variant, recorded) {
+            (None, Some(r)) => {
+                (turn_radius, game_value) = (row.turn_radius, row.game_value);
+                run = Some(r);
+            }
+            _ => sensitivity.push(row),
+        }
+    }
+    Ok(Beyond { run: run.expect("the base run is the first job"), turn_radius, game_value, sensitivity })
 }

@@ -36,9 +36,19 @@ pub fn evader_policy(s: &Scenario, guidance: Option<&Guidance>) -> Box<dyn Evade
     }
 }
 
-/// Solves the scenario's classical game (the expensive part of guidance: share the result).
+/// Solves the scenario's classical game, the one its pursuer's guidance comes from (the
+/// expensive part of guidance: share the result).
 pub fn solve_game(s: &Scenario) -> Result<Arc<ValueFunction>, ScenarioError> {
     Ok(Arc::new(ValueFunction::solve(&s.game_params(), &s.solver)?))
+}
+
+/// Solves the game the scenario's optimal evader plays, when it is not the pursuer's
+/// ([`Scenario::evader_needs_own_game`]); `None` otherwise.
+pub fn solve_evader_game(s: &Scenario) -> Result<Option<Arc<ValueFunction>>, ScenarioError> {
+    if !s.evader_needs_own_game() {
+        return Ok(None);
+    }
+    Ok(Some(Arc::new(ValueFunction::solve(&s.evader_game_params(), &s.solver)?)))
 }
 
 /// Checks that a solved (or saved) game is the scenario's: the same game parameters and solver
@@ -127,14 +137,16 @@ pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
 }
 
 /// A guided pursuer against the scenario's evader: paired with the optimal evader of the same
-/// game (one guidance look-up per sample), or with an independent policy.
-fn guided_players<I, P>(s: &Scenario, pursuer: P) -> Box<dyn Players<I> + Send>
+/// game (one guidance look-up per sample), with the optimal evader of its own game, or with an
+/// independent policy.
+fn guided_players<I, P>(s: &Scenario, pursuer: P, evader_guide: Option<&Guidance>) -> Box<dyn Players<I> + Send>
 where
     P: GuidedPursuer<I> + Pursuer<I> + Send + 'static,
     I: 'static,
 {
-    match s.evader.policy {
-        EvaderPolicyKind::Optimal => Box::new(OptimalPlay::new(pursuer)),
+    match (s.evader.policy, evader_guide) {
+        (EvaderPolicyKind::Optimal, Some(g)) => Box::new(Pair { pursuer, evader: OptimalEvasion(g.clone()) }),
+        (EvaderPolicyKind::Optimal, None) => Box::new(OptimalPlay::new(pursuer)),
         _ => Box::new(Pair { pursuer, evader: evader_policy(s, None) }),
     }
 }
@@ -204,7 +216,35 @@ impl ScenarioSimulation {
 /// assert!(sim.outcome().unwrap().capture_time().is_some());
 /// ```
 pub fn build_simulation(s: &Scenario, value: Option<Arc<ValueFunction>>) -> Result<ScenarioSimulation, ScenarioError> {
+    build_simulation_with(s, value, None)
+}
+
+/// [`build_simulation`] with the game of an optimal evader that plays another game than the
+/// pursuer's (`evader.game = "paper"` against a matched pursuer), solved here if not given.
+pub fn build_simulation_with(
+    s: &Scenario,
+    value: Option<Arc<ValueFunction>>,
+    evader_value: Option<Arc<ValueFunction>>,
+) -> Result<ScenarioSimulation, ScenarioError> {
     s.validate()?;
+    let evader_guide = if s.evader_needs_own_game() {
+        let v = match evader_value {
+            Some(v) => {
+                if v.game != s.evader_game_params() || v.settings != s.solver {
+                    return Err(ScenarioError {
+                        key: "evader.game".into(),
+                        value: format!("{:?}", s.evader.game),
+                        allowed: "an evader's game solved for the scenario's evader.game and solver keys".into(),
+                    });
+                }
+                v
+            }
+            None => solve_evader_game(s)?.expect("the evader plays its own game"),
+        };
+        Some(guidance(s, v))
+    } else {
+        None
+    };
     let evader = Point::new(s.start.evader[0], s.start.evader[1]);
     let guide = if s.needs_game() {
         let v = match value {
@@ -229,9 +269,13 @@ pub fn build_simulation(s: &Scenario, value: Option<Arc<ValueFunction>>) -> Resu
             };
             let speed = s.game.pursuer_speed;
             let players = if s.pursuer.kind == PursuerKind::NearOptimal {
-                guided_players(s, NearOptimalPursuer::new(controller, s.pursuer.near_optimal, g, speed))
+                guided_players(
+                    s,
+                    NearOptimalPursuer::new(controller, s.pursuer.near_optimal, g, speed),
+                    evader_guide.as_ref(),
+                )
             } else {
-                guided_players(s, FeedbackPursuer::new(controller, g, speed))
+                guided_players(s, FeedbackPursuer::new(controller, g, speed), evader_guide.as_ref())
             };
             ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader))
         }
@@ -239,7 +283,7 @@ pub fn build_simulation(s: &Scenario, value: Option<Arc<ValueFunction>>) -> Resu
             let body = Unicycle { speed: s.game.pursuer_speed, min_radius: s.game.turn_radius };
             let st = &s.start;
             let x0 = [st.pursuer[0], st.pursuer[1], st.heading];
-            let players = guided_players(s, ClassicalPursuer(g));
+            let players = guided_players(s, ClassicalPursuer(g), evader_guide.as_ref());
             ScenarioSimulation::Kinematic(Simulation::new(body, players, engine, x0, evader))
         }
         (kind, guide) => {
@@ -275,6 +319,17 @@ pub fn run_scenario(
     recorder: &mut dyn RowRecorder,
 ) -> Result<RunSummary, ScenarioError> {
     Ok(build_simulation(s, value)?.run(recorder))
+}
+
+/// [`run_scenario`] with the optimal evader's own game, where it plays another game than the
+/// pursuer's ([`build_simulation_with`]).
+pub fn run_scenario_with(
+    s: &Scenario,
+    value: Option<Arc<ValueFunction>>,
+    evader_value: Option<Arc<ValueFunction>>,
+    recorder: &mut dyn RowRecorder,
+) -> Result<RunSummary, ScenarioError> {
+    Ok(build_simulation_with(s, value, evader_value)?.run(recorder))
 }
 
 /// A recorder that keeps only the figures a sweep reports: the peak lateral traction over the
@@ -424,9 +479,13 @@ pub fn counterpart(run: &RecordedRun, kind: PursuerKind) -> Result<Option<Record
     let mut s = run.scenario.clone();
     s.pursuer.kind = kind;
     if kind == PursuerKind::Classical {
+        // Stage 1 plays the classical game of `game.turn_radius` against its optimal evader.
         s.evader.policy = EvaderPolicyKind::Optimal;
+        s.pursuer.guidance = crate::scenario::GuidanceGame::Paper;
+        s.evader.game = crate::scenario::EvaderGame::Faced;
     }
-    record(s, Some(value)).map(Some)
+    let value = check_game(&s, &value).is_ok().then_some(value);
+    record(s, value).map(Some)
 }
 
 /// The runs a run's figures compare with: Stage 1 for a slipping pursuer's paths, Stage 2 for

@@ -28,8 +28,10 @@
 //! assert_eq!(runs[1].columns(&study)[0], ("surface.mu".to_string(), "0.7".to_string()));
 //! ```
 
+use crate::game::GameParams;
+use crate::game::solver::SolverSettings;
 use crate::game::solver::ValueFunction;
-use crate::run::{RunStats, run_scenario, solve_game};
+use crate::run::{RunStats, solve_game};
 use crate::scenario::{Scenario, ScenarioError};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -360,9 +362,26 @@ impl Study {
     }
 }
 
-/// The identity of a scenario's classical game: runs with the same key share one solve.
+/// The identity of a scenario's classical game (its guidance's): runs with the same key share
+/// one solve.
 pub fn game_key(s: &Scenario) -> String {
-    format!("{:?}|{:?}", s.game_params(), s.solver)
+    key_of(&s.game_params(), &s.solver)
+}
+
+fn key_of(g: &GameParams, settings: &SolverSettings) -> String {
+    format!("{g:?}|{settings:?}")
+}
+
+/// The games a run needs: its guidance's, and its optimal evader's when that is another.
+fn needed(s: &Scenario) -> Vec<GameParams> {
+    let mut out = Vec::new();
+    if s.needs_game() {
+        out.push(s.game_params());
+    }
+    if s.evader_needs_own_game() {
+        out.push(s.evader_game_params());
+    }
+    out
 }
 
 /// The solved games of a set of runs, each distinct game once.
@@ -370,46 +389,56 @@ pub fn game_key(s: &Scenario) -> String {
 pub struct Games(HashMap<String, Arc<ValueFunction>>);
 
 impl Games {
-    /// The distinct games the runs need that are not here yet: one representative run each.
-    pub fn missing<'a>(&self, jobs: impl IntoIterator<Item = &'a Job>) -> Vec<&'a Job> {
+    /// The distinct games the runs need that are not here yet.
+    pub fn missing<'a>(&self, jobs: impl IntoIterator<Item = &'a Job>) -> Vec<(GameParams, SolverSettings)> {
         let mut seen = std::collections::BTreeMap::new();
-        for j in jobs.into_iter().filter(|j| j.scenario.needs_game()) {
-            let k = game_key(&j.scenario);
-            if !self.0.contains_key(&k) {
-                seen.entry(k).or_insert(j);
+        for j in jobs {
+            for g in needed(&j.scenario) {
+                let k = key_of(&g, &j.scenario.solver);
+                if !self.0.contains_key(&k) {
+                    seen.entry(k).or_insert((g, j.scenario.solver));
+                }
             }
         }
         seen.into_values().collect()
     }
 
-    /// Solves the missing games (in parallel on the current rayon pool).
+    /// Solves the missing games (in parallel on the current rayon pool); returns how many.
     pub fn solve_missing<'a>(&mut self, jobs: impl IntoIterator<Item = &'a Job>) -> Result<usize, ScenarioError> {
         use rayon::prelude::*;
         let todo = self.missing(jobs);
         let solved: Vec<(String, Arc<ValueFunction>)> = todo
             .par_iter()
-            .map(|j| solve_game(&j.scenario).map(|v| (game_key(&j.scenario), v)))
-            .collect::<Result<_, _>>()?;
+            .map(|(g, s)| Ok((key_of(g, s), Arc::new(ValueFunction::solve(g, s)?))))
+            .collect::<Result<_, ScenarioError>>()?;
         let n = solved.len();
         self.0.extend(solved);
         Ok(n)
     }
 
-    /// Adds a solved (or saved) game for every run whose game it is; returns how many runs use it.
+    /// Adds a solved (or saved) game for every run that needs it; returns how many runs use it.
     pub fn offer<'a>(&mut self, value: &Arc<ValueFunction>, jobs: impl IntoIterator<Item = &'a Job>) -> usize {
         let mut n = 0;
-        for j in jobs.into_iter().filter(|j| j.scenario.needs_game()) {
-            if crate::run::check_game(&j.scenario, value).is_ok() {
-                self.0.entry(game_key(&j.scenario)).or_insert_with(|| value.clone());
+        for j in jobs {
+            if needed(&j.scenario).contains(&value.game) && value.settings == j.scenario.solver {
+                self.0.entry(key_of(&value.game, &value.settings)).or_insert_with(|| value.clone());
                 n += 1;
             }
         }
         n
     }
 
-    /// The game of a scenario, if here.
+    /// The game of a scenario's guidance, if here.
     pub fn get(&self, s: &Scenario) -> Option<Arc<ValueFunction>> {
         self.0.get(&game_key(s)).cloned()
+    }
+
+    /// The game of a scenario's optimal evader when it plays its own, if here.
+    pub fn get_evader(&self, s: &Scenario) -> Option<Arc<ValueFunction>> {
+        if !s.evader_needs_own_game() {
+            return None;
+        }
+        self.0.get(&key_of(&s.evader_game_params(), &s.solver)).cloned()
     }
 
     /// Number of distinct games.
@@ -465,7 +494,7 @@ pub fn run_job(job: &Job, games: &Games) -> StudyResult {
     let s = &job.scenario;
     let value = if s.needs_game() { games.get(s) } else { None };
     let mut stats = RunStats::for_scenario(s);
-    match run_scenario(s, value, &mut stats) {
+    match crate::run::run_scenario_with(s, value, games.get_evader(s), &mut stats) {
         Ok(r) => StudyResult {
             captured: r.captured,
             capture_time: r.capture_time,
@@ -535,6 +564,7 @@ pub fn capture_region(
         (true, None) => Some(solve_game(&base).map_err(|e| StudyError::Study(e.to_string()))?),
         (_, v) => v,
     };
+    let evader_value = crate::run::solve_evader_game(&base).map_err(|e| StudyError::Study(e.to_string()))?;
     let h = 2.0 * extent / (nodes - 1) as f64;
     let starts: Vec<[f64; 2]> =
         (0..nodes * nodes).map(|k| [-extent + (k % nodes) as f64 * h, -extent + (k / nodes) as f64 * h]).collect();
@@ -543,7 +573,9 @@ pub fn capture_region(
         .map(|z| {
             let mut s = base.clone();
             s.start.evader = *z;
-            let t = run_scenario(&s, value.clone(), &mut ()).ok().and_then(|r| r.capture_time);
+            let t = crate::run::run_scenario_with(&s, value.clone(), evader_value.clone(), &mut ())
+                .ok()
+                .and_then(|r| r.capture_time);
             on_run();
             (*z, t)
         })

@@ -73,6 +73,19 @@ impl IoController {
     /// The same with the wheel forces corrected by `bias` (N), and the model's prediction of the
     /// mean wheel forces over the hold.
     pub fn torques_with_bias(&self, m: &Measurement, reference: &Reference, bias: [f64; 2]) -> (Torques, [f64; 2]) {
+        self.torques_allocated(m, reference, bias, false)
+    }
+
+    /// [`IoController::torques_with_bias`], with the torques fitted into the bound either each
+    /// on its own (`yaw_first = false`, Stage 2) or keeping their difference — the yaw moment —
+    /// first ([`crate::control::near_optimal::allocate`]).
+    pub fn torques_allocated(
+        &self,
+        m: &Measurement,
+        reference: &Reference,
+        bias: [f64; 2],
+        yaw_first: bool,
+    ) -> (Torques, [f64; 2]) {
         let od = OutputDynamics::measured(&self.model, m, self.gains.gain_floor, bias);
         let g = &self.gains;
         let (nu_v, nu_r) = match *reference {
@@ -86,7 +99,12 @@ impl IoController {
             ),
         };
         let hold = od.hold(m.period);
-        let tau = saturate(od.torques_for(&self.model, [nu_v, nu_r], &hold), self.torque_limit);
+        let wanted = od.torques_for(&self.model, [nu_v, nu_r], &hold);
+        let tau = if yaw_first {
+            super::near_optimal::allocate(wanted.tau1, wanted.tau2, self.torque_limit)
+        } else {
+            saturate(wanted, self.torque_limit)
+        };
         (tau, od.predicted_mean_forces(tau, &hold))
     }
 }

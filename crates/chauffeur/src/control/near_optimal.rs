@@ -81,7 +81,7 @@
 //! lateral peak and risk a spin-out in the turn, whose shortening is the whole point of Stage 3; a
 //! speed deficit only costs time and even tightens the friction-limited radius `v²/(μg)`.
 
-use super::feedback::{HeadingHold, IoController, guided_reference};
+use super::feedback::{HeadingHold, IoController, Reference, guided_reference};
 use super::io_linearization::{Hold, OutputDynamics, WheelForceBias};
 use crate::frame::Point;
 use crate::guidance::{Advice, Guidance, GuidedPursuer, impl_pursuer_by_guidance};
@@ -141,6 +141,14 @@ pub struct NearOptimalGains {
     /// takes over once the observer's `F̂3` points into the turn with
     /// `|F̂3| ≥ ρ·min(|F3r|, M·v_r²/R)` (the nominal turn's lateral force). Default 0.8.
     pub handover: f64,
+    /// Pole of the yaw-rate law on a curve's entry, before the hand-over, rad/s, with the yaw
+    /// moment kept first at the torque bound. `None` (the paper's Stage 3): Stage 2's law as it
+    /// is (`pursuer.gains.yaw_rate_pole`, torques clipped each on its own).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub entry_pole: Option<f64>,
+    /// With `entry_pole`: the gain from the slip-angle shortfall (the model's peak slip angle
+    /// minus the measured one) to extra yaw rate on a curve's entry, 1/s. Default 10.
+    pub entry_slip_gain: f64,
 }
 
 impl Default for NearOptimalGains {
@@ -156,6 +164,8 @@ impl Default for NearOptimalGains {
             observer_filter: 2e-3,
             force_time_constant: 2e-3,
             handover: 0.8,
+            entry_pole: None,
+            entry_slip_gain: 10.0,
         }
     }
 }
@@ -405,7 +415,26 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
                 let tau = force_tracking(&od, f, desired, g.force_time_constant, &hold, self.straight.torque_limit);
                 (tau, od.predicted_mean_forces(tau, &hold))
             }
-            _ => self.straight.torques_with_bias(m, &reference, bias),
+            _ => match (segment, self.gains.entry_pole) {
+                (Segment::Curve, Some(pole)) => {
+                    let mut entry = self.straight;
+                    entry.gains.yaw_rate_pole = pole;
+                    let reference = match (reference, advice.turn) {
+                        (Reference::YawRate { speed, yaw_rate }, Some(turn)) => {
+                            // Feed-forward of the model's peak slip angle: the yaw rate of the
+                            // turn plus what builds the slip angle towards the peak's.
+                            let od = OutputDynamics::measured(&model, m, self.straight.gains.gain_floor, bias);
+                            let into_turn = -turn.sign() * od.contact.slip.sa;
+                            let target = model.surface.lateral.peak_slip();
+                            let extra = self.gains.entry_slip_gain * (target - into_turn);
+                            Reference::YawRate { speed, yaw_rate: yaw_rate + turn.sign() * extra }
+                        }
+                        (r, _) => r,
+                    };
+                    entry.torques_allocated(m, &reference, bias, true)
+                }
+                _ => self.straight.torques_with_bias(m, &reference, bias),
+            },
         };
         self.bias.record(m, tau, predicted);
         self.applied = tau;

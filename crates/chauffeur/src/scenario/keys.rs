@@ -17,6 +17,7 @@ fn complete() -> Scenario {
     g.f3_bound = Some(0.0);
     g.alpha = Some(0.0);
     g.esc_gain = Some(0.0);
+    g.entry_pole = Some(1.0);
     s
 }
 

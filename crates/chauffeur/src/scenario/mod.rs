@@ -73,15 +73,59 @@ impl Default for Scenario {
 }
 
 impl Scenario {
-    /// The classical game of this scenario: `w1 = game.pursuer_speed`, `w2 = evader.speed`,
-    /// `l = game.capture_radius`, `R = game.turn_radius`.
+    /// The classical game the pursuer's guidance comes from: `w1 = game.pursuer_speed`,
+    /// `w2 = evader.speed`, `l = game.capture_radius`, and `R = game.turn_radius`, or with
+    /// `pursuer.guidance = "matched"` the turn the controller believes it can make
+    /// ([`Scenario::matched_turn_radius`]).
     pub fn game_params(&self) -> GameParams {
+        let turn_radius = match self.pursuer.guidance {
+            GuidanceGame::Paper => self.game.turn_radius,
+            GuidanceGame::Matched => self.matched_turn_radius(),
+        };
+        GameParams { turn_radius, ..self.paper_game_params() }
+    }
+
+    /// The classical game with `R = game.turn_radius` (the paper's 2 m by default).
+    pub fn paper_game_params(&self) -> GameParams {
         GameParams {
             pursuer_speed: self.game.pursuer_speed,
             evader_speed: self.evader.speed,
             capture_radius: self.game.capture_radius,
             turn_radius: self.game.turn_radius,
         }
+    }
+
+    /// The game the optimal evader plays: the pursuer's ([`Scenario::game_params`]) unless
+    /// `evader.game = "paper"`.
+    pub fn evader_game_params(&self) -> GameParams {
+        match self.evader.game {
+            EvaderGame::Faced => self.game_params(),
+            EvaderGame::Paper => self.paper_game_params(),
+        }
+    }
+
+    /// The tightest steady turn at the desired speed `v_r` that the controller's model says the
+    /// pursuer can hold, m: `R = M·v_r²/F`, with `F` the smaller of
+    ///
+    /// * the model's lateral traction peak `μ̂·(Fz,1 + Fz,2)` (the Magic Formula's `D`, reached at
+    ///   its peak slip angle), and
+    /// * the lateral force whose yaw moment the torque bound can balance: in a steady turn
+    ///   `F3·d = (F1 − F2)·b` (eq. 1, `φ̈ = 0`) and `|F1 − F2| ≤ 2·τmax/rw`, so
+    ///   `F ≤ 2·τmax·b/(rw·d)` (133 N for the paper's robot: binding only above μ ≈ 0.8).
+    ///
+    /// From the controller's belief (its model's μ and Magic Formula), never the plant's.
+    /// It ignores the transient — the yaw rate builds up at most at `b·|F1 − F2|/I` — which is
+    /// why the matched game's value is a bound the slipping pursuer approaches but does not reach.
+    pub fn matched_turn_radius(&self) -> f64 {
+        let model = self.controller_model();
+        let p = &model.params;
+        let torque_bound = if p.axle_offset > 0.0 {
+            2.0 * self.pursuer.torque_limit * p.half_track / (p.wheel_radius * p.axle_offset)
+        } else {
+            f64::INFINITY
+        };
+        let force = model.lateral_peak().min(torque_bound);
+        p.mass * self.game.pursuer_speed * self.game.pursuer_speed / force
     }
 
     /// The controller's model: the plant's robot and surface unless the scenario gives its own.
@@ -95,6 +139,13 @@ impl Scenario {
     /// Whether a run needs the solved game (guidance or optimal evasion).
     pub fn needs_game(&self) -> bool {
         self.pursuer.kind != PursuerKind::OpenLoop || self.evader.policy == EvaderPolicyKind::Optimal
+    }
+
+    /// Whether the optimal evader plays another game than the pursuer's guidance (a second solve).
+    pub fn evader_needs_own_game(&self) -> bool {
+        self.evader.policy == EvaderPolicyKind::Optimal
+            && self.pursuer.kind != PursuerKind::OpenLoop
+            && self.evader_game_params() != self.game_params()
     }
 }
 
@@ -135,6 +186,28 @@ pub enum PursuerKind {
     NearOptimal,
 }
 
+/// Which classical game guides a slipping pursuer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum GuidanceGame {
+    /// The classical game with `game.turn_radius` (the paper's Stages 2 and 3).
+    #[default]
+    Paper,
+    /// The classical game with the turn the controller believes it can make.
+    Matched,
+}
+
+/// Which classical game the optimal evader plays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EvaderGame {
+    /// The game of the pursuer it faces (its guidance's game).
+    #[default]
+    Faced,
+    /// The classical game with `game.turn_radius`, whatever guides the pursuer.
+    Paper,
+}
+
 /// The pursuer's controller and actuators.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -151,6 +224,11 @@ pub struct PursuerSpec {
     pub model: ControllerModel,
     /// Actuator bound `|τi|`, N·m (> 0). Default 1.24 (the paper's).
     pub torque_limit: f64,
+    /// Which game guides a slipping pursuer (`feedback`, `near-optimal`): `"paper"` (the
+    /// classical game with `game.turn_radius`, default) or `"matched"` (the game for the turn
+    /// the controller's model says the surface and the torque bound give,
+    /// [`Scenario::matched_turn_radius`]).
+    pub guidance: GuidanceGame,
     /// Open loop: the torque schedule inline.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub schedule: Option<TorqueTable>,
@@ -168,6 +246,7 @@ impl Default for PursuerSpec {
             near_optimal: NearOptimalGains::default(),
             model: ControllerModel::default(),
             torque_limit: 1.24,
+            guidance: GuidanceGame::Paper,
             schedule: None,
             schedule_file: None,
         }
@@ -209,11 +288,14 @@ pub struct EvaderSpec {
     pub policy: EvaderPolicyKind,
     /// Heading of the `"fixed"` policy, rad.
     pub heading: f64,
+    /// The game the `"optimal"` policy plays: `"faced"` (the game that guides the pursuer it
+    /// faces, default) or `"paper"` (the classical game with `game.turn_radius`).
+    pub game: EvaderGame,
 }
 
 impl Default for EvaderSpec {
     fn default() -> Self {
-        Self { speed: 0.5, policy: EvaderPolicyKind::Flee, heading: 0.0 }
+        Self { speed: 0.5, policy: EvaderPolicyKind::Flee, heading: 0.0, game: EvaderGame::Faced }
     }
 }
 

@@ -8,6 +8,10 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("classical", "Stage 1: the classical Homicidal Chauffeur, both players optimal (paper: 8.7 s)"),
     ("feedback", "Stage 2: the slipping robot on μ = 0.3 follows the guidance by I/O linearization (paper: 10.12 s)"),
     ("near-optimal", "Stage 3: extremum seeking of the lateral traction in the curve on μ = 0.3 (paper: 6.8 s)"),
+    (
+        "traction-aware",
+        "Beyond the paper: Stage 3 guided by the game for the turn its model says the surface gives, against the evader of that game",
+    ),
 ];
 
 fn describe(name: &str) -> String {
@@ -21,6 +25,7 @@ pub fn preset(name: &str) -> Option<Scenario> {
         "classical" => Some(classical()),
         "feedback" => Some(feedback()),
         "near-optimal" => Some(near_optimal()),
+        "traction-aware" => Some(traction_aware()),
         _ => None,
     }
 }
@@ -38,7 +43,7 @@ fn open_loop_turn() -> Scenario {
             }),
             ..PursuerSpec::default()
         },
-        evader: EvaderSpec { speed: 0.0, policy: EvaderPolicyKind::Fixed, heading: 0.0 },
+        evader: EvaderSpec { speed: 0.0, policy: EvaderPolicyKind::Fixed, heading: 0.0, game: EvaderGame::Faced },
         game: GameSpec { time_limit: 6.0, ..GameSpec::default() },
         ..Scenario::default()
     }
@@ -51,7 +56,7 @@ fn classical() -> Scenario {
         name: "classical".into(),
         description: describe("classical"),
         pursuer: PursuerSpec { kind: PursuerKind::Classical, ..PursuerSpec::default() },
-        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0 },
+        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0, game: EvaderGame::Faced },
         ..Scenario::default()
     }
 }
@@ -67,7 +72,7 @@ fn feedback() -> Scenario {
         description: describe("feedback"),
         start: Start { speed: 2.0, ..Start::default() },
         pursuer: PursuerSpec { kind: PursuerKind::Feedback, ..PursuerSpec::default() },
-        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0 },
+        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0, game: EvaderGame::Faced },
         ..Scenario::default()
     }
 }
@@ -80,5 +85,17 @@ fn near_optimal() -> Scenario {
     s.name = "near-optimal".into();
     s.description = describe("near-optimal");
     s.pursuer.kind = PursuerKind::NearOptimal;
+    s
+}
+
+fn traction_aware() -> Scenario {
+    let mut s = near_optimal();
+    s.name = "traction-aware".into();
+    s.description = describe("traction-aware");
+    s.pursuer.guidance = GuidanceGame::Matched;
+    // The fast climb: the curve's entry on a 40 rad/s yaw-rate law with the yaw moment first at
+    // the torque bound and the model's peak slip angle fed forward, handing over at 90 %.
+    s.pursuer.near_optimal.entry_pole = Some(40.0);
+    s.pursuer.near_optimal.handover = 0.9;
     s
 }

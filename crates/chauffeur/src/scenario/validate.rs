@@ -91,7 +91,27 @@ impl Scenario {
                     "below game.pursuer_speed (the game needs w2 < w1)",
                 ));
             }
+            if self.pursuer.guidance == GuidanceGame::Matched
+                && !matches!(self.pursuer.kind, PursuerKind::Feedback | PursuerKind::NearOptimal)
+            {
+                return Err(err(
+                    "pursuer.guidance",
+                    "\"matched\"",
+                    "\"paper\" for this pursuer kind (\"matched\" needs a slipping pursuer: feedback or near-optimal)",
+                ));
+            }
+            if self.pursuer.guidance == GuidanceGame::Matched {
+                let r = self.matched_turn_radius();
+                if !(r.is_finite() && r > 0.0) {
+                    return Err(err(
+                        "pursuer.guidance",
+                        format!("\"matched\" (turning radius {r} m)"),
+                        "a model whose lateral peak and torque bound give a finite turning radius > 0",
+                    ));
+                }
+            }
             validate_solver(&self.game_params(), &self.solver)?;
+            validate_solver(&self.evader_game_params(), &self.solver)?;
             let st = &self.strategy;
             in_range("strategy.boundary_layer", st.boundary_layer, 0.0, 1.0, true, "a number in (0, 1]")?;
             in_range(
@@ -184,6 +204,9 @@ impl Scenario {
                 )?;
                 positive("pursuer.near_optimal.observer_filter", g.observer_filter)?;
                 positive("pursuer.near_optimal.force_time_constant", g.force_time_constant)?;
+                if let Some(p) = g.entry_pole {
+                    in_range("pursuer.near_optimal.entry_pole", p, 0.0, 200.0, true, "a number in (0, 200] rad/s")?;
+                }
                 in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.95, false, "a number in [0, 0.95]")
             }
             PursuerKind::OpenLoop => {
