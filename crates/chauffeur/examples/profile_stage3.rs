@@ -8,7 +8,9 @@ use chauffeur::scenario::preset;
 use std::time::Instant;
 
 fn main() {
-    let mut s = preset("near-optimal").unwrap();
+    // PRESET=traction-aware times the traction-aware pursuer the same way.
+    let name = std::env::var("PRESET").unwrap_or_else(|_| "near-optimal".into());
+    let mut s = preset(&name).unwrap();
     s.start.evader = [0.0, -6.0];
     s.game.time_limit = 10.0;
     s.numerics.plant_step = 1e-3;
@@ -20,7 +22,7 @@ fn main() {
     for _ in 0..n {
         run_scenario(&s, Some(value.clone()), &mut ()).unwrap();
     }
-    println!("near-optimal 10 s run: {:.2} ms", t0.elapsed().as_secs_f64() * 1e3 / n as f64);
+    println!("{name} 10 s run: {:.2} ms", t0.elapsed().as_secs_f64() * 1e3 / n as f64);
     let g = chauffeur::run::guidance(&s, value.clone());
     let t0 = Instant::now();
     let mut acc = 0.0;

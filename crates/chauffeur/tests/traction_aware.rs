@@ -1,0 +1,135 @@
+//! The traction-aware pursuer (issue 12): guidance from the game matched to the turn the
+//! controller believes it can make, and a fast climb to the traction peak.
+
+use chauffeur::run::{run_scenario, solve_game};
+use chauffeur::scenario::{EvaderGame, GuidanceGame, Scenario, preset};
+use chauffeur::sim::Segment;
+use chauffeur::study::{Games, Job};
+use chauffeur::trajectory::TrajectoryRow;
+
+/// The traction-aware preset on `mu` with a 201² game (the runs, not the game's accuracy, are
+/// under test; the game is solved for each surface, as the guidance depends on it).
+fn traction_aware(mu: f64) -> Scenario {
+    let mut s = preset("traction-aware").unwrap();
+    s.surface.mu = mu;
+    s.solver.nodes = 201;
+    s
+}
+
+fn run(s: &Scenario) -> (Option<f64>, Vec<TrajectoryRow>) {
+    let mut rows = Vec::new();
+    let r = run_scenario(s, Some(solve_game(s).unwrap()), &mut rows).unwrap();
+    (r.capture_time, rows)
+}
+
+/// The first curve's rows.
+fn first_curve(rows: &[TrajectoryRow]) -> &[TrajectoryRow] {
+    let a = rows.iter().position(|r| r.segment == Some(Segment::Curve)).expect("a curve");
+    let n = rows[a..].iter().position(|r| r.segment != Some(Segment::Curve)).unwrap_or(rows.len() - a);
+    &rows[a..a + n]
+}
+
+/// Time from the start of the first curve until |F3| is within 5 % of the plant's lateral peak, s.
+fn climb_time(s: &Scenario, rows: &[TrajectoryRow]) -> Option<f64> {
+    let peak = chauffeur::robot::SlipRobot::new(s.robot, s.surface).lateral_peak();
+    let c = first_curve(rows);
+    c.iter().find(|r| r.f3.unwrap().abs() >= 0.95 * peak).map(|r| r.t - c[0].t)
+}
+
+#[test]
+fn the_matched_radius_is_the_friction_limit_or_the_torque_limit_of_the_controllers_model() {
+    // μ = 0.3: the friction limit v²/(μ·g) (the whole weight on the drive wheels).
+    let s = traction_aware(0.3);
+    assert!((s.matched_turn_radius() - 4.0 / (0.3 * 9.81)).abs() < 1e-12);
+    assert_eq!(s.game_params().turn_radius, s.matched_turn_radius());
+    // The controller's belief, not the plant's μ, sets it.
+    let mut believing = s.clone();
+    let mut surface = s.surface;
+    surface.mu = 0.36;
+    believing.pursuer.model.surface = Some(surface);
+    assert!((believing.matched_turn_radius() - 4.0 / (0.36 * 9.81)).abs() < 1e-12);
+    // μ = 1: the yaw moment the torque bound can balance, F3 ≤ 2·τmax·b/(rw·d), binds first.
+    let s = traction_aware(1.0);
+    let p = s.robot;
+    let f = 2.0 * s.pursuer.torque_limit * p.half_track / (p.wheel_radius * p.axle_offset);
+    assert!(f < 1.0 * p.mass * p.gravity);
+    assert!((s.matched_turn_radius() - p.mass * 4.0 / f).abs() < 1e-12);
+    // The paper's guidance keeps the paper's game.
+    let mut paper = s;
+    paper.pursuer.guidance = GuidanceGame::Paper;
+    assert_eq!(paper.game_params().turn_radius, paper.game.turn_radius);
+}
+
+#[test]
+fn it_captures_sooner_than_the_papers_stage_3_within_the_torque_bound() {
+    for mu in [0.3, 0.7] {
+        let s = traction_aware(mu);
+        let (t, rows) = run(&s);
+        let mut stage3 = preset("near-optimal").unwrap();
+        stage3.surface.mu = mu;
+        stage3.solver.nodes = 201;
+        let (t3, _) = run(&stage3);
+        let (t, t3) = (t.expect("captures"), t3.expect("Stage 3 captures"));
+        assert!(t < t3, "μ = {mu}: {t} s against Stage 3's {t3} s");
+        let limit = s.pursuer.torque_limit;
+        assert!(rows.iter().all(|r| r.tau1.unwrap().abs() <= limit && r.tau2.unwrap().abs() <= limit));
+    }
+}
+
+#[test]
+fn the_climb_to_the_peak_is_faster_than_stage_3s_and_the_same_in_both_turn_directions() {
+    // Evader ahead-right and its mirror image: a right and a left first turn.
+    let mut right = traction_aware(0.3);
+    right.start.evader = [1.5, 3.0];
+    let mut left = right.clone();
+    left.start.evader = [-1.5, 3.0];
+    let game = solve_game(&right).unwrap();
+    let climb = |s: &Scenario| {
+        let mut rows = Vec::new();
+        run_scenario(s, Some(game.clone()), &mut rows).unwrap();
+        (climb_time(s, &rows), rows)
+    };
+    let ((tr, rows_r), (tl, rows_l)) = (climb(&right), climb(&left));
+    let (tr, tl) = (tr.expect("right turn reaches the peak"), tl.expect("left turn reaches the peak"));
+    // Mirror images: the same climb to the millisecond, and opposite turns.
+    assert!((tr - tl).abs() < 1.5e-3, "{tr} vs {tl}");
+    assert!(first_curve(&rows_r)[10].phidot * first_curve(&rows_l)[10].phidot < 0.0);
+    // Stage 3 from the same start, on its own guidance.
+    let mut stage3 = preset("near-optimal").unwrap();
+    stage3.start.evader = right.start.evader;
+    stage3.solver.nodes = 201;
+    let mut rows = Vec::new();
+    run_scenario(&stage3, Some(solve_game(&stage3).unwrap()), &mut rows).unwrap();
+    let t3 = climb_time(&stage3, &rows).expect("Stage 3 reaches the peak");
+    // Measured: 0.37 s against Stage 3's 1.1 s on μ = 0.3 from the paper's start (the issue's
+    // target, 0.3 s, is not met: the torque bound's yaw acceleration limits the entry).
+    assert!(tr < 0.5 * t3, "climb {tr} s against Stage 3's {t3} s");
+}
+
+#[test]
+fn with_the_models_mu_twenty_percent_off_it_still_captures() {
+    for factor in [0.8, 1.2] {
+        let mut s = traction_aware(0.3);
+        let mut surface = s.surface;
+        surface.mu = 0.3 * factor;
+        s.pursuer.model.surface = Some(surface);
+        let (t, _) = run(&s);
+        assert!(t.is_some(), "model μ × {factor}: not captured");
+    }
+}
+
+#[test]
+fn an_evader_of_the_papers_game_needs_a_second_solve_and_is_caught_too() {
+    let mut s = traction_aware(0.3);
+    s.evader.game = EvaderGame::Paper;
+    assert!(s.evader_needs_own_game());
+    let jobs = [Job { index: 0, values: Vec::new(), scenario: s.clone() }];
+    let mut games = Games::default();
+    assert_eq!(games.solve_missing(&jobs).unwrap(), 2, "the pursuer's matched game and the evader's");
+    let r = chauffeur::study::run_job(&jobs[0], &games);
+    assert!(r.captured, "{r:?}");
+    // Against the faced game's evader the capture time differs: the evaders play differently.
+    let faced = traction_aware(0.3);
+    let (t_faced, _) = run(&faced);
+    assert_ne!(r.capture_time, t_faced);
+}
