@@ -133,3 +133,29 @@ fn an_evader_of_the_papers_game_needs_a_second_solve_and_is_caught_too() {
     let (t_faced, _) = run(&faced);
     assert_ne!(r.capture_time, t_faced);
 }
+
+#[test]
+fn no_turn_is_reversed_inside_a_curve_segment_on_any_surface() {
+    use chauffeur::run::{ScenarioSimulation, build_simulation};
+    use chauffeur::sim::{SlipRecord, TURN};
+    for mu in [0.2, 0.3, 0.5, 0.7, 1.0] {
+        let s = traction_aware(mu);
+        let ScenarioSimulation::Slip(mut sim) = build_simulation(&s, None).unwrap() else { panic!("slip plant") };
+        let mut rows: Vec<chauffeur::sim::Sample<SlipRecord>> = Vec::new();
+        let r = sim.run(&mut rows);
+        assert!(r.capture_time().is_some(), "μ = {mu}");
+        // The commanded turn direction is constant over each contiguous curve segment.
+        let mut curves = 0;
+        for seg in rows.chunk_by(|a, b| a.segment == b.segment) {
+            if seg[0].segment != Some(Segment::Curve) {
+                continue;
+            }
+            curves += 1;
+            let first = seg[0].diagnostics.get(TURN).unwrap();
+            assert!(first != 0.0, "μ = {mu}: a curve without a direction at t = {}", seg[0].t);
+            let flip = seg.iter().find(|x| x.diagnostics.get(TURN) != Some(first));
+            assert!(flip.is_none(), "μ = {mu}: the turn reverses inside the curve at t = {}", flip.unwrap().t);
+        }
+        assert!(curves >= 1, "μ = {mu}");
+    }
+}

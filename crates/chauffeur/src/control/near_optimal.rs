@@ -86,7 +86,7 @@ use super::io_linearization::{Hold, OutputDynamics, WheelForceBias};
 use crate::frame::Point;
 use crate::guidance::{Advice, Guidance, GuidedPursuer, impl_pursuer_by_guidance};
 use crate::robot::{SlipRobot, Torques};
-use crate::sim::{Action, Diagnostics, F3_HAT, Measurement, Pursuer, Segment};
+use crate::sim::{Action, Diagnostics, F3_HAT, Measurement, Pursuer, Segment, TURN};
 use serde::{Deserialize, Serialize};
 
 /// Boundary layer of the speed loop's sign, m/s: `sgn(s)` is realised as `sat(s/φv)`, so the
@@ -438,7 +438,12 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
         };
         self.bias.record(m, tau, predicted);
         self.applied = tau;
-        Action { input: tau, segment: Some(segment), diagnostics: Diagnostics::default().with(F3_HAT, f3_hat) }
+        let turn = match (segment, advice.turn) {
+            (Segment::Curve, Some(t)) => t.sign(),
+            _ => 0.0,
+        };
+        let diagnostics = Diagnostics::default().with(F3_HAT, f3_hat).with(TURN, turn);
+        Action { input: tau, segment: Some(segment), diagnostics }
     }
 }
 

@@ -61,6 +61,9 @@ pub struct Diagnostics {
 /// The name of the lateral-traction observer's estimate `F̂3`, N.
 pub const F3_HAT: &str = "F3_hat";
 
+/// The name of a guided pursuer's turn direction on a curve: +1 left, −1 right, 0 straight.
+pub const TURN: &str = "turn";
+
 impl Diagnostics {
     /// How many values an action can carry.
     pub const CAPACITY: usize = 4;

@@ -7,7 +7,7 @@ pub mod plant;
 
 pub use engine::{
     Action, Control, Diagnostics, EvaderPolicy, F3_HAT, Integrator, Measurement, Outcome, Pair, Players, Pursuer,
-    Recorder, RunResult, Sample, Segment, Simulation, SimulationSettings, Vehicle, simulate,
+    Recorder, RunResult, Sample, Segment, Simulation, SimulationSettings, TURN, Vehicle, simulate,
 };
 pub use kinematic::{Unicycle, UnicycleRecord};
 pub use plant::{SlipPlant, SlipRecord};
