@@ -125,3 +125,19 @@ fn segment_switches_cause_no_torque_spike_or_loss_of_control() {
         assert!(yaw.windows(2).all(|w| (w[1] - w[0]).abs() < 0.02) && yaw.iter().all(|y| y.abs() < 2.5), "t = {}", b.t);
     }
 }
+
+#[test]
+fn with_the_axle_at_the_centre_of_mass_the_observer_gives_no_nan_and_the_pursuer_still_captures() {
+    // d = 0: F3 has no yaw moment, so the yaw rate carries no information about it; the
+    // observer's estimate stays 0 and the curves stay on Stage 2's law (no hand-over).
+    let mut s = chauffeur::scenario::preset("near-optimal").unwrap();
+    s.robot.axle_offset = 0.0;
+    let (r, rows) = common::run(&s);
+    assert!(rows.iter().all(|x| x.f3_hat.is_some_and(f64::is_finite)));
+    assert!(rows.iter().all(|x| x.f3_hat == Some(0.0)));
+    let mut stage2 = s.clone();
+    stage2.pursuer.kind = chauffeur::scenario::PursuerKind::Feedback;
+    let (r2, _) = common::run(&stage2);
+    // Without an estimate the near-optimal pursuer is Stage 2 on curves and on straights.
+    assert!((r.capture_time.unwrap() - r2.capture_time.unwrap()).abs() < 1e-9, "{r:?} {r2:?}");
+}

@@ -250,7 +250,10 @@ impl TractionObserver {
                 z + self.period * drive / (p.yaw_inertia * p.wheel_radius)
             }
         };
-        self.v = -self.gain * ((zeta - zeta_hat) / self.layer).clamp(-1.0, 1.0);
+        // With the axle centre at the centre of mass (d = 0) F3 has no yaw moment and cannot be
+        // observed from the yaw rate: the estimate stays 0 (the pursuer then keeps Stage 2's
+        // law on curves, as the hand-over never comes), rather than 0/0.
+        self.v = if self.layer > 0.0 { -self.gain * ((zeta - zeta_hat) / self.layer).clamp(-1.0, 1.0) } else { 0.0 };
         self.zeta_hat = Some(zeta_hat);
         self.estimate += self.filter_weight * (self.v - self.estimate);
         self.estimate

@@ -67,6 +67,7 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         check_robot("robot", &self.robot)?;
         check_surface("surface", &self.surface)?;
+        self.check_substep_budget()?;
         let s = &self.start;
         for (i, x) in s.pursuer.iter().enumerate() {
             finite(&format!("start.pursuer[{i}]"), *x)?;
@@ -175,6 +176,33 @@ impl Scenario {
         Ok(())
     }
 
+    /// The slip plant's stiffness is largest at standstill (the slips divide by `√(v² + ε²)`),
+    /// so the substeps a control period can need are known before the run: refuse a plant that
+    /// would need more than the engine's budget.
+    fn check_substep_budget(&self) -> Result<(), ScenarioError> {
+        use crate::sim::engine::{EXPONENTIAL_ACCURACY_BUDGET, MAX_SUBSTEPS_PER_PERIOD, STABILITY_BUDGET};
+        if self.pursuer.kind == PursuerKind::Classical {
+            return Ok(());
+        }
+        let model = crate::robot::SlipRobot::new(self.robot, self.surface);
+        let rest = crate::robot::RobotState::from_array(&[0.0; 8]);
+        let (lambda, budget) = match self.numerics.integrator {
+            crate::sim::Integrator::Rk4 => (model.stiffness_bound(&rest), STABILITY_BUDGET),
+            crate::sim::Integrator::Etdrk4 => (model.explicit_stiffness_bound(&rest), EXPONENTIAL_ACCURACY_BUDGET),
+        };
+        let needed = self.numerics.control_period * lambda / budget;
+        if needed.is_finite() && needed <= MAX_SUBSTEPS_PER_PERIOD as f64 {
+            return Ok(());
+        }
+        Err(err(
+            "numerics.control_period",
+            self.numerics.control_period,
+            &format!(
+                "a period the plant can be integrated over in at most {MAX_SUBSTEPS_PER_PERIOD} substeps: this robot and surface have a stiffness of {lambda:.3e} s⁻¹ at standstill (set by robot.mass, robot.wheel_inertia, robot.wheel_radius, robot.yaw_inertia and the Magic-Formula B, C, D), which needs {needed:.3e}; shorten the control period or change those values"
+            ),
+        ))
+    }
+
     fn validate_pursuer(&self) -> Result<(), ScenarioError> {
         match self.pursuer.kind {
             PursuerKind::Classical => Ok(()),
@@ -247,6 +275,34 @@ mod tests {
     fn presets_are_valid() {
         for (name, _) in PRESETS {
             preset(name).unwrap().validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn a_plant_too_stiff_for_the_substep_budget_is_refused_before_it_runs() {
+        // Each of these made the substep count of a control period astronomically large (a hang).
+        type Break = fn(&mut Scenario);
+        let breaks: [(&str, Break); 5] = [
+            ("robot.mass = 1e300", |s| s.robot.mass = 1e300),
+            ("robot.gravity = 1e300", |s| s.robot.gravity = 1e300),
+            ("robot.wheel_inertia = 1e-300", |s| s.robot.wheel_inertia = 1e-300),
+            ("robot.yaw_inertia = 1e-300", |s| s.robot.yaw_inertia = 1e-300),
+            ("surface.lateral.B = 1e300", |s| s.surface.lateral.b = 1e300),
+        ];
+        for (what, f) in breaks {
+            let mut s = preset("open-loop-turn").unwrap();
+            f(&mut s);
+            let e = s.validate().unwrap_err();
+            assert_eq!(e.key, "numerics.control_period", "{what}: {e}");
+            assert!(e.allowed.contains("substeps"), "{what}: {e}");
+        }
+        // Every preset passes, with both integrators.
+        for (name, _) in PRESETS {
+            let mut s = preset(name).unwrap();
+            s.validate().unwrap();
+            s.numerics.integrator = crate::sim::Integrator::Etdrk4;
+            s.numerics.plant_step = s.numerics.control_period;
+            s.validate().unwrap();
         }
     }
 

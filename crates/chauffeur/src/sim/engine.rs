@@ -417,7 +417,12 @@ impl<S> RunResult<S> {
 }
 
 /// RK4 step budget `h·λ ≤ ρ` for the stiff modes.
-const STABILITY_BUDGET: f64 = 2.0;
+pub const STABILITY_BUDGET: f64 = 2.0;
+
+/// The most plant substeps one control period may take. Scenario validation refuses a plant
+/// whose stiffness would ask for more ([`crate::scenario::Scenario::validate`]); the engine
+/// also clamps to it, so that no input can make a step run without end.
+pub const MAX_SUBSTEPS_PER_PERIOD: u64 = 100_000;
 
 /// ETDRK4 step budget `h·λe ≤ ρ` for what it treats explicitly (the body's traction modes and
 /// the wheel–body coupling, [`Vehicle::explicit_stiffness_bound`]). Stability would allow about 2;
@@ -425,7 +430,7 @@ const STABILITY_BUDGET: f64 = 2.0;
 /// and with one 1 ms step everywhere the capture time of Stage 3 was 0.7 ms off a fine RK4 run on
 /// μ = 0.3 but 14 ms on μ = 0.5 and 173 ms on μ = 1. With `ρ = 0.35`, μ = 0.3 keeps one step per
 /// millisecond down to 1.55 m/s, and higher μ takes 2–3 substeps.
-const EXPONENTIAL_ACCURACY_BUDGET: f64 = 0.35;
+pub const EXPONENTIAL_ACCURACY_BUDGET: f64 = 0.35;
 
 /// What comes from outside the library for one control period: a pursuer input, an evader
 /// heading, or both. A field left `None` is decided by the simulation's own player.
@@ -669,8 +674,11 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
             if exponential { vehicle.explicit_stiffness_bound(&sampled) } else { vehicle.stiffness_bound(&sampled) };
         let budget = if exponential { EXPONENTIAL_ACCURACY_BUDGET } else { STABILITY_BUDGET };
         let stiff_substeps = (dt * lambda / budget).ceil();
-        let n =
-            if stiff_substeps.is_finite() { self.base_substeps.max(stiff_substeps as u64) } else { self.base_substeps };
+        let n = if stiff_substeps.is_finite() {
+            self.base_substeps.max(stiff_substeps as u64).min(MAX_SUBSTEPS_PER_PERIOD)
+        } else {
+            self.base_substeps
+        };
         let h = dt / n as f64;
         let mut rhs = |_t: f64, y: &V::State| vehicle.derivative(y, &input);
         let mut state = sampled;
