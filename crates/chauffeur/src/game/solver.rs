@@ -140,7 +140,50 @@ pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError
         s.snapshot_interval,
         "a number in (0, t_max] s",
     )?;
+    let (updates, snapshot_bytes) = solve_cost(game, s);
+    // Blame what sets the cost: the grid, the snapshot interval when it is shorter than the
+    // scheme's step (then it sets the step), or the Courant number.
+    let step_from_courant = s.sl_courant * s.spacing() / game.pursuer_speed;
+    let (key, value) = if s.nodes > 1601 {
+        ("solver.nodes", s.nodes as f64)
+    } else if s.snapshot_interval < step_from_courant {
+        ("solver.snapshot_interval", s.snapshot_interval)
+    } else {
+        ("solver.sl_courant", s.sl_courant)
+    };
+    check(
+        updates <= MAX_CELL_UPDATES,
+        key,
+        value,
+        "settings whose solve stays within 2·10¹⁰ cell updates (about 30 min on 2 cores): fewer nodes, a larger sl_courant or a smaller t_max",
+    )?;
+    check(
+        snapshot_bytes <= MAX_SNAPSHOT_BYTES,
+        "solver.snapshot_interval",
+        s.snapshot_interval,
+        "an interval whose snapshots of the tube fit in 4 GiB: a longer interval, fewer nodes or a smaller t_max",
+    )?;
     Ok(())
+}
+
+/// The most cell updates (half-grid nodes × time steps) a solve may take.
+pub const MAX_CELL_UPDATES: f64 = 2e10;
+
+/// The most memory the tube's snapshots may take, bytes.
+pub const MAX_SNAPSHOT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// The worst-case cost of a solve, before it starts: cell updates (half-grid nodes × the steps
+/// up to `t_max`) and the bytes of the snapshots kept (`f32` each), as the solver computes its
+/// step.
+pub fn solve_cost(game: &GameParams, s: &SolverSettings) -> (f64, f64) {
+    let nx = s.nodes as f64;
+    let ny = ((s.nodes - 1) / 2 + 1) as f64;
+    let dt_target = s.sl_courant * s.spacing() / game.pursuer_speed;
+    let per_snapshot = (s.snapshot_interval / dt_target).ceil().max(1.0);
+    let dt = s.snapshot_interval / per_snapshot;
+    let steps = (s.t_max / dt).ceil();
+    let snapshots = (steps / per_snapshot).ceil() + 2.0;
+    (steps * nx * ny, snapshots * nx * ny * 4.0)
 }
 
 pub use super::grid::HalfGrid;
@@ -480,6 +523,27 @@ impl ValueFunction {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn solves_beyond_their_budget_are_refused_before_they_start() {
+        let game = GameParams::default();
+        let base = SolverSettings::default();
+        for (s, key) in [
+            (SolverSettings { sl_courant: 1e-300, ..base }, "solver.sl_courant"),
+            (SolverSettings { snapshot_interval: 1e-300, ..base }, "solver.snapshot_interval"),
+            (SolverSettings { nodes: 4001, ..base }, "solver.nodes"),
+            (SolverSettings { snapshot_interval: 0.0125, nodes: 1601, ..base }, "solver.snapshot_interval"),
+        ] {
+            let e = ValueFunction::solve(&game, &s).unwrap_err();
+            assert_eq!(e.key, key, "{s:?}: {e}");
+        }
+        // The presets are well inside: the fine grid needs 1.0·10⁹ updates and 1.0 GB at most.
+        for a in [Accuracy::Coarse, Accuracy::Standard, Accuracy::Fine] {
+            validate(&game, &SolverSettings::preset(a)).unwrap();
+        }
+        let (updates, bytes) = solve_cost(&game, &SolverSettings::preset(Accuracy::Fine));
+        assert!(updates < 1.1e9 && bytes < 1.1e9, "{updates} {bytes}");
+    }
 
     #[test]
     fn the_patch_gradient_equals_the_four_point_one() {
