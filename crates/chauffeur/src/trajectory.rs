@@ -158,12 +158,18 @@ where
 
 /// A trajectory as columns: one `Vec<f64>` per numeric field of [`TrajectoryRow`] (`NaN` where
 /// a row has `None`), and the segments. For numpy, dataframes and plotting.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Columns {
     /// The numeric columns, in [`HEADER`] order (without `segment`): name and values.
     pub numeric: Vec<(&'static str, Vec<f64>)>,
     /// The segment of each row.
     pub segment: Vec<Option<Segment>>,
+}
+
+impl Default for Columns {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl Columns {
@@ -199,9 +205,6 @@ impl Columns {
 
 impl RowRecorder for Columns {
     fn record(&mut self, r: &TrajectoryRow) {
-        if self.numeric.is_empty() {
-            *self = Self::new();
-        }
         let nan = |x: Option<f64>| x.unwrap_or(f64::NAN);
         let values = [
             r.t,
@@ -240,15 +243,15 @@ mod tests {
 
     #[test]
     fn the_header_is_the_rows_serialized_field_names_in_order() {
-        // serde_json keeps field order: the row's serialized names are the header (and
-        // `curvature`, not a column, is skipped).
-        let v = serde_json::to_value(TrajectoryRow::default()).unwrap();
-        let names: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-        let mut sorted_header = HEADER.to_vec();
-        let mut sorted_names = names.clone();
-        sorted_header.sort_unstable();
-        sorted_names.sort_unstable();
-        assert_eq!(sorted_names, sorted_header);
+        // serde_json writes a struct's fields in declaration order (only its `Value` map sorts
+        // them): read the names back off the text. `curvature`, not a column, is skipped.
+        let text = serde_json::to_string(&TrajectoryRow::default()).unwrap();
+        let names: Vec<&str> = text
+            .trim_matches(|c| c == '{' || c == '}')
+            .split(',')
+            .map(|kv| kv.split(':').next().unwrap().trim_matches('"'))
+            .collect();
+        assert_eq!(names, HEADER);
         assert_eq!(Columns::new().numeric.iter().map(|c| c.0).collect::<Vec<_>>(), &HEADER[..22]);
     }
 }

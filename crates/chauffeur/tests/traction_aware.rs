@@ -101,8 +101,9 @@ fn the_climb_to_the_peak_is_faster_than_stage_3s_and_the_same_in_both_turn_direc
     let mut rows = Vec::new();
     run_scenario(&stage3, Some(solve_game(&stage3).unwrap()), &mut rows).unwrap();
     let t3 = climb_time(&stage3, &rows).expect("Stage 3 reaches the peak");
-    // Measured: 0.37 s against Stage 3's 1.1 s on μ = 0.3 from the paper's start (the issue's
-    // target, 0.3 s, is not met: the torque bound's yaw acceleration limits the entry).
+    // From the paper's start on μ = 0.3 the climb takes 0.37 s against Stage 3's 1.1 s (the
+    // issue's target, 0.3 s, is not met: the torque bound's yaw acceleration limits the entry);
+    // this start (ahead-right) asks for at least a halving.
     assert!(tr < 0.5 * t3, "climb {tr} s against Stage 3's {t3} s");
 }
 
