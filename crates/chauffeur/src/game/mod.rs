@@ -33,6 +33,7 @@ pub mod grid;
 pub mod kind;
 pub mod solver;
 pub mod strategy;
+pub mod traction;
 
 use crate::frame::{Point, Pose, to_body};
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,918 @@
+//! The pursuit game under the robot's own limits: speed (and yaw rate) as states, the turn
+//! bounded by traction instead of a fixed radius (issue 13; the paper, Section II, calls this game
+//! "extremely hard, if not impossible" and plays the classical one instead).
+//!
+//! # The games
+//!
+//! Reduced coordinates as in the classical game ([`super`]: the evader at `z = (x, y)` in the
+//! pursuer's body frame, `x` along the heading, `y` to the left), plus the pursuer's speed `v`
+//! and, in variant B, its yaw rate `ω` (counter-clockwise positive, [`crate::frame`]):
+//!
+//! ```text
+//! ẋ = −v + ω·y + w2·cos ψ,   ẏ = −ω·x + w2·sin ψ,   v̇ = a_t,   (B:) ω̇ = α.
+//! ```
+//!
+//! * **Variant A** ([`Variant::InstantTurn`], states `x, y, v`): the yaw rate is chosen
+//!   instantly; the controls `(a_t, ω)` lie in the friction ellipse `a_t² + (v·ω)² ≤ a_max²`
+//!   with `|a_t| ≤ a_τ = 2·F_w/M` (the wheel-force bound `F_w`, [`TractionLimits::wheel_force`])
+//!   and `|ω| ≤ ω_max`; `v_min ≤ v ≤ v_max`.
+//! * **Variant B** ([`Variant::WheelForces`], states `x, y, v, ω`): the two wheel forces are the
+//!   controls, `|F_i| ≤ F_w`, `a_t = (F1 + F2)/M`, `α = b·(F1 − F2)/I` (wheel 1 right, so
+//!   `F1 > F2` turns left); the friction ellipse bounds the tangential acceleration given the
+//!   lateral one, `|a_t| ≤ √(a_max² − (v·ω)²)`, and the lateral acceleration is a state
+//!   constraint `|v·ω| ≤ a_max`, `|ω| ≤ ω_max`; `v_min ≤ v ≤ v_max` (`v_min = 0` by default).
+//!
+//! The evader has simple motion at `w2`; capture when `|z| ≤ l`. `T*(state)` is the least time
+//! the pursuer can force capture in against any evasion.
+//!
+//! # Assumptions, and where they are optimistic
+//!
+//! * No slip-angle dynamics: the lateral force is there the moment it is needed, up to the peak
+//!   (the real robot needs the seeking's climb, about 0.3 s, issue 12). Optimistic.
+//! * The moment `F3·d` of the lateral force about the centre of mass is neglected (variant B's
+//!   `α` comes from the wheel forces only). With `d = 4.7 cm` and `F3` at the peak (50 N on
+//!   μ = 0.3) that moment (2.4 N·m) is comparable to the wheels' (6.3 N·m), and it opposes the
+//!   turn's onset: optimistic.
+//! * The friction ellipse couples the two directions; the paper's tyre (eq. 6) does not, and so
+//!   lets each wheel exceed `μ·F_z` by up to 13 % in a turn (issue 13): on the friction side the
+//!   game is *pessimistic* against the paper's plant.
+//! * Variant B holds `|v·ω| ≤ a_max` by clamping `ω` at the end of each step (the pursuer can
+//!   always shed yaw rate fast enough, `α` reaching 10 rad/s² with the paper's robot).
+//! * `ω_max` bounds the grid in variant B; by default it is the traction limit's turn rate at
+//!   0.3 m/s (`a_max/0.3`), which no optimal play from the paper's start comes near.
+//!
+//! # Scheme
+//!
+//! The classical solver's semi-Lagrangian tube ([`super::solver`]) on a tensor grid: the half
+//! plane of [`super::grid::HalfGrid`] (mirror symmetry `T(x, −y, v, ω) = T(x, y, v, −ω)`) times
+//! uniform speed nodes (times uniform yaw-rate nodes in B), multilinear interpolation.
+//! `φⁿ⁺¹ = min(φⁿ, min_u max_{|e|≤1} φⁿ(F_u(state) + h·w2·e))` where `F_u` is the state after the
+//! pursuer holds control `u` for `h` (its displacement by Simpson's rule on the arc with the
+//! speed and yaw rate varying linearly, `O(h⁵)`), and the evader's maximum is taken along the
+//! interpolant's gradient as in the classical scheme. The pursuer's minimum over its control set
+//! is not at corners in variant A: the Hamiltonian is linear in `(a_t, ω)`, so its minimum lies
+//! on the boundary of the convex set, sampled at [`TractionSettings::turn_samples`] angles plus
+//! the exact corners where the ellipse meets `|a_t| = a_τ`. In variant B the set is a polygon in
+//! `(F1 + F2, F1 − F2)` and its vertices (and the origin) are the controls. Speeds beyond
+//! `[v_min, v_max]` are excluded by clamping `a_t` within the step.
+//!
+//! Feedback for both players ([`TractionValue::play`]) comes from the arrival time `T` itself:
+//! the evader climbs its gradient, the pursuer takes the control whose one-step image, after the
+//! evader's best reply, has the least `T`.
+
+use super::grid::HalfGrid;
+use super::solver::{RichardsonEstimate, richardson};
+use crate::scenario::Scenario;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Which game under the traction limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Variant {
+    /// Variant A: states `(x, y, v)`, the yaw rate chosen instantly within the friction ellipse.
+    InstantTurn,
+    /// Variant B: states `(x, y, v, ω)`, the wheel forces as controls.
+    WheelForces,
+}
+
+impl Variant {
+    /// The name on the command line and in files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variant::InstantTurn => "instant-turn",
+            Variant::WheelForces => "wheel-forces",
+        }
+    }
+}
+
+/// The physical limits of the game (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TractionLimits {
+    /// Top speed `v_max`, m/s (the classical game's pursuer speed, to compare at the same top
+    /// speed).
+    pub top_speed: f64,
+    /// Least speed `v_min`, m/s, in `[0, v_max)`.
+    pub min_speed: f64,
+    /// Evader's speed `w2`, m/s, in `[0, v_max)`.
+    pub evader_speed: f64,
+    /// Capture radius `l`, m.
+    pub capture_radius: f64,
+    /// Peak traction per unit mass `a_max`, m/s²: the friction ellipse's radius.
+    pub traction_accel: f64,
+    /// Bound on each wheel's tractive force `F_w`, N (the torque bound over the wheel radius, and
+    /// at most the wheel's longitudinal peak). `0` leaves the speed constant.
+    pub wheel_force: f64,
+    /// Largest yaw rate `ω_max`, rad/s (bounds variant B's grid).
+    pub max_yaw_rate: f64,
+    /// Mass `M`, kg.
+    pub mass: f64,
+    /// Yaw moment of inertia `I`, kg·m².
+    pub yaw_inertia: f64,
+    /// Half-track `b`, m.
+    pub half_track: f64,
+}
+
+/// The speed below which the default `ω_max` is the traction limit's turn rate, m/s.
+pub const YAW_RATE_BOUND_SPEED: f64 = 0.3;
+
+impl TractionLimits {
+    /// The limits a scenario's pursuer believes in: its controller's model of the robot and the
+    /// surface (`a_max = μ·(F_z,1 + F_z,2)/M`, the lateral peak per unit mass), its torque bound
+    /// (`F_w = min(τ_max/r, μ·F_z)`), the game's speeds and capture radius. `v_min` is variant A's
+    /// 0.3 m/s or variant B's 0.
+    pub fn from_scenario(s: &Scenario, variant: Variant) -> Self {
+        let model = s.controller_model();
+        let p = &model.params;
+        let traction_accel = model.lateral_peak() / p.mass;
+        Self {
+            top_speed: s.game.pursuer_speed,
+            min_speed: match variant {
+                Variant::InstantTurn => YAW_RATE_BOUND_SPEED,
+                Variant::WheelForces => 0.0,
+            },
+            evader_speed: s.evader.speed,
+            capture_radius: s.game.capture_radius,
+            traction_accel,
+            wheel_force: (s.pursuer.torque_limit / p.wheel_radius).min(model.wheel_peak()),
+            max_yaw_rate: traction_accel / YAW_RATE_BOUND_SPEED,
+            mass: p.mass,
+            yaw_inertia: p.yaw_inertia,
+            half_track: p.half_track,
+        }
+    }
+
+    /// Bound on the tangential acceleration from the wheel forces, `a_τ = 2·F_w/M`, m/s².
+    pub fn tangential_accel(&self) -> f64 {
+        2.0 * self.wheel_force / self.mass
+    }
+
+    /// Bound on the yaw acceleration, `2·b·F_w/I`, rad/s².
+    pub fn yaw_accel(&self) -> f64 {
+        2.0 * self.half_track * self.wheel_force / self.yaw_inertia
+    }
+
+    /// The turning radius the traction allows at top speed, `v_max²/a_max`, m: the radius of
+    /// the classical game this one reduces to at constant top speed.
+    pub fn top_speed_turn_radius(&self) -> f64 {
+        self.top_speed * self.top_speed / self.traction_accel
+    }
+}
+
+/// Numerical settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TractionSettings {
+    /// Half-width of the plane `[−L, L]²`, m.
+    pub extent: f64,
+    /// Nodes a side of the plane (odd).
+    pub nodes: usize,
+    /// Speed nodes over `[v_min, v_max]` (≥ 2).
+    pub speed_nodes: usize,
+    /// Yaw-rate nodes over `[−ω_max, ω_max]` (odd; variant B only, 1 in variant A).
+    pub yaw_nodes: usize,
+    /// Samples of the control set's curved boundary in variant A (even: `turn_samples/2 − 1` on
+    /// each turning side between the corners, the full turn at constant speed among them), beside
+    /// the set's four corners and two straight runs.
+    pub turn_samples: usize,
+    /// Courant number `v_max·h/Δx` of the step `h`.
+    pub sl_courant: f64,
+    /// Largest capture time computed, s.
+    pub t_max: f64,
+}
+
+/// Accuracy presets (plane of ±6 m).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TractionAccuracy {
+    /// Quick looks.
+    Coarse,
+    /// The default.
+    Standard,
+    /// Reference values.
+    Fine,
+}
+
+impl TractionSettings {
+    /// The settings of a preset for a variant.
+    pub fn preset(variant: Variant, a: TractionAccuracy) -> Self {
+        let level = match a {
+            TractionAccuracy::Coarse => 0,
+            TractionAccuracy::Standard => 1,
+            TractionAccuracy::Fine => 2,
+        };
+        let (nodes, speed_nodes, yaw_nodes) = match variant {
+            Variant::InstantTurn => ([101, 201, 401][level], [9, 17, 33][level], 1),
+            Variant::WheelForces => ([61, 121, 241][level], [5, 9, 17][level], [9, 17, 33][level]),
+        };
+        Self { extent: 6.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant: 1.0, t_max: 20.0 }
+    }
+
+    /// Plane spacing, m.
+    pub fn spacing(&self) -> f64 {
+        2.0 * self.extent / (self.nodes - 1) as f64
+    }
+
+    /// The settings with every axis coarsened by `2^k` (nodes `(n − 1)/2^k + 1`).
+    pub fn coarsened(&self, k: u32) -> Self {
+        let c = |n: usize| (n - 1) / (1 << k) + 1;
+        Self { nodes: c(self.nodes), speed_nodes: c(self.speed_nodes), yaw_nodes: c(self.yaw_nodes), ..*self }
+    }
+}
+
+/// A problem with the game's inputs: the key, the value and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
+pub struct TractionError {
+    /// Dotted key.
+    pub key: &'static str,
+    /// The value.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: &'static str,
+}
+
+fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Result<(), TractionError> {
+    if ok { Ok(()) } else { Err(TractionError { key, value: value.to_string(), allowed }) }
+}
+
+/// The most node updates (nodes × controls × steps) a solve may take (about 30 min on 2 cores).
+pub const MAX_NODE_UPDATES: f64 = 2e10;
+
+/// The most nodes a grid may have (three `f64` fields of them are held).
+pub const MAX_NODES: f64 = 1.5e8;
+
+/// Validates limits and settings for a variant.
+pub fn validate(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> Result<(), TractionError> {
+    let pos = |x: f64| x.is_finite() && x > 0.0;
+    check(pos(g.top_speed), "traction.top_speed", g.top_speed, "a finite number > 0 m/s")?;
+    check(
+        g.min_speed.is_finite() && g.min_speed >= 0.0 && g.min_speed < g.top_speed,
+        "traction.min_speed",
+        g.min_speed,
+        "a number in [0, top_speed) m/s",
+    )?;
+    check(
+        g.evader_speed.is_finite() && g.evader_speed >= 0.0 && g.evader_speed < g.top_speed,
+        "traction.evader_speed",
+        g.evader_speed,
+        "a number in [0, top_speed) m/s",
+    )?;
+    check(pos(g.capture_radius), "traction.capture_radius", g.capture_radius, "a finite number > 0 m")?;
+    check(pos(g.traction_accel), "traction.traction_accel", g.traction_accel, "a finite number > 0 m/s²")?;
+    check(
+        g.wheel_force.is_finite() && g.wheel_force >= 0.0,
+        "traction.wheel_force",
+        g.wheel_force,
+        "a finite number ≥ 0 N",
+    )?;
+    check(pos(g.max_yaw_rate), "traction.max_yaw_rate", g.max_yaw_rate, "a finite number > 0 rad/s")?;
+    check(pos(g.mass), "traction.mass", g.mass, "a finite number > 0 kg")?;
+    check(pos(g.yaw_inertia), "traction.yaw_inertia", g.yaw_inertia, "a finite number > 0 kg·m²")?;
+    check(pos(g.half_track), "traction.half_track", g.half_track, "a finite number > 0 m")?;
+    check(
+        pos(s.extent) && s.extent > g.capture_radius && s.extent <= 1e4,
+        "solver.extent",
+        s.extent,
+        "a number in (capture_radius, 10000] m",
+    )?;
+    check(
+        s.nodes % 2 == 1 && (11..=4001).contains(&s.nodes),
+        "solver.nodes",
+        s.nodes as f64,
+        "an odd whole number in [11, 4001]",
+    )?;
+    check((2..=1001).contains(&s.speed_nodes), "solver.speed_nodes", s.speed_nodes as f64, "a whole number in [2, 1001]")?;
+    match variant {
+        Variant::InstantTurn => check(s.yaw_nodes == 1, "solver.yaw_nodes", s.yaw_nodes as f64, "1 in variant A")?,
+        Variant::WheelForces => check(
+            s.yaw_nodes % 2 == 1 && (3..=1001).contains(&s.yaw_nodes),
+            "solver.yaw_nodes",
+            s.yaw_nodes as f64,
+            "an odd whole number in [3, 1001]",
+        )?,
+    }
+    check(
+        s.turn_samples % 4 == 0 && (4..=124).contains(&s.turn_samples),
+        "solver.turn_samples",
+        s.turn_samples as f64,
+        "a multiple of 4 in [4, 124]",
+    )?;
+    check(pos(s.sl_courant) && s.sl_courant <= 100.0, "solver.sl_courant", s.sl_courant, "a number in (0, 100]")?;
+    check(pos(s.t_max) && s.t_max <= 1e4, "solver.t_max", s.t_max, "a number in (0, 10000] s")?;
+    let (nodes, updates) = solve_cost(variant, g, s);
+    check(
+        nodes <= MAX_NODES,
+        "solver.nodes",
+        s.nodes as f64,
+        "a grid of at most 1.5·10⁸ nodes (plane × speeds × yaw rates): fewer nodes",
+    )?;
+    check(
+        updates <= MAX_NODE_UPDATES,
+        "solver.sl_courant",
+        s.sl_courant,
+        "settings whose solve stays within 2·10¹⁰ node updates (about 30 min on 2 cores): fewer nodes, a larger sl_courant or a smaller t_max",
+    )?;
+    Ok(())
+}
+
+/// The size of a solve: grid nodes and node updates (nodes × controls × steps) at most.
+pub fn solve_cost(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> (f64, f64) {
+    let plane = (s.nodes as f64) * ((s.nodes - 1) / 2 + 1) as f64;
+    let nodes = plane * s.speed_nodes as f64 * s.yaw_nodes as f64;
+    let controls = match variant {
+        Variant::InstantTurn => 2.0 * s.turn_samples as f64 + 4.0,
+        Variant::WheelForces => 7.0,
+    };
+    let h = s.sl_courant * s.spacing() / g.top_speed;
+    (nodes, nodes * controls * (s.t_max / h).ceil())
+}
+
+/// The tensor grid: the half plane, speeds, yaw rates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TractionGrid {
+    /// The half plane.
+    pub plane: HalfGrid,
+    /// Speed nodes.
+    pub nv: usize,
+    /// Lowest speed, m/s.
+    pub v_min: f64,
+    /// Speed spacing, m/s.
+    pub dv: f64,
+    /// Yaw-rate nodes (1 in variant A).
+    pub nw: usize,
+    /// Largest yaw rate, rad/s.
+    pub w_max: f64,
+    /// Yaw-rate spacing, rad/s (0 in variant A).
+    pub dw: f64,
+    inv_dx: f64,
+    inv_dv: f64,
+}
+
+/// Where `u` falls on a uniform axis of `n ≥ 2` nodes from `lo` spaced `du`: the lower node and
+/// the offset in `[0, 1]`, clamped to the axis.
+#[inline(always)]
+fn axis(u: f64, lo: f64, du: f64, n: usize) -> (usize, f64) {
+    let f = ((u - lo) / du).clamp(0.0, (n - 1) as f64);
+    let i = (f as usize).min(n - 2);
+    (i, f - i as f64)
+}
+
+impl TractionGrid {
+    fn new(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> Self {
+        let nx = s.nodes;
+        let plane = HalfGrid { nx, ny: (nx - 1) / 2 + 1, dx: s.spacing(), extent: s.extent };
+        let nv = s.speed_nodes;
+        let dv = (g.top_speed - g.min_speed) / (nv - 1) as f64;
+        let (nw, dw) = match variant {
+            Variant::InstantTurn => (1, 0.0),
+            Variant::WheelForces => (s.yaw_nodes, 2.0 * g.max_yaw_rate / (s.yaw_nodes - 1) as f64),
+        };
+        Self { plane, nv, v_min: g.min_speed, dv, nw, w_max: g.max_yaw_rate, dw, inv_dx: 1.0 / plane.dx, inv_dv: 1.0 / dv }
+    }
+
+    /// Nodes of one speed–yaw-rate slab (the half plane).
+    pub fn slab(&self) -> usize {
+        self.plane.nx * self.plane.ny
+    }
+
+    /// Speed of node `m`, m/s.
+    pub fn v(&self, m: usize) -> f64 {
+        self.v_min + m as f64 * self.dv
+    }
+
+    /// Yaw rate of node `l`, rad/s (0 in variant A).
+    pub fn w(&self, l: usize) -> f64 {
+        if self.nw == 1 { 0.0 } else { -self.w_max + l as f64 * self.dw }
+    }
+
+    /// Total nodes.
+    pub fn len(&self) -> usize {
+        self.slab() * self.nv * self.nw
+    }
+
+    /// Whether the grid is empty (never: validation requires nodes).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The multilinear stencil at a state: the lower-left plane node in each of the (up to
+    /// four) speed–yaw-rate slabs around it, their weights, the plane offsets `(a, b)` and the
+    /// sign of `∂/∂y` (−1 where the point is mirrored from `y < 0`); the number of slabs used
+    /// (2 in variant A). Clamped to the grid like [`HalfGrid`]'s cells, with the spacings'
+    /// inverses (no division in the solver's inner loop).
+    #[inline(always)]
+    fn stencil(&self, z: [f64; 2], v: f64, w: f64) -> ([usize; 4], [f64; 4], [f64; 2], f64, usize) {
+        let mirror = z[1] < 0.0;
+        let p = &self.plane;
+        let fx = ((z[0] + p.extent) * self.inv_dx).clamp(0.0, (p.nx - 1) as f64);
+        let fy = (z[1].abs() * self.inv_dx).clamp(0.0, (p.ny - 1) as f64);
+        let (i, j) = ((fx as usize).min(p.nx - 2), (fy as usize).min(p.ny - 2));
+        let k = j * p.nx + i;
+        let (a, b) = (fx - i as f64, fy - j as f64);
+        let slab = self.slab();
+        let fv = ((v - self.v_min) * self.inv_dv).clamp(0.0, (self.nv - 1) as f64);
+        let m = (fv as usize).min(self.nv - 2);
+        let c = fv - m as f64;
+        let base = |l: usize, m: usize| (l * self.nv + m) * slab + k;
+        if self.nw == 1 {
+            return ([base(0, m), base(0, m + 1), 0, 0], [1.0 - c, c, 0.0, 0.0], [a, b], if mirror { -1.0 } else { 1.0 }, 2);
+        }
+        let (l, d) = axis(if mirror { -w } else { w }, -self.w_max, self.dw, self.nw);
+        (
+            [base(l, m), base(l, m + 1), base(l + 1, m), base(l + 1, m + 1)],
+            [(1.0 - c) * (1.0 - d), c * (1.0 - d), (1.0 - c) * d, c * d],
+            [a, b],
+            if mirror { -1.0 } else { 1.0 },
+            4,
+        )
+    }
+
+    /// Value and plane gradient of the multilinear interpolant of `f` at a state.
+    #[inline(always)]
+    fn interp(&self, f: &[f64], z: [f64; 2], v: f64, w: f64) -> (f64, [f64; 2]) {
+        let (bases, weights, [a, b], mirror, used) = self.stencil(z, v, w);
+        let nx = self.plane.nx;
+        let (mut val, mut gx, mut gy) = (0.0, 0.0, 0.0);
+        for (&k, &wt) in bases[..used].iter().zip(&weights[..used]) {
+            let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
+            val += wt * ((1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11));
+            gx += wt * ((1.0 - b) * (f10 - f00) + b * (f11 - f01));
+            gy += wt * ((1.0 - a) * (f01 - f00) + a * (f11 - f10));
+        }
+        (val, [gx * self.inv_dx, gy * self.inv_dx * mirror])
+    }
+}
+
+/// One control held over a step, and what it does: the pursuer's displacement `(px, py)` and
+/// rotation `θ` (as cos, sin) in its frame at the step's start, and the speed and yaw rate at the
+/// end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Motion {
+    px: f64,
+    py: f64,
+    c: f64,
+    s: f64,
+    v1: f64,
+    w1: f64,
+    /// The control: tangential acceleration, m/s².
+    accel: f64,
+    /// The control: yaw rate (A) or yaw acceleration (B).
+    turn: f64,
+}
+
+/// The pursuer's motion over `h` from speed `v` and yaw rate `w` with tangential acceleration
+/// `a` and yaw acceleration `alpha` (both constant): the exact arc when both are 0, else
+/// Simpson's rule (`O(h⁵)`).
+fn motion(h: f64, v: f64, w: f64, a: f64, alpha: f64) -> (f64, f64, f64) {
+    if a == 0.0 && alpha == 0.0 && w != 0.0 {
+        // Constant speed and yaw rate: the exact arc (the classical game's motion).
+        let th = w * h;
+        let rho = v / w;
+        return (rho * th.sin(), rho * (1.0 - th.cos()), th);
+    }
+    let f = |t: f64| {
+        let th = w * t + 0.5 * alpha * t * t;
+        let (s, c) = th.sin_cos();
+        let sp = v + a * t;
+        (sp * c, sp * s)
+    };
+    let (f0, fm, f1) = (f(0.0), f(0.5 * h), f(h));
+    let px = h / 6.0 * (f0.0 + 4.0 * fm.0 + f1.0);
+    let py = h / 6.0 * (f0.1 + 4.0 * fm.1 + f1.1);
+    (px, py, w * h + 0.5 * alpha * h * h)
+}
+
+/// The motions of the controls available at speed `v` and yaw rate `w` over a step `h`.
+fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v: f64, w: f64) -> Vec<Motion> {
+    let am = g.traction_accel;
+    // Acceleration that keeps the speed within [v_min, v_max] over the step.
+    let clamp_a = |a: f64| a.clamp((g.min_speed - v) / h, (g.top_speed - v) / h);
+    let mut out: Vec<Motion> = Vec::new();
+    let mut push = |a: f64, alpha: f64, w0: f64, turn: f64| {
+        let a = clamp_a(a);
+        let (px, py, th) = motion(h, v, w0, a, alpha);
+        let v1 = (v + a * h).clamp(g.min_speed, g.top_speed);
+        let w1 = match variant {
+            Variant::InstantTurn => 0.0,
+            Variant::WheelForces => {
+                let lat = if v1 > 0.0 { am / v1 } else { f64::INFINITY };
+                let bound = lat.min(g.max_yaw_rate);
+                (w0 + alpha * h).clamp(-bound, bound)
+            }
+        };
+        let (sn, cs) = th.sin_cos();
+        let m = Motion { px, py, c: cs, s: sn, v1, w1, accel: a, turn };
+        if !out.iter().any(|o| o.px == m.px && o.py == m.py && o.c == m.c && o.v1 == m.v1 && o.w1 == m.w1) {
+            out.push(m);
+        }
+    };
+    match variant {
+        Variant::InstantTurn => {
+            // The set {a_t² + (v·ω)² ≤ a_max², |a_t| ≤ a_τ, |ω| ≤ ω_max}: its vertices (the
+            // straight runs at ±a_τ, the corners where the ellipse meets |a_t| = a_τ) and
+            // `turn_samples/2 − 1` points on each curved arc between the corners, which include
+            // the full turns at constant speed (the classical game's controls).
+            // Near the speed bounds the step's own bound on a_t (it may not carry the speed out
+            // of [v_min, v_max]) cuts the set instead of a_τ, and the ellipse then allows more
+            // turn: the corners are taken at the tighter of the two.
+            let at = g.tangential_accel().min(am);
+            let a_hi = at.min((g.top_speed - v) / h).max(0.0);
+            let a_lo = (-at).max((g.min_speed - v) / h).min(0.0);
+            let vv = v.max(1e-9);
+            let wcap = |w: f64| w.clamp(-g.max_yaw_rate, g.max_yaw_rate);
+            // The corners' angles on the ellipse, a_t = a_max·cos θ.
+            let (th_hi, th_lo) = ((a_hi / am).clamp(-1.0, 1.0).acos(), (a_lo / am).clamp(-1.0, 1.0).acos());
+            let per_arc = s.turn_samples / 2 - 1;
+            push(a_hi, 0.0, 0.0, 0.0);
+            push(a_lo, 0.0, 0.0, 0.0);
+            for side in [1.0, -1.0] {
+                for k in 0..=per_arc + 1 {
+                    // k = 0 and k = per_arc + 1 are the corners, then samples evenly in the angle;
+                    // the middle one is the full turn at constant speed when a_hi = −a_lo.
+                    let th = th_hi + (th_lo - th_hi) * k as f64 / (per_arc + 1) as f64;
+                    let (sn, cs) = if (th - std::f64::consts::FRAC_PI_2).abs() < 1e-12 { (1.0, 0.0) } else { th.sin_cos() };
+                    let w = wcap(side * am * sn / vv);
+                    push((am * cs).clamp(a_lo, a_hi), 0.0, w, w);
+                }
+                // The full turn at constant speed, always among the controls.
+                let w = wcap(side * am / vv);
+                push(0.0, 0.0, w, w);
+            }
+            // The flat faces a_t = a_hi and a_t = a_lo (at top speed a_hi = 0: the partial turns
+            // of a tail chase): samples evenly in ω between the corners. The Hamiltonian is
+            // linear, but a singular arc (the bearing of the evader held) needs a turn between
+            // the extremes, and a control held over a step can only approximate it from nearby
+            // samples.
+            for a in [a_hi, a_lo] {
+                let wc = wcap((am * am - a * a).max(0.0).sqrt() / vv);
+                for k in 1..s.turn_samples / 2 {
+                    let w = wc * (2.0 * k as f64 / (s.turn_samples / 2) as f64 - 1.0);
+                    push(a, 0.0, w, w);
+                }
+            }
+        }
+        Variant::WheelForces => {
+            let f = g.wheel_force;
+            let lat = (v * w).abs().min(am);
+            let avail = (am * am - lat * lat).max(0.0).sqrt();
+            let smax = (2.0 * f).min(g.mass * avail);
+            let dmax = 2.0 * f - smax;
+            let k_alpha = g.half_track / g.yaw_inertia;
+            let mut vertices = vec![(0.0, 0.0), (0.0, 2.0 * f), (0.0, -2.0 * f)];
+            for (sa, da) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                vertices.push((sa * smax, da * dmax));
+            }
+            for (sum, diff) in vertices {
+                let alpha = k_alpha * diff;
+                push(sum / g.mass, alpha, w, alpha);
+            }
+        }
+    }
+    out
+}
+
+/// The solved game under the traction limit.
+#[derive(Debug, Clone)]
+pub struct TractionValue {
+    /// Which variant.
+    pub variant: Variant,
+    /// The limits.
+    pub limits: TractionLimits,
+    /// The settings used.
+    pub settings: TractionSettings,
+    /// The grid.
+    pub grid: TractionGrid,
+    /// Least capture time at each node, s (`∞`: not reached by `t_max`, capture not
+    /// guaranteed), index `(l·nv + m)·slab + j·nx + i`.
+    pub capture_time: Vec<f64>,
+    /// `capture_time` with `∞` replaced by a time past the end (for feedback, which needs
+    /// differences).
+    capped: Vec<f64>,
+    /// The solver's step, s.
+    pub time_step: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Time at which the front stopped (all reached, stalled, or `t_max`), s.
+    pub final_time: f64,
+}
+
+/// Both players' choice at a state (from [`TractionValue::play`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TractionPlay {
+    /// `T*` at the state, s.
+    pub value: f64,
+    /// The pursuer's tangential acceleration, m/s².
+    pub accel: f64,
+    /// The pursuer's yaw rate (A, rad/s) or yaw acceleration (B, rad/s²); > 0 turns left.
+    pub turn: f64,
+    /// The evader's heading in the reduced frame, rad.
+    pub evader_heading: f64,
+}
+
+/// A point of an optimal play ([`TractionValue::play_out`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TractionPlayPoint {
+    /// Time, s.
+    pub t: f64,
+    /// Evader's reduced position x, m.
+    pub x: f64,
+    /// Evader's reduced position y, m.
+    pub y: f64,
+    /// Pursuer's speed, m/s.
+    pub speed: f64,
+    /// Pursuer's yaw rate, rad/s.
+    pub yaw_rate: f64,
+    /// Pursuer's tangential acceleration over the next step, m/s².
+    pub accel: f64,
+    /// `T*` at the state, s.
+    pub value: f64,
+}
+
+impl TractionValue {
+    /// Solves a variant of the game.
+    ///
+    /// ```
+    /// use chauffeur::game::traction::*;
+    /// let limits = TractionLimits::from_scenario(&chauffeur::scenario::preset("near-optimal").unwrap(), Variant::InstantTurn);
+    /// let mut s = TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse);
+    /// s.nodes = 61;
+    /// let v = TractionValue::solve(Variant::InstantTurn, &limits, &s).unwrap();
+    /// // Straight ahead at top speed: the gap over the closing speed, (3 − 0.5)/(2 − 0.5) s.
+    /// assert!((v.value([3.0, 0.0], 2.0, 0.0) - 2.5 / 1.5).abs() < 0.02);
+    /// ```
+    pub fn solve(variant: Variant, limits: &TractionLimits, settings: &TractionSettings) -> Result<Self, TractionError> {
+        validate(variant, limits, settings)?;
+        let grid = TractionGrid::new(variant, limits, settings);
+        let plane = grid.plane;
+        let (nx, slab) = (plane.nx, grid.slab());
+        let l = limits.capture_radius;
+        let mut phi = vec![0.0f64; grid.len()];
+        let mut t = vec![f64::INFINITY; grid.len()];
+        for (n, (p, tt)) in phi.iter_mut().zip(t.iter_mut()).enumerate() {
+            let k = n % slab;
+            let (i, j) = (k % nx, k / nx);
+            *p = plane.x(i).hypot(plane.y(j)) - l;
+            if *p <= 0.0 {
+                *tt = 0.0;
+            }
+        }
+        let h = settings.sl_courant * settings.spacing() / limits.top_speed;
+        let slab_motions: Vec<Vec<Motion>> = (0..grid.nv * grid.nw)
+            .map(|sl| motions(variant, limits, settings, h, grid.v(sl % grid.nv), grid.w(sl / grid.nv)))
+            .collect();
+        let mut next = phi.clone();
+        // The index of each node's best control: at most 2·turn_samples + 4 ≤ 252 controls in
+        // variant A, 7 in B.
+        let mut last_best = vec![0u8; grid.len()];
+        let max_steps = (settings.t_max / h).ceil() as usize;
+        let mut steps = 0usize;
+        let reach = h * limits.evader_speed;
+        loop {
+            let tau = steps as f64 * h;
+            let (changed, unreached) = next
+                .par_chunks_mut(nx)
+                .zip(t.par_chunks_mut(nx))
+                .zip(last_best.par_chunks_mut(nx))
+                .enumerate()
+                .map(|(row, ((out, trow), brow))| {
+                    let sl = row / plane.ny;
+                    let j = row % plane.ny;
+                    let y = plane.y(j);
+                    let ms = &slab_motions[sl];
+                    let mut changed = false;
+                    let mut unreached = 0usize;
+                    for i in 0..nx {
+                        let x = plane.x(i);
+                        let c0 = phi[row * nx + i];
+                        let mut best = c0;
+                        // The last step's best control first: the others are then mostly
+                        // rejected on their first interpolation (the evader's reply only raises
+                        // the value). The result does not depend on the order.
+                        let first = brow[i] as usize;
+                        for n in std::iter::once(first).chain((0..ms.len()).filter(|&n| n != first)) {
+                            let m = &ms[n];
+                            let (dx, dy) = (x - m.px, y - m.py);
+                            let foot = [m.c * dx + m.s * dy, -m.s * dx + m.c * dy];
+                            let (val, g) = grid.interp(&phi, foot, m.v1, m.w1);
+                            if val >= best {
+                                continue;
+                            }
+                            // No hypot: the norm needs no protection from overflow here.
+                            let gn = (g[0] * g[0] + g[1] * g[1]).sqrt();
+                            let cand = if gn > 0.0 {
+                                let q = [foot[0] + reach * g[0] / gn, foot[1] + reach * g[1] / gn];
+                                grid.interp(&phi, q, m.v1, m.w1).0.max(val)
+                            } else {
+                                val
+                            };
+                            if cand < best {
+                                best = cand;
+                                brow[i] = n as u8;
+                            }
+                        }
+                        out[i] = best;
+                        if best < c0 {
+                            changed = true;
+                        }
+                        if trow[i].is_infinite() {
+                            if best <= 0.0 {
+                                trow[i] = tau + h * c0 / (c0 - best);
+                            } else {
+                                unreached += 1;
+                            }
+                        }
+                    }
+                    (changed, unreached)
+                })
+                .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1));
+            std::mem::swap(&mut phi, &mut next);
+            steps += 1;
+            if unreached == 0 || !changed || steps >= max_steps {
+                break;
+            }
+        }
+        let final_time = steps as f64 * h;
+        let capped = t.iter().map(|&v| if v.is_finite() { v } else { final_time + 10.0 }).collect();
+        Ok(Self {
+            variant,
+            limits: *limits,
+            settings: *settings,
+            grid,
+            capture_time: t,
+            capped,
+            time_step: h,
+            steps,
+            final_time,
+        })
+    }
+
+    /// `T*` at a state (evader at `z` in the pursuer's frame, pursuer speed `v` and yaw rate `w`;
+    /// `w` is ignored in variant A), multilinear; where a corner is unreached, the value of the
+    /// heaviest corner (so `∞` where capture is not guaranteed). States beyond the grid take the
+    /// clamped state's value.
+    pub fn value(&self, z: [f64; 2], v: f64, w: f64) -> f64 {
+        let (bases, weights, [a, b], _, _) = self.grid.stencil(z, v, w);
+        let nx = self.grid.plane.nx;
+        let mut sum = 0.0;
+        let (mut heaviest, mut hw) = (f64::INFINITY, -1.0);
+        for (&k, &wt) in bases.iter().zip(&weights) {
+            for (off, pw) in [(0, (1.0 - a) * (1.0 - b)), (1, a * (1.0 - b)), (nx, (1.0 - a) * b), (nx + 1, a * b)] {
+                let (val, weight) = (self.capture_time[k + off], wt * pw);
+                if weight > hw {
+                    (heaviest, hw) = (val, weight);
+                }
+                if weight > 0.0 {
+                    sum += weight * val;
+                }
+            }
+        }
+        if sum.is_finite() { sum } else { heaviest }
+    }
+
+    /// Both players' optimal choice at a state: the evader climbs `∇T*` in the plane, the
+    /// pursuer takes the control whose image after one solver step and the evader's reply has
+    /// the least `T*`.
+    pub fn play(&self, z: [f64; 2], v: f64, w: f64) -> TractionPlay {
+        let g = &self.grid;
+        let h = self.time_step;
+        let (_, grad) = g.interp(&self.capped, z, v, w);
+        let evader_heading = grad[1].atan2(grad[0]);
+        let reach = h * self.limits.evader_speed;
+        let mut best = (f64::INFINITY, 0.0, 0.0);
+        for m in motions(self.variant, &self.limits, &self.settings, h, v, w) {
+            let foot = [m.c * (z[0] - m.px) + m.s * (z[1] - m.py), -m.s * (z[0] - m.px) + m.c * (z[1] - m.py)];
+            let (val, gr) = g.interp(&self.capped, foot, m.v1, m.w1);
+            let gn = gr[0].hypot(gr[1]);
+            let cand = if gn > 0.0 {
+                let q = [foot[0] + reach * gr[0] / gn, foot[1] + reach * gr[1] / gn];
+                g.interp(&self.capped, q, m.v1, m.w1).0.max(val)
+            } else {
+                val
+            };
+            if cand < best.0 {
+                best = (cand, m.accel, m.turn);
+            }
+        }
+        TractionPlay { value: self.value(z, v, w), accel: best.1, turn: best.2, evader_heading }
+    }
+
+    /// The optimal play from a state on the game's own kinematic model, both players choosing
+    /// every solver step ([`TractionValue::play`]), until capture or `t_limit` s.
+    pub fn play_out(&self, z0: [f64; 2], v0: f64, w0: f64, t_limit: f64) -> Vec<TractionPlayPoint> {
+        let h = self.time_step;
+        let (mut z, mut v, mut w) = (z0, v0, w0);
+        let mut out = Vec::new();
+        let steps = (t_limit.clamp(0.0, 1e4) / h).ceil() as usize;
+        for n in 0..=steps {
+            let p = self.play(z, v, w);
+            out.push(TractionPlayPoint { t: n as f64 * h, x: z[0], y: z[1], speed: v, yaw_rate: w, accel: p.accel, value: p.value });
+            if z[0].hypot(z[1]) <= self.limits.capture_radius || n == steps {
+                break;
+            }
+            let (a, alpha, wh) = match self.variant {
+                Variant::InstantTurn => (p.accel, 0.0, p.turn),
+                Variant::WheelForces => (p.accel, p.turn, w),
+            };
+            let (px, py, th) = motion(h, v, wh, a, alpha);
+            let e = [z[0] + h * self.limits.evader_speed * p.evader_heading.cos(), z[1] + h * self.limits.evader_speed * p.evader_heading.sin()];
+            let (s, c) = th.sin_cos();
+            let (dx, dy) = (e[0] - px, e[1] - py);
+            z = [c * dx + s * dy, -s * dx + c * dy];
+            v = (v + a * h).clamp(self.limits.min_speed, self.limits.top_speed);
+            if self.variant == Variant::WheelForces {
+                let bound = (self.limits.traction_accel / v.max(1e-9)).min(self.limits.max_yaw_rate);
+                w = (w + alpha * h).clamp(-bound, bound);
+            }
+        }
+        out
+    }
+
+    /// `T*` at a state with its Richardson error estimate from this grid and two coarser ones
+    /// (every axis coarsened by 2 and by 4; the step follows the plane spacing).
+    pub fn richardson_at(&self, z: [f64; 2], v: f64, w: f64) -> Result<RichardsonEstimate, TractionError> {
+        let coarse = |k: u32| {
+            let mut s = self.settings.coarsened(k);
+            s.nodes |= 1;
+            if self.variant == Variant::WheelForces {
+                s.yaw_nodes |= 1;
+            }
+            TractionValue::solve(self.variant, &self.limits, &s).map(|t| (t.value(z, v, w), t.grid.plane.dx))
+        };
+        let (tq, hq) = coarse(2)?;
+        let (tm, hm) = coarse(1)?;
+        Ok(richardson([tq, tm, self.value(z, v, w)], [hq, hm, self.grid.plane.dx]))
+    }
+
+    /// The plane slice at the speed node nearest `v` (and yaw rate 0 in variant B) as rows of
+    /// `(x, y, T*)`, y from −L to L.
+    pub fn slice(&self, v: f64) -> Vec<(f64, f64, f64)> {
+        let g = &self.grid;
+        let p = &g.plane;
+        let (m, c) = axis(v, g.v_min, g.dv, g.nv);
+        let m = if c > 0.5 { m + 1 } else { m };
+        let l = g.nw / 2;
+        let base = (l * g.nv + m) * g.slab();
+        let mut out = Vec::with_capacity(p.nx * (2 * p.ny - 1));
+        for jj in 0..(2 * p.ny - 1) {
+            let (j, sign) = if jj < p.ny - 1 { (p.ny - 1 - jj, -1.0) } else { (jj - (p.ny - 1), 1.0) };
+            for i in 0..p.nx {
+                out.push((p.x(i), sign * p.y(j), self.capture_time[base + p.index(i, j)]));
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::GameParams;
+    use crate::game::solver::{SolverSettings, ValueFunction};
+
+    fn limits() -> TractionLimits {
+        TractionLimits {
+            top_speed: 2.0,
+            min_speed: 0.3,
+            evader_speed: 0.5,
+            capture_radius: 0.5,
+            traction_accel: 0.3 * 9.81,
+            wheel_force: 1.24 / 0.095,
+            max_yaw_rate: 0.3 * 9.81 / 0.3,
+            mass: 17.0,
+            yaw_inertia: 0.6,
+            half_track: 0.24,
+        }
+    }
+
+    #[test]
+    fn variant_a_at_constant_top_speed_is_the_classical_game() {
+        // No tangential force: the speed stays at its node, and the top-speed slice is the
+        // classical game with R = v_max²/a_max (= 2 m with a_max = 2 m/s²).
+        let lim = TractionLimits { wheel_force: 0.0, traction_accel: 2.0, ..limits() };
+        let s = TractionSettings {
+            extent: 8.0,
+            nodes: 201,
+            speed_nodes: 2,
+            yaw_nodes: 1,
+            turn_samples: 4,
+            sl_courant: 1.25,
+            t_max: 40.0,
+        };
+        let a = TractionValue::solve(Variant::InstantTurn, &lim, &s).unwrap();
+        let game = GameParams { turn_radius: lim.top_speed_turn_radius(), ..GameParams::default() };
+        assert!((game.turn_radius - 2.0).abs() < 1e-12);
+        let c = ValueFunction::solve(&game, &SolverSettings { nodes: 201, ..SolverSettings::default() }).unwrap();
+        for z in [[-1.0, 0.0], [3.0, 2.0], [0.0, 4.0], [-4.0, -3.0], [5.0, -1.0]] {
+            let (ta, tc) = (a.value(z, 2.0, 0.0), c.value(z));
+            // The same scheme, grid, step and controls (u ∈ {−1, 0, 1} on exact arcs), computed
+            // with the spacings' inverses instead of divisions: bit for bit equal with
+            // divisions, and with inverses round-off is amplified where the evader's reply
+            // direction (the gradient's) is ill-conditioned at kinks of φ, by up to 1.1·10⁻⁴
+            // relative (measured). The grid's own error is about 1 % here (T at the start:
+            // 8.819 s on 201², 8.741 s on 401²), so 5·10⁻⁴ tells round-off from another game.
+            assert!((ta - tc).abs() <= 5e-4 * tc, "{z:?}: {ta} vs {tc}");
+        }
+    }
+}
