@@ -8,7 +8,9 @@ fn main() {
     let variant = if var("VARIANT", "a") == "b" { Variant::WheelForces } else { Variant::InstantTurn };
     let mut s = chauffeur::scenario::preset("near-optimal").expect("preset");
     s.surface.mu = var("MU", "0.3").parse().expect("MU");
-    let limits = TractionLimits::from_scenario(&s, variant);
+    let mut limits = TractionLimits::from_scenario(&s, variant);
+    limits.wheel_force *= var("FORCE_FACTOR", "1").parse::<f64>().expect("FORCE_FACTOR");
+    limits.min_speed = var("VMIN", &limits.min_speed.to_string()).parse().expect("VMIN");
     let mut set = TractionSettings::preset(variant, TractionAccuracy::Standard);
     set.nodes = var("NODES", &set.nodes.to_string()).parse().expect("NODES");
     set.speed_nodes = var("SPEEDS", &set.speed_nodes.to_string()).parse().expect("SPEEDS");

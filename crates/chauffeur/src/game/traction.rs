@@ -182,7 +182,8 @@ pub struct TractionSettings {
     pub t_max: f64,
 }
 
-/// Accuracy presets (plane of ±6 m).
+/// Accuracy presets (plane of ±5 m: moving the edge to ±4 or ±8 m changes variant A's `T*` at
+/// the paper's start on μ = 0.3 by under 0.1 %).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TractionAccuracy {
@@ -202,11 +203,13 @@ impl TractionSettings {
             TractionAccuracy::Standard => 1,
             TractionAccuracy::Fine => 2,
         };
+        // Every axis refined together (the step follows the plane): the scheme's error goes as
+        // (Δx² + Δv² + Δω²)/h + h, so refining the plane alone with coarse speeds grows it.
         let (nodes, speed_nodes, yaw_nodes) = match variant {
-            Variant::InstantTurn => ([101, 201, 401][level], [9, 17, 33][level], 1),
-            Variant::WheelForces => ([61, 121, 241][level], [5, 9, 17][level], [9, 17, 33][level]),
+            Variant::InstantTurn => ([85, 169, 337][level], [33, 65, 129][level], 1),
+            Variant::WheelForces => ([43, 85, 169][level], [9, 17, 33][level], [9, 17, 33][level]),
         };
-        Self { extent: 6.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant: 1.0, t_max: 20.0 }
+        Self { extent: 5.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant: 2.0, t_max: 20.0 }
     }
 
     /// Plane spacing, m.
@@ -323,7 +326,7 @@ pub fn solve_cost(variant: Variant, g: &TractionLimits, s: &TractionSettings) ->
     let nodes = plane * s.speed_nodes as f64 * s.yaw_nodes as f64;
     let controls = match variant {
         Variant::InstantTurn => 2.0 * s.turn_samples as f64 + 4.0,
-        Variant::WheelForces => 7.0,
+        Variant::WheelForces => 15.0,
     };
     let h = s.sl_courant * s.spacing() / g.top_speed;
     (nodes, nodes * controls * (s.t_max / h).ceil())
@@ -340,12 +343,15 @@ pub struct TractionGrid {
     pub v_min: f64,
     /// Speed spacing, m/s.
     pub dv: f64,
-    /// Yaw-rate nodes (1 in variant A).
+    /// Yaw-rate nodes (1 in variant A), uniform in `q = ω/ω_lim(v) ∈ [−1, 1]`, so that every
+    /// node is a state the traction allows ([`TractionGrid::yaw_bound`]).
     pub nw: usize,
-    /// Largest yaw rate, rad/s.
+    /// Largest yaw rate `ω_max`, rad/s.
     pub w_max: f64,
-    /// Yaw-rate spacing, rad/s (0 in variant A).
-    pub dw: f64,
+    /// Peak traction per unit mass, m/s².
+    pub a_max: f64,
+    /// Spacing of `q` (0 in variant A).
+    pub dq: f64,
     inv_dx: f64,
     inv_dv: f64,
 }
@@ -365,11 +371,12 @@ impl TractionGrid {
         let plane = HalfGrid { nx, ny: (nx - 1) / 2 + 1, dx: s.spacing(), extent: s.extent };
         let nv = s.speed_nodes;
         let dv = (g.top_speed - g.min_speed) / (nv - 1) as f64;
-        let (nw, dw) = match variant {
+        let (nw, dq) = match variant {
             Variant::InstantTurn => (1, 0.0),
-            Variant::WheelForces => (s.yaw_nodes, 2.0 * g.max_yaw_rate / (s.yaw_nodes - 1) as f64),
+            Variant::WheelForces => (s.yaw_nodes, 2.0 / (s.yaw_nodes - 1) as f64),
         };
-        Self { plane, nv, v_min: g.min_speed, dv, nw, w_max: g.max_yaw_rate, dw, inv_dx: 1.0 / plane.dx, inv_dv: 1.0 / dv }
+        let (w_max, a_max) = (g.max_yaw_rate, g.traction_accel);
+        Self { plane, nv, v_min: g.min_speed, dv, nw, w_max, a_max, dq, inv_dx: 1.0 / plane.dx, inv_dv: 1.0 / dv }
     }
 
     /// Nodes of one speed–yaw-rate slab (the half plane).
@@ -382,9 +389,15 @@ impl TractionGrid {
         self.v_min + m as f64 * self.dv
     }
 
-    /// Yaw rate of node `l`, rad/s (0 in variant A).
-    pub fn w(&self, l: usize) -> f64 {
-        if self.nw == 1 { 0.0 } else { -self.w_max + l as f64 * self.dw }
+    /// The largest yaw rate at speed `v`, `ω_lim(v) = min(ω_max, a_max/v)`, rad/s: the lateral
+    /// acceleration's state constraint.
+    pub fn yaw_bound(&self, v: f64) -> f64 {
+        if v * self.w_max > self.a_max { self.a_max / v } else { self.w_max }
+    }
+
+    /// Yaw rate of node `l` at speed node `m`, rad/s (0 in variant A).
+    pub fn w(&self, l: usize, m: usize) -> f64 {
+        if self.nw == 1 { 0.0 } else { (-1.0 + l as f64 * self.dq) * self.yaw_bound(self.v(m)) }
     }
 
     /// Total nodes.
@@ -419,7 +432,8 @@ impl TractionGrid {
         if self.nw == 1 {
             return ([base(0, m), base(0, m + 1), 0, 0], [1.0 - c, c, 0.0, 0.0], [a, b], if mirror { -1.0 } else { 1.0 }, 2);
         }
-        let (l, d) = axis(if mirror { -w } else { w }, -self.w_max, self.dw, self.nw);
+        let vc = self.v_min + fv * self.dv;
+        let (l, d) = axis(if mirror { -w } else { w } / self.yaw_bound(vc), -1.0, self.dq, self.nw);
         (
             [base(l, m), base(l, m + 1), base(l + 1, m), base(l + 1, m + 1)],
             [(1.0 - c) * (1.0 - d), c * (1.0 - d), (1.0 - c) * d, c * d],
@@ -462,6 +476,10 @@ struct Motion {
     turn: f64,
 }
 
+/// Yaw rates sampled per tangential force in variant B (the ends of the reachable range and
+/// three between).
+const YAW_SAMPLES: usize = 5;
+
 /// The pursuer's motion over `h` from speed `v` and yaw rate `w` with tangential acceleration
 /// `a` and yaw acceleration `alpha` (both constant): the exact arc when both are 0, else
 /// Simpson's rule (`O(h⁵)`).
@@ -492,16 +510,19 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
     let mut out: Vec<Motion> = Vec::new();
     let mut push = |a: f64, alpha: f64, w0: f64, turn: f64| {
         let a = clamp_a(a);
-        let (px, py, th) = motion(h, v, w0, a, alpha);
         let v1 = (v + a * h).clamp(g.min_speed, g.top_speed);
-        let w1 = match variant {
-            Variant::InstantTurn => 0.0,
+        // Variant B: the yaw acceleration is cut so that the yaw rate ends the step within the
+        // lateral limit at the new speed (inside the step it may exceed the bound by O(h²):
+        // ω is linear in t, the bound a_max/v convex).
+        let (alpha, w1) = match variant {
+            Variant::InstantTurn => (alpha, 0.0),
             Variant::WheelForces => {
-                let lat = if v1 > 0.0 { am / v1 } else { f64::INFINITY };
-                let bound = lat.min(g.max_yaw_rate);
-                (w0 + alpha * h).clamp(-bound, bound)
+                let bound = if v1 * g.max_yaw_rate > am { am / v1 } else { g.max_yaw_rate };
+                let alpha = alpha.clamp((-bound - w0) / h, (bound - w0) / h);
+                (alpha, (w0 + alpha * h).clamp(-bound, bound))
             }
         };
+        let (px, py, th) = motion(h, v, w0, a, alpha);
         let (sn, cs) = th.sin_cos();
         let m = Motion { px, py, c: cs, s: sn, v1, w1, accel: a, turn };
         if !out.iter().any(|o| o.px == m.px && o.py == m.py && o.c == m.c && o.v1 == m.v1 && o.w1 == m.w1) {
@@ -558,15 +579,24 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
             let lat = (v * w).abs().min(am);
             let avail = (am * am - lat * lat).max(0.0).sqrt();
             let smax = (2.0 * f).min(g.mass * avail);
-            let dmax = 2.0 * f - smax;
             let k_alpha = g.half_track / g.yaw_inertia;
-            let mut vertices = vec![(0.0, 0.0), (0.0, 2.0 * f), (0.0, -2.0 * f)];
-            for (sa, da) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-                vertices.push((sa * smax, da * dmax));
-            }
-            for (sum, diff) in vertices {
-                let alpha = k_alpha * diff;
-                push(sum / g.mass, alpha, w, alpha);
+            // Controls (F1 + F2, F1 − F2) = (S, D) with S ∈ {0, ±S_max} (the polygon's vertices
+            // lie there) and, for each, D at the ends of its range |D| ≤ 2·F_w − |S| and in
+            // between, evenly in the yaw rate the step ends at (within the lateral limit). The
+            // Hamiltonian is linear, but a control held over a step whose α·h exceeds the small
+            // yaw rates of a tail chase could not follow a singular arc from the vertices alone.
+            for sum in [0.0, smax, -smax] {
+                let a = clamp_a(sum / g.mass);
+                let v1 = (v + a * h).clamp(g.min_speed, g.top_speed);
+                let bound = if v1 * g.max_yaw_rate > am { am / v1 } else { g.max_yaw_rate };
+                let reach = k_alpha * (2.0 * f - sum.abs()) * h;
+                let (lo, hi) = ((w - reach).max(-bound), (w + reach).min(bound));
+                let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, hi) };
+                for n in 0..YAW_SAMPLES {
+                    let w1 = lo + (hi - lo) * n as f64 / (YAW_SAMPLES - 1) as f64;
+                    let alpha = (w1 - w) / h;
+                    push(sum / g.mass, alpha, w, alpha);
+                }
             }
         }
     }
@@ -660,11 +690,11 @@ impl TractionValue {
         }
         let h = settings.sl_courant * settings.spacing() / limits.top_speed;
         let slab_motions: Vec<Vec<Motion>> = (0..grid.nv * grid.nw)
-            .map(|sl| motions(variant, limits, settings, h, grid.v(sl % grid.nv), grid.w(sl / grid.nv)))
+            .map(|sl| motions(variant, limits, settings, h, grid.v(sl % grid.nv), grid.w(sl / grid.nv, sl % grid.nv)))
             .collect();
         let mut next = phi.clone();
         // The index of each node's best control: at most 2·turn_samples + 4 ≤ 252 controls in
-        // variant A, 7 in B.
+        // variant A, 15 in B.
         let mut last_best = vec![0u8; grid.len()];
         let max_steps = (settings.t_max / h).ceil() as usize;
         let mut steps = 0usize;
@@ -807,7 +837,8 @@ impl TractionValue {
         let steps = (t_limit.clamp(0.0, 1e4) / h).ceil() as usize;
         for n in 0..=steps {
             let p = self.play(z, v, w);
-            out.push(TractionPlayPoint { t: n as f64 * h, x: z[0], y: z[1], speed: v, yaw_rate: w, accel: p.accel, value: p.value });
+            let yaw_rate = if self.variant == Variant::InstantTurn { p.turn } else { w };
+            out.push(TractionPlayPoint { t: n as f64 * h, x: z[0], y: z[1], speed: v, yaw_rate, accel: p.accel, value: p.value });
             if z[0].hypot(z[1]) <= self.limits.capture_radius || n == steps {
                 break;
             }
