@@ -240,8 +240,10 @@ fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Resu
     if ok { Ok(()) } else { Err(TractionError { key, value: value.to_string(), allowed }) }
 }
 
-/// The most node updates (nodes × controls × steps) a solve may take (about 30 min on 2 cores).
-pub const MAX_NODE_UPDATES: f64 = 2e10;
+/// The most node updates (nodes × controls × steps) a solve may take: about 30 min on 2 cores
+/// at the 18 ns a node update measured (the bound counts every step to `t_max`; solves usually
+/// stop sooner, when every node is reached).
+pub const MAX_NODE_UPDATES: f64 = 1e11;
 
 /// The most nodes a grid may have (three `f64` fields of them are held).
 pub const MAX_NODES: f64 = 1.5e8;
@@ -315,7 +317,7 @@ pub fn validate(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> R
         updates <= MAX_NODE_UPDATES,
         "solver.sl_courant",
         s.sl_courant,
-        "settings whose solve stays within 2·10¹⁰ node updates (about 30 min on 2 cores): fewer nodes, a larger sl_courant or a smaller t_max",
+        "settings whose solve stays within 10¹¹ node updates (about 30 min on 2 cores): fewer nodes, a larger sl_courant or a smaller t_max",
     )?;
     Ok(())
 }
@@ -945,5 +947,94 @@ mod tests {
             // 8.819 s on 201², 8.741 s on 401²), so 5·10⁻⁴ tells round-off from another game.
             assert!((ta - tc).abs() <= 5e-4 * tc, "{z:?}: {ta} vs {tc}");
         }
+    }
+
+    fn settings(variant: Variant, nodes: usize, speeds: usize, yaws: usize) -> TractionSettings {
+        TractionSettings { nodes, speed_nodes: speeds, yaw_nodes: yaws, ..TractionSettings::preset(variant, TractionAccuracy::Coarse) }
+    }
+
+    #[test]
+    fn variant_b_approaches_variant_a_as_the_torque_bound_grows() {
+        // Same grid, same least speed: with 10 times the wheel force B's yaw rate comes within
+        // a few hundredths of a second to any value (α·h ≫ the lateral limit's ω), and the
+        // friction ellipse, not the force, bounds a_t in both: B's control set becomes A's.
+        let z = [-1.0, 0.0];
+        let a10 = {
+            let lim = TractionLimits { wheel_force: 10.0 * limits().wheel_force, ..limits() };
+            TractionValue::solve(Variant::InstantTurn, &lim, &settings(Variant::InstantTurn, 43, 17, 1)).unwrap()
+        };
+        let b = |factor: f64| {
+            let lim = TractionLimits { wheel_force: factor * limits().wheel_force, ..limits() };
+            TractionValue::solve(Variant::WheelForces, &lim, &settings(Variant::WheelForces, 43, 17, 17)).unwrap()
+        };
+        let (ta, tb1, tb10) = (a10.value(z, 2.0, 0.0), b(1.0).value(z, 2.0, 0.0), b(10.0).value(z, 2.0, 0.0));
+        // Measured on this 43² × 17 × 17 grid: A 2.258 s, B 3.925 s with the paper's torque
+        // bound, 2.369 s with ten times it. The gap to A shrinks fifteenfold; what is left is
+        // the yaw-rate axis's interpolation error (5 % on this grid).
+        assert!(tb1 > tb10 && tb10 >= ta - 0.01, "A {ta}, B×1 {tb1}, B×10 {tb10}");
+        assert!((tb10 - ta).abs() < 0.1 * (tb1 - ta), "A {ta}, B×1 {tb1}, B×10 {tb10}");
+        assert!((tb10 - ta).abs() < 0.08 * ta, "A {ta}, B×10 {tb10}");
+    }
+
+    #[test]
+    fn the_optimal_play_keeps_t_plus_t_star_at_the_start_value() {
+        // Along the closed-loop play of both players on the game's own model, t + T*(z(t)) is
+        // the value of the start (the strategies are consistent with T*) to within 2 %, and the
+        // capture happens then.
+        let v = TractionValue::solve(Variant::InstantTurn, &limits(), &TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse)).unwrap();
+        let t0 = v.value([-1.0, 0.0], 2.0, 0.0);
+        let play = v.play_out([-1.0, 0.0], 2.0, 0.0, 3.0 * t0);
+        let last = play.last().unwrap();
+        assert!(last.x.hypot(last.y) <= v.limits.capture_radius, "no capture: {last:?}");
+        for p in &play {
+            assert!((p.t + p.value - t0).abs() <= 0.02 * t0, "{p:?} against T*(start) = {t0}");
+            assert!((v.limits.min_speed..=v.limits.top_speed).contains(&p.speed), "{p:?}");
+            // Within the friction ellipse (A's yaw rate is the control).
+            let lat = p.speed * p.yaw_rate;
+            assert!(p.accel * p.accel + lat * lat <= v.limits.traction_accel.powi(2) * (1.0 + 1e-9), "{p:?}");
+        }
+        // It brakes to turn: the speed falls well under the top speed.
+        let slowest = play.iter().map(|p| p.speed).fold(f64::INFINITY, f64::min);
+        assert!(slowest < 0.6 * v.limits.top_speed, "slowest {slowest}");
+        // And beats the classical game with the traction's radius at top speed (5.49 s on 401²).
+        assert!(t0 < 0.6 * 5.49, "{t0}");
+    }
+
+    #[test]
+    fn limits_that_cannot_work_are_refused_naming_the_key() {
+        let base = limits();
+        let coarse = settings(Variant::InstantTurn, 43, 17, 1);
+        for (lim, key) in [
+            (TractionLimits { min_speed: 2.0, ..base }, "traction.min_speed"),
+            (TractionLimits { min_speed: 3.0, ..base }, "traction.min_speed"),
+            (TractionLimits { traction_accel: f64::NAN, ..base }, "traction.traction_accel"),
+            (TractionLimits { traction_accel: 0.0, ..base }, "traction.traction_accel"),
+            (TractionLimits { evader_speed: 2.0, ..base }, "traction.evader_speed"),
+            (TractionLimits { wheel_force: -1.0, ..base }, "traction.wheel_force"),
+        ] {
+            let e = TractionValue::solve(Variant::InstantTurn, &lim, &coarse).unwrap_err();
+            assert_eq!(e.key, key, "{e}");
+        }
+        let e = TractionValue::solve(Variant::InstantTurn, &base, &TractionSettings { nodes: 4001, speed_nodes: 1001, ..coarse }).unwrap_err();
+        assert_eq!(e.key, "solver.nodes", "{e}");
+        let e = TractionValue::solve(Variant::InstantTurn, &base, &TractionSettings { sl_courant: 1e-300, ..coarse }).unwrap_err();
+        assert_eq!(e.key, "solver.sl_courant", "{e}");
+    }
+
+    #[test]
+    fn a_surface_too_slippery_to_turn_leaves_an_escape_region() {
+        // a_max = 0.05 m/s²: the tightest turn at the least speed is 1.8 m, and braking from
+        // 2 m/s takes 34 s. An evader 1 m behind escapes within the horizon (T* = ∞ there);
+        // the solve ends at the horizon, not later.
+        let lim = TractionLimits { traction_accel: 0.05, ..limits() };
+        let s = TractionSettings { t_max: 8.0, ..settings(Variant::InstantTurn, 43, 9, 1) };
+        let v = TractionValue::solve(Variant::InstantTurn, &lim, &s).unwrap();
+        assert!(v.value([-1.0, 0.0], 2.0, 0.0).is_infinite());
+        // Ahead at 1 m the pursuer, unable to turn, still closes in: at least 0.5/1.5 s if the
+        // evader flees straight, within a step of that whichever way it runs.
+        let ahead = v.value([1.0, 0.0], 2.0, 0.0);
+        assert!(ahead >= 0.5 / 1.5 - v.time_step && ahead <= 0.5 / 1.5 + 2.0 * v.time_step, "{ahead}");
+        assert!(v.final_time <= s.t_max + v.time_step);
+        assert!(v.capture_time.iter().any(|t| t.is_infinite()));
     }
 }
