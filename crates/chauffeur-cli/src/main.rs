@@ -10,6 +10,7 @@ mod region;
 mod run_figures;
 mod runs;
 mod sweep;
+mod traction_cmd;
 mod value_cmd;
 
 use clap::{Parser, Subcommand};

@@ -68,6 +68,7 @@ struct Tables {
     limits: String,
     steps: String,
     beyond: String,
+    optimum: String,
 }
 
 fn tables(r: &Reproduction) -> Tables {
@@ -199,7 +200,32 @@ fn tables(r: &Reproduction) -> Tables {
         let fine = |t: Option<f64>| t.map(|t| format!("{t:.4}")).unwrap_or_else(|| "not captured".into());
         let _ = writeln!(steps, "| {} | {} | {} | {d} |", c.preset, fine(c.default_steps), fine(c.halved_steps));
     }
-    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond }
+    let mut optimum = String::from(
+        "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for o in &r.optimum {
+        let variant = Variant::Surface(o.mu);
+        let ta = r.beyond.sensitivity.iter().find(|x| x.variant == variant);
+        let t = o.value.values[2];
+        let above = ta
+            .and_then(|x| x.capture_time)
+            .filter(|_| t.is_finite())
+            .map(|c| format!("{:+.0} %", (c - t) / t * 100.0))
+            .unwrap_or_default();
+        let _ = writeln!(
+            optimum,
+            "| {} | {} | ±{:.3} | {:.2} | {} | {} | {} | {} | {above} |",
+            o.mu,
+            cell(Some(t).filter(|t| t.is_finite())),
+            o.value.error,
+            o.least_speed,
+            ta.map(|x| format!("{:.3}", x.game_value)).unwrap_or_default(),
+            cell(r.sensitivity("feedback", variant).and_then(|x| x.capture_time)),
+            cell(r.sensitivity("near-optimal", variant).and_then(|x| x.capture_time)),
+            cell(ta.and_then(|x| x.capture_time)),
+        );
+    }
+    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond, optimum }
 }
 
 /// The figures at the top level, with their captions: stem, title.
@@ -268,6 +294,7 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     std::fs::write(p.join("stage3_limits.md"), &t.limits).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("step_check.md"), &t.steps).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("beyond_traction_aware.md"), &t.beyond).map_err(|e| runtime(e.to_string()))?;
+    std::fs::write(p.join("optimum_traction_limit.md"), &t.optimum).map_err(|e| runtime(e.to_string()))?;
     let bd = p.join("beyond_traction_aware");
     std::fs::create_dir_all(&bd).map_err(|e| runtime(e.to_string()))?;
     write_run(&bd, &r.beyond.run, &chauffeur::run::Counterparts::default())?;
@@ -425,6 +452,8 @@ fn report(
         sensitivity => minijinja::Value::from_safe_string(md_to_html(&t.sensitivity)),
         limits => minijinja::Value::from_safe_string(md_to_html(&t.limits)),
         beyond => minijinja::Value::from_safe_string(md_to_html(&t.beyond)),
+        optimum => minijinja::Value::from_safe_string(md_to_html(&t.optimum)),
+        optimum_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| f(o.value.values[2], 2)).unwrap_or_else(|| "—".into()),
         beyond_nodes => chauffeur::paper::BEYOND_SENSITIVITY_NODES,
         beyond_capture => r.beyond.run.summary.capture_time.map(|t| f(t, 3)).unwrap_or_else(|| "—".into()),
         beyond_radius => f(r.beyond.turn_radius, 2),

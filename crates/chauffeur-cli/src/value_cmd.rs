@@ -35,17 +35,49 @@ pub struct ValueArgs {
     /// Nodes a side (odd), overriding the preset.
     #[arg(long)]
     pub nodes: Option<usize>,
-    /// Half-width of the grid, m.
-    #[arg(long, default_value_t = 8.0)]
-    pub extent: f64,
+    /// Half-width of the grid, m (default 8 for the classical game, 5 for the traction game).
+    #[arg(long)]
+    pub extent: Option<f64>,
     /// A reduced state "x,y" (m; x along the pursuer's heading) at which to report T with a
     /// Richardson error estimate from three grids (N, (N+1)/2, (N+3)/4 nodes).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     pub at: Option<[f64; 2]>,
+    /// Which game: the classical one (fixed turning radius R, constant speed), or the game under
+    /// the traction limit of a scenario's robot and surface (speed, and in variant B yaw rate,
+    /// as states).
+    #[arg(long, value_enum, default_value_t = GameArg::Classical)]
+    pub game: GameArg,
+    /// Traction game: the variant.
+    #[arg(long, value_enum, default_value_t = VariantArg::InstantTurn)]
+    pub variant: VariantArg,
+    /// Traction game: the scenario (preset name or TOML file) whose pursuer's model of the robot
+    /// and surface, torque bound and game speeds set the limits; its start is the default state.
+    #[arg(long, default_value = "near-optimal")]
+    pub scenario: String,
+    /// Traction game: the friction coefficient μ of the surface (plant and controller model).
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Traction game: the pursuer's speed at `--at`, m/s (default: the scenario's start speed).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Traction game, variant B: the pursuer's yaw rate at `--at`, rad/s.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub yaw_rate: f64,
     /// Output folder.
     #[arg(long, default_value = "out/value")]
     pub out: std::path::PathBuf,
 }
+
+/// Which game `chauffeur value` solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum GameArg {
+    /// The classical Homicidal Chauffeur game.
+    Classical,
+    /// The game under the traction limit.
+    Traction,
+}
+
+pub use crate::traction_cmd::VariantArg;
 
 /// Accuracy presets on the command line.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -90,6 +122,9 @@ pub const BARRIER_JUMP: f64 = 0.5;
 
 /// `chauffeur value`.
 pub fn value(a: &ValueArgs) -> Result<(), Failure> {
+    if a.game == GameArg::Traction {
+        return crate::traction_cmd::value(a);
+    }
     let game = GameParams { pursuer_speed: a.w1, evader_speed: a.w2, capture_radius: a.l, turn_radius: a.r };
     let preset = match a.accuracy {
         AccuracyArg::Coarse => Accuracy::Coarse,
@@ -100,12 +135,12 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     if let Some(n) = a.nodes {
         settings.nodes = n;
     }
-    settings.extent = a.extent;
+    settings.extent = a.extent.unwrap_or(8.0);
     chauffeur::game::solver::validate(&game, &settings).map_err(|e| Failure::Input(e.to_string()))?;
     if let Some(z) = a.at
-        && !(z[0].abs() <= a.extent && z[1].abs() <= a.extent)
+        && !(z[0].abs() <= settings.extent && z[1].abs() <= settings.extent)
     {
-        return Err(Failure::Input(format!("--at {},{} lies outside the grid ±{} m", z[0], z[1], a.extent)));
+        return Err(Failure::Input(format!("--at {},{} lies outside the grid ±{} m", z[0], z[1], settings.extent)));
     }
     let t0 = Instant::now();
     let v = Arc::new(ValueFunction::solve(&game, &settings).map_err(|e| Failure::Input(e.to_string()))?);

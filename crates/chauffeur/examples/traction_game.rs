@@ -33,7 +33,16 @@ fn main() {
     );
     if var("PLAY", "0") == "1" {
         for p in v.play_out([-1.0, 0.0], 2.0, 0.0, 10.0).iter().step_by(4) {
-            println!("{:.2} z=({:.2},{:.2}) v={:.2} w={:.2} a={:.2} t+T={:.3}", p.t, p.x, p.y, p.speed, p.yaw_rate, p.accel, p.t + p.value);
+            println!(
+                "{:.2} z=({:.2},{:.2}) v={:.2} w={:.2} a={:.2} t+T={:.3}",
+                p.t,
+                p.x,
+                p.y,
+                p.speed,
+                p.yaw_rate,
+                p.accel,
+                p.t + p.value
+            );
         }
     }
 }

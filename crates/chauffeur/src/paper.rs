@@ -116,6 +116,22 @@ pub struct Beyond {
     pub sensitivity: Vec<BeyondRun>,
 }
 
+/// The optimum under the traction limit on one surface (issue 13): variant A's `T*` at the
+/// paper's start, at the start speed, with its three-grid estimate.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct OptimumRow {
+    /// The surface's μ (plant and the controller's model).
+    pub mu: f64,
+    /// `T*` (variant A, [`OPTIMUM_ACCURACY`] grid and two coarser), s.
+    pub value: RichardsonEstimate,
+    /// The least speed of the optimal play from the start, m/s (it brakes to turn).
+    pub least_speed: f64,
+}
+
+/// The grid of variant A in `reproduce` (85² × 33 speeds, about 3 s a surface; on μ = 0.3 its
+/// value is within 1.5 % of the standard grid's).
+pub const OPTIMUM_ACCURACY: crate::game::traction::TractionAccuracy = crate::game::traction::TractionAccuracy::Coarse;
+
 /// Everything `chauffeur reproduce` reports.
 #[derive(Debug, Clone)]
 pub struct Reproduction {
@@ -139,6 +155,8 @@ pub struct Reproduction {
     pub near_optimal_paper_gains: Option<f64>,
     /// Beyond the paper: the traction-aware pursuer.
     pub beyond: Beyond,
+    /// Beyond the paper: the optimum under the traction limit on each of [`SURFACES`].
+    pub optimum: Vec<OptimumRow>,
 }
 
 impl Reproduction {
@@ -248,6 +266,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         .collect::<Result<_, ScenarioError>>()?;
     let game_value = value.richardson_at(crate::run::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
     let beyond = beyond(&scenarios[2])?;
+    let optimum = optimum(&scenarios[2])?;
     let mut out = Reproduction {
         value,
         stages: Vec::new(),
@@ -259,6 +278,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         feedback_from_rest: None,
         near_optimal_paper_gains: None,
         beyond,
+        optimum,
     };
     let mut halved = Vec::new();
     for d in done {
@@ -288,6 +308,28 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         })
         .collect();
     Ok(out)
+}
+
+/// Variant A's optimum from Stage 3's start on each surface (the solver runs its rows in
+/// parallel; the surfaces one after another).
+fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
+    use crate::game::traction::{TractionLimits, TractionSettings, TractionValue, Variant as Game};
+    let z = crate::run::reduced_start(stage3);
+    SURFACES
+        .iter()
+        .map(|&mu| {
+            let mut s = stage3.clone();
+            s.surface.mu = mu;
+            let limits = TractionLimits::from_scenario(&s, Game::InstantTurn);
+            let speed = s.start.speed.clamp(limits.min_speed, limits.top_speed);
+            let settings = TractionSettings::preset(Game::InstantTurn, OPTIMUM_ACCURACY);
+            let v = TractionValue::solve(Game::InstantTurn, &limits, &settings)?;
+            let value = v.richardson_at(z, speed, 0.0)?;
+            let horizon = if value.values[2].is_finite() { 3.0 * value.values[2] } else { 0.0 };
+            let least_speed = v.play_out(z, speed, 0.0, horizon).iter().map(|p| p.speed).fold(speed, f64::min);
+            Ok(OptimumRow { mu, value, least_speed })
+        })
+        .collect()
 }
 
 /// The traction-aware pursuer from Stage 3's start: its run and its sensitivity row, each

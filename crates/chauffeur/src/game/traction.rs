@@ -288,7 +288,12 @@ pub fn validate(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> R
         s.nodes as f64,
         "an odd whole number in [11, 4001]",
     )?;
-    check((2..=1001).contains(&s.speed_nodes), "solver.speed_nodes", s.speed_nodes as f64, "a whole number in [2, 1001]")?;
+    check(
+        (2..=1001).contains(&s.speed_nodes),
+        "solver.speed_nodes",
+        s.speed_nodes as f64,
+        "a whole number in [2, 1001]",
+    )?;
     match variant {
         Variant::InstantTurn => check(s.yaw_nodes == 1, "solver.yaw_nodes", s.yaw_nodes as f64, "1 in variant A")?,
         Variant::WheelForces => check(
@@ -432,7 +437,13 @@ impl TractionGrid {
         let c = fv - m as f64;
         let base = |l: usize, m: usize| (l * self.nv + m) * slab + k;
         if self.nw == 1 {
-            return ([base(0, m), base(0, m + 1), 0, 0], [1.0 - c, c, 0.0, 0.0], [a, b], if mirror { -1.0 } else { 1.0 }, 2);
+            return (
+                [base(0, m), base(0, m + 1), 0, 0],
+                [1.0 - c, c, 0.0, 0.0],
+                [a, b],
+                if mirror { -1.0 } else { 1.0 },
+                2,
+            );
         }
         let vc = self.v_min + fv * self.dv;
         let (l, d) = axis(if mirror { -w } else { w } / self.yaw_bound(vc), -1.0, self.dq, self.nw);
@@ -555,7 +566,8 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
                     // k = 0 and k = per_arc + 1 are the corners, then samples evenly in the angle;
                     // the middle one is the full turn at constant speed when a_hi = −a_lo.
                     let th = th_hi + (th_lo - th_hi) * k as f64 / (per_arc + 1) as f64;
-                    let (sn, cs) = if (th - std::f64::consts::FRAC_PI_2).abs() < 1e-12 { (1.0, 0.0) } else { th.sin_cos() };
+                    let (sn, cs) =
+                        if (th - std::f64::consts::FRAC_PI_2).abs() < 1e-12 { (1.0, 0.0) } else { th.sin_cos() };
                     let w = wcap(side * am * sn / vv);
                     push((am * cs).clamp(a_lo, a_hi), 0.0, w, w);
                 }
@@ -674,7 +686,11 @@ impl TractionValue {
     /// // Straight ahead at top speed: the gap over the closing speed, (3 − 0.5)/(2 − 0.5) s.
     /// assert!((v.value([3.0, 0.0], 2.0, 0.0) - 2.5 / 1.5).abs() < 0.02);
     /// ```
-    pub fn solve(variant: Variant, limits: &TractionLimits, settings: &TractionSettings) -> Result<Self, TractionError> {
+    pub fn solve(
+        variant: Variant,
+        limits: &TractionLimits,
+        settings: &TractionSettings,
+    ) -> Result<Self, TractionError> {
         validate(variant, limits, settings)?;
         let grid = TractionGrid::new(variant, limits, settings);
         let plane = grid.plane;
@@ -840,7 +856,15 @@ impl TractionValue {
         for n in 0..=steps {
             let p = self.play(z, v, w);
             let yaw_rate = if self.variant == Variant::InstantTurn { p.turn } else { w };
-            out.push(TractionPlayPoint { t: n as f64 * h, x: z[0], y: z[1], speed: v, yaw_rate, accel: p.accel, value: p.value });
+            out.push(TractionPlayPoint {
+                t: n as f64 * h,
+                x: z[0],
+                y: z[1],
+                speed: v,
+                yaw_rate,
+                accel: p.accel,
+                value: p.value,
+            });
             if z[0].hypot(z[1]) <= self.limits.capture_radius || n == steps {
                 break;
             }
@@ -849,7 +873,10 @@ impl TractionValue {
                 Variant::WheelForces => (p.accel, p.turn, w),
             };
             let (px, py, th) = motion(h, v, wh, a, alpha);
-            let e = [z[0] + h * self.limits.evader_speed * p.evader_heading.cos(), z[1] + h * self.limits.evader_speed * p.evader_heading.sin()];
+            let e = [
+                z[0] + h * self.limits.evader_speed * p.evader_heading.cos(),
+                z[1] + h * self.limits.evader_speed * p.evader_heading.sin(),
+            ];
             let (s, c) = th.sin_cos();
             let (dx, dy) = (e[0] - px, e[1] - py);
             z = [c * dx + s * dy, -s * dx + c * dy];
@@ -950,7 +977,12 @@ mod tests {
     }
 
     fn settings(variant: Variant, nodes: usize, speeds: usize, yaws: usize) -> TractionSettings {
-        TractionSettings { nodes, speed_nodes: speeds, yaw_nodes: yaws, ..TractionSettings::preset(variant, TractionAccuracy::Coarse) }
+        TractionSettings {
+            nodes,
+            speed_nodes: speeds,
+            yaw_nodes: yaws,
+            ..TractionSettings::preset(variant, TractionAccuracy::Coarse)
+        }
     }
 
     #[test]
@@ -981,7 +1013,12 @@ mod tests {
         // Along the closed-loop play of both players on the game's own model, t + T*(z(t)) is
         // the value of the start (the strategies are consistent with T*) to within 2 %, and the
         // capture happens then.
-        let v = TractionValue::solve(Variant::InstantTurn, &limits(), &TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse)).unwrap();
+        let v = TractionValue::solve(
+            Variant::InstantTurn,
+            &limits(),
+            &TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse),
+        )
+        .unwrap();
         let t0 = v.value([-1.0, 0.0], 2.0, 0.0);
         let play = v.play_out([-1.0, 0.0], 2.0, 0.0, 3.0 * t0);
         let last = play.last().unwrap();
@@ -1015,9 +1052,15 @@ mod tests {
             let e = TractionValue::solve(Variant::InstantTurn, &lim, &coarse).unwrap_err();
             assert_eq!(e.key, key, "{e}");
         }
-        let e = TractionValue::solve(Variant::InstantTurn, &base, &TractionSettings { nodes: 4001, speed_nodes: 1001, ..coarse }).unwrap_err();
+        let e = TractionValue::solve(
+            Variant::InstantTurn,
+            &base,
+            &TractionSettings { nodes: 4001, speed_nodes: 1001, ..coarse },
+        )
+        .unwrap_err();
         assert_eq!(e.key, "solver.nodes", "{e}");
-        let e = TractionValue::solve(Variant::InstantTurn, &base, &TractionSettings { sl_courant: 1e-300, ..coarse }).unwrap_err();
+        let e = TractionValue::solve(Variant::InstantTurn, &base, &TractionSettings { sl_courant: 1e-300, ..coarse })
+            .unwrap_err();
         assert_eq!(e.key, "solver.sl_courant", "{e}");
     }
 
