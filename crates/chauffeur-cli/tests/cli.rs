@@ -181,6 +181,42 @@ fn value_command_writes_a_readable_grid() {
 }
 
 #[test]
+fn traction_value_writes_the_optimum_its_slices_and_its_play() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("t");
+    let o = chauffeur(&["value", "--game", "traction", "--accuracy", "coarse", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("value.json")).unwrap()).unwrap();
+    let t = j["value"]["values"][2].as_f64().unwrap();
+    // Braking to turn: well under the classical game with the traction's radius (5.49 s).
+    assert!(t > 0.0 && t < 0.6 * 5.49, "{t}");
+    assert!(j["value"]["error"].as_f64().unwrap() < 0.02 * t);
+    let capture = j["play_capture_time"].as_f64().unwrap();
+    assert!((capture - t).abs() < 0.02 * t, "play {capture} against T* {t}");
+    let mut r = csv::Reader::from_path(out.join("play.csv")).unwrap();
+    assert_eq!(r.headers().unwrap().iter().collect::<Vec<_>>(), ["t", "x", "y", "speed", "yaw_rate", "accel", "value"]);
+    assert!(r.records().count() > 10);
+    let mut r = csv::Reader::from_path(out.join("slices.csv")).unwrap();
+    assert_eq!(r.headers().unwrap().iter().collect::<Vec<_>>(), ["speed", "x", "y", "T"]);
+    assert!(out.join("speed_profile.png").exists() && out.join("slice_v2.00.svg").exists());
+    // Bad input is refused naming what is wrong, with no output.
+    for (args, must) in [
+        (vec!["--mu", "0"], "surface.mu"),
+        (vec!["--speed", "3"], "--speed"),
+        (vec!["--scenario", "no-such-file.toml"], "no-such-file.toml"),
+        (vec!["--at", "9,0"], "--at"),
+    ] {
+        let bad = tmp.path().join("bad");
+        let mut all = vec!["value", "--game", "traction", "--accuracy", "coarse", "--out", bad.to_str().unwrap()];
+        all.extend(args.iter());
+        let o = chauffeur(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(must), "{args:?}: {}", stderr(&o));
+        assert!(!bad.exists());
+    }
+}
+
+#[test]
 fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("paper");

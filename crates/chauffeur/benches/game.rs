@@ -1,4 +1,5 @@
-//! Value-function solver benchmarks: the paper's game on 201² and 401² nodes (±8 m).
+//! Value-function solver benchmarks: the paper's game on 201² and 401² nodes (±8 m), and the
+//! game under the traction limit (variant A, coarse preset, μ = 0.3: the grid of `reproduce`).
 
 use chauffeur::game::GameParams;
 use chauffeur::game::solver::{SolverSettings, ValueFunction};
@@ -15,5 +16,18 @@ fn solve(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, solve);
+fn traction(c: &mut Criterion) {
+    use chauffeur::game::traction::{TractionAccuracy, TractionLimits, TractionSettings, TractionValue, Variant};
+    let s = chauffeur::scenario::preset("near-optimal").expect("preset");
+    let limits = TractionLimits::from_scenario(&s, Variant::InstantTurn);
+    let settings = TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse);
+    let mut g = c.benchmark_group("traction_solve");
+    g.sample_size(10);
+    g.bench_function("instant_turn_coarse", |b| {
+        b.iter(|| TractionValue::solve(Variant::InstantTurn, &limits, &settings).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, solve, traction);
 criterion_main!(benches);
