@@ -21,6 +21,7 @@
 //! | eq. (6) | [`tire::MagicFormula`] | `K1 = D = μ·Fz`, `K2 = C`, `K3 = B`, `K4 = E` |
 //! | Fig. 3 | [`tire::MagicFormula::LATERAL`] | coefficients chosen, see [`tire`] |
 //! | Sec. II (the game) | [`game`], [`game::solver::ValueFunction`], [`game::strategy`], [`game::kind`] | semi-Lagrangian tube, strategies from its snapshots |
+//! | Sec. II, "extremely hard" (beyond the paper) | [`game::traction`] | the game under the traction limit, speed (and yaw rate) as states |
 //! | Sec. IV (I/O linearization) | [`control::io_linearization`], [`control::feedback`] | derivation in the module docs; sampled-data hold compensation |
 //! | eqs. (7)–(16) (extremum seeking) | [`control::near_optimal::ExtremumSeeking`] | bracket of eq. (7) corrected (ERRATA); Φ = sin(2πs/α), the smooth form of sgn sin |
 //! | eqs. (17)–(21) (speed) | [`control::near_optimal::NearOptimalPursuer`] | sign of eq. (21) corrected (ERRATA) |
@@ -35,7 +36,8 @@
 //! * [`robot`] — parameters, state, slips, forces and the dynamics of the slip model.
 //! * [`sim`] — RK integrators as tableaus, the vehicle/pursuer/evader traits and the
 //!   sampled-data loop with capture location.
-//! * [`game`] — the classical Homicidal Chauffeur game: solver, strategies, game of kind.
+//! * [`game`] — the classical Homicidal Chauffeur game: solver, strategies, game of kind; and
+//!   the game under the traction limit ([`game::traction`]).
 //! * [`guidance`] — the game's optimal play as guidance for any pursuer; optimal evasion.
 //! * [`control`] — the pursuers' controllers.
 //! * [`evader`] — evader policies.
