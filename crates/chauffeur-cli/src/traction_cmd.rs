@@ -5,9 +5,9 @@
 
 use crate::Failure;
 use crate::commands::runtime;
-use crate::figures::{Chart, HeatMap, Series, Stroke, contour_segments, palette};
+use crate::figures::{Chart, HeatMap, Series, Stroke, palette};
 use crate::output::OutputDir;
-use crate::value_cmd::{AccuracyArg, ValueArgs};
+use crate::value_cmd::{AccuracyArg, ValueArgs, add_contours_and_capture_circle};
 use chauffeur::game::solver::RichardsonEstimate;
 use chauffeur::game::traction::{
     TractionAccuracy, TractionLimits, TractionPlayPoint, TractionSettings, TractionValue, Variant,
@@ -197,24 +197,7 @@ fn slice_map(v: &TractionValue, speed: f64, play: &[TractionPlayPoint]) -> HeatM
         vmax: finite_max.max(1e-9),
         overlays: Vec::new(),
     };
-    let mut contours = Vec::new();
-    let mut level = 0.5;
-    while level < finite_max {
-        contours.extend(contour_segments(&map, level, 0.5));
-        level += 0.5;
-    }
-    map.overlays.push(Series::new(
-        "iso-T* every 0.5 s",
-        contours,
-        plotters::style::RGBColor(255, 255, 255),
-        Stroke::Dashed,
-    ));
-    let l = v.limits.capture_radius;
-    let circle = (0..=120).map(|k| {
-        let a = k as f64 / 120.0 * std::f64::consts::TAU;
-        (l * a.cos(), l * a.sin())
-    });
-    map.overlays.push(Series::new("capture circle", circle.collect(), palette::RED, Stroke::Solid));
+    add_contours_and_capture_circle(&mut map, "iso-T* every 0.5 s", 0.5, finite_max, v.limits.capture_radius);
     map.overlays.push(Series::new(
         "optimal play from the state (evader, pursuer frame)",
         play.iter().map(|q| (q.x, q.y)).collect(),

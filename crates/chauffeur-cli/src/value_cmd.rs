@@ -232,19 +232,7 @@ pub fn value_map(v: &Arc<ValueFunction>, barrier: &[[f64; 2]], max_t: f64) -> He
         vmax: max_t.max(1e-9),
         overlays: Vec::new(),
     };
-    let mut contours = Vec::new();
-    let mut level = 1.0;
-    while level < max_t {
-        contours.extend(contour_segments(&map, level, BARRIER_JUMP));
-        level += 1.0;
-    }
-    map.overlays.push(Series::new("iso-T every 1 s", contours, RGBColor(255, 255, 255), Stroke::Dashed));
-    let l = game.capture_radius;
-    let circle = (0..=120).map(|k| {
-        let a = k as f64 / 120.0 * std::f64::consts::TAU;
-        (l * a.cos(), l * a.sin())
-    });
-    map.overlays.push(Series::new("capture circle", circle.collect(), palette::RED, Stroke::Solid));
+    add_contours_and_capture_circle(&mut map, "iso-T every 1 s", 1.0, max_t, game.capture_radius);
     map.overlays.push(Series::new(
         "barrier (jump > 0.5 s)",
         barrier.iter().map(|p| (p[0], p[1])).collect(),
@@ -266,6 +254,23 @@ pub fn value_map(v: &Arc<ValueFunction>, barrier: &[[f64; 2]], max_t: f64) -> He
         ));
     }
     map
+}
+
+/// Draws iso-value contours every `every` s up to `max_t` (not across jumps of the barrier's
+/// size) and the capture circle of radius `l` over a map of capture times.
+pub fn add_contours_and_capture_circle(map: &mut HeatMap, label: &str, every: f64, max_t: f64, l: f64) {
+    let mut contours = Vec::new();
+    let mut level = every;
+    while level < max_t {
+        contours.extend(contour_segments(map, level, BARRIER_JUMP));
+        level += every;
+    }
+    map.overlays.push(Series::new(label, contours, RGBColor(255, 255, 255), Stroke::Dashed));
+    let circle = (0..=120).map(|k| {
+        let a = k as f64 / 120.0 * std::f64::consts::TAU;
+        (l * a.cos(), l * a.sin())
+    });
+    map.overlays.push(Series::new("capture circle", circle.collect(), palette::RED, Stroke::Solid));
 }
 
 use plotters::style::RGBColor;

@@ -97,7 +97,8 @@ impl SolverSettings {
     }
 }
 
-/// A problem with the solver's inputs.
+/// A problem with a game solver's inputs (the classical one's or [`super::traction`]'s): the key,
+/// the value and what is allowed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
 pub struct SolverError {
@@ -109,7 +110,7 @@ pub struct SolverError {
     pub allowed: &'static str,
 }
 
-fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Result<(), SolverError> {
+pub(crate) fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Result<(), SolverError> {
     if ok { Ok(()) } else { Err(SolverError { key, value: value.to_string(), allowed }) }
 }
 

@@ -61,7 +61,7 @@
 //! evader's best reply, has the least `T`.
 
 use super::grid::HalfGrid;
-use super::solver::{RichardsonEstimate, richardson};
+use super::solver::{RichardsonEstimate, SolverError, check, richardson};
 use crate::scenario::Scenario;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -224,22 +224,6 @@ impl TractionSettings {
     }
 }
 
-/// A problem with the game's inputs: the key, the value and what is allowed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
-pub struct TractionError {
-    /// Dotted key.
-    pub key: &'static str,
-    /// The value.
-    pub value: String,
-    /// What is allowed.
-    pub allowed: &'static str,
-}
-
-fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Result<(), TractionError> {
-    if ok { Ok(()) } else { Err(TractionError { key, value: value.to_string(), allowed }) }
-}
-
 /// The most node updates (nodes × controls × steps) a solve may take: about 30 min on 2 cores
 /// at the 18 ns a node update measured (the bound counts every step to `t_max`; solves usually
 /// stop sooner, when every node is reached).
@@ -249,7 +233,7 @@ pub const MAX_NODE_UPDATES: f64 = 1e11;
 pub const MAX_NODES: f64 = 1.5e8;
 
 /// Validates limits and settings for a variant.
-pub fn validate(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> Result<(), TractionError> {
+pub fn validate(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> Result<(), SolverError> {
     let pos = |x: f64| x.is_finite() && x > 0.0;
     check(pos(g.top_speed), "traction.top_speed", g.top_speed, "a finite number > 0 m/s")?;
     check(
@@ -686,11 +670,7 @@ impl TractionValue {
     /// // Straight ahead at top speed: the gap over the closing speed, (3 − 0.5)/(2 − 0.5) s.
     /// assert!((v.value([3.0, 0.0], 2.0, 0.0) - 2.5 / 1.5).abs() < 0.02);
     /// ```
-    pub fn solve(
-        variant: Variant,
-        limits: &TractionLimits,
-        settings: &TractionSettings,
-    ) -> Result<Self, TractionError> {
+    pub fn solve(variant: Variant, limits: &TractionLimits, settings: &TractionSettings) -> Result<Self, SolverError> {
         validate(variant, limits, settings)?;
         let grid = TractionGrid::new(variant, limits, settings);
         let plane = grid.plane;
@@ -891,7 +871,7 @@ impl TractionValue {
 
     /// `T*` at a state with its Richardson error estimate from this grid and two coarser ones
     /// (every axis coarsened by 2 and by 4; the step follows the plane spacing).
-    pub fn richardson_at(&self, z: [f64; 2], v: f64, w: f64) -> Result<RichardsonEstimate, TractionError> {
+    pub fn richardson_at(&self, z: [f64; 2], v: f64, w: f64) -> Result<RichardsonEstimate, SolverError> {
         let coarse = |k: u32| {
             let mut s = self.settings.coarsened(k);
             s.nodes |= 1;

@@ -11,12 +11,6 @@ impl From<crate::game::solver::SolverError> for ScenarioError {
     }
 }
 
-impl From<crate::game::traction::TractionError> for ScenarioError {
-    fn from(e: crate::game::traction::TractionError) -> Self {
-        Self { key: e.key.to_string(), value: e.value, allowed: e.allowed.to_string() }
-    }
-}
-
 fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioError {
     ScenarioError { key: key.into(), value: value.to_string(), allowed: allowed.into() }
 }
