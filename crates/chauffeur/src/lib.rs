@@ -18,7 +18,7 @@
 //! | eq. (1.1), (1.2) | [`robot::SlipRobot::derivative`] | |
 //! | eq. (2) | [`robot::SlipRobot::slip`] | regularised at standstill, `D(v) = √(v² + ε²)` |
 //! | eqs. (3)–(5) | [`frame::AxleGeometry::kinematics`] | speeds, not derivatives (ERRATA) |
-//! | eq. (6) | [`tire::MagicFormula`] | `K1 = D = μ·Fz`, `K2 = C`, `K3 = B`, `K4 = E` |
+//! | eq. (6) | [`tire::MagicFormula`] | `K1 = D = μ·Fz`, `K2 = C`, `K3 = B`, `K4 = E`; optional friction circle, [`robot::CombinedSlip`] (beyond the paper) |
 //! | Fig. 3 | [`tire::MagicFormula::LATERAL`] | coefficients chosen, see [`tire`] |
 //! | Sec. II (the game) | [`game`], [`game::solver::ValueFunction`], [`game::strategy`], [`game::kind`] | semi-Lagrangian tube, strategies from its snapshots |
 //! | Sec. II, "extremely hard" (beyond the paper) | [`game::traction`] | the game under the traction limit, speed (and yaw rate) as states |

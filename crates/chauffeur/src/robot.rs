@@ -102,12 +102,35 @@ pub struct Surface {
     pub lateral: MagicFormula,
     /// Longitudinal Magic-Formula coefficients (argument: slip ratio).
     pub longitudinal: MagicFormula,
+    /// How longitudinal and lateral slip combine. Default `none`: independently, as in the
+    /// paper's eq. (6), which lets a wheel's resultant force exceed `μ·F_z` in a driven turn.
+    pub combined_slip: CombinedSlip,
 }
 
 impl Default for Surface {
     fn default() -> Self {
-        Self { mu: 0.3, lateral: MagicFormula::LATERAL, longitudinal: MagicFormula::LONGITUDINAL }
+        Self {
+            mu: 0.3,
+            lateral: MagicFormula::LATERAL,
+            longitudinal: MagicFormula::LONGITUDINAL,
+            combined_slip: CombinedSlip::None,
+        }
     }
+}
+
+/// How the tyre combines longitudinal and lateral slip ([`SlipRobot::forces`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CombinedSlip {
+    /// Independent forces (the paper's model).
+    #[default]
+    None,
+    /// The friction circle (Kamm's circle; Pacejka, *Tire and Vehicle Dynamics*, the
+    /// friction-ellipse limit with equal radii): each wheel carries its longitudinal force and
+    /// half the axle's lateral force, and where their resultant exceeds the wheel's `μ·F_z`
+    /// both are scaled down along it to `μ·F_z`. The pure-slip curves, their peaks and the
+    /// directions of the forces are kept; only the magnitude is limited.
+    FrictionCircle,
 }
 
 /// The robot's state, world frame (see [`crate::frame`]).
@@ -249,7 +272,33 @@ impl SlipRobot {
         let dw = self.wheel_peak();
         let lon = &self.surface.longitudinal;
         let fl = self.surface.lateral.force(slip.sa, self.lateral_peak());
-        Forces { f1: lon.force(slip.sr1, dw), f2: lon.force(slip.sr2, dw), f3: -fl }
+        let (f1, f2) = (lon.force(slip.sr1, dw), lon.force(slip.sr2, dw));
+        let [s1, s2, sl] = self.combined_scale(f1, f2, fl);
+        Forces { f1: s1 * f1, f2: s2 * f2, f3: -sl * fl }
+    }
+
+    /// The factors by which [`CombinedSlip`] scales the two longitudinal forces and the lateral
+    /// one (1 without it). The axle's lateral force is shared equally (each wheel carries
+    /// `F_lat/2`, as the model has one lateral force for the axle): the wheel nearest its limit
+    /// sets the lateral factor, scaling both of its forces onto `μ·F_z` along their resultant;
+    /// the other wheel's longitudinal force is then limited to what its circle leaves.
+    #[inline]
+    fn combined_scale(&self, f1: f64, f2: f64, f_lat: f64) -> [f64; 3] {
+        match self.surface.combined_slip {
+            CombinedSlip::None => [1.0, 1.0, 1.0],
+            CombinedSlip::FrictionCircle => {
+                let limit = self.wheel_peak();
+                let half = 0.5 * f_lat;
+                let circle = |f: f64| {
+                    let r2 = f * f + half * half;
+                    if r2 > limit * limit { limit / r2.sqrt() } else { 1.0 }
+                };
+                let lat = circle(f1).min(circle(f2));
+                let room = (limit * limit - lat * lat * half * half).max(0.0).sqrt();
+                let lon = |f: f64| if f.abs() > room { room / f.abs() } else { 1.0 };
+                [lon(f1), lon(f2), lat]
+            }
+        }
     }
 
     /// Forces and the Magic Formula's slopes `(∂F1/∂sr1, ∂F2/∂sr2, ∂Flat/∂sa)` at the slips.
@@ -260,7 +309,13 @@ impl SlipRobot {
         let (f1, k1) = lon.force_and_slope(slip.sr1, dw);
         let (f2, k2) = lon.force_and_slope(slip.sr2, dw);
         let (fl, kl) = self.surface.lateral.force_and_slope(slip.sa, self.lateral_peak());
-        (Forces { f1, f2, f3: -fl }, [k1, k2, kl])
+        if self.surface.combined_slip == CombinedSlip::None {
+            return (Forces { f1, f2, f3: -fl }, [k1, k2, kl]);
+        }
+        // The slopes are scaled with the forces (the scale's own derivative left out: the
+        // exponential integrator uses them only as its linear part, the rest is its remainder).
+        let [s1, s2, sl] = self.combined_scale(f1, f2, fl);
+        (Forces { f1: s1 * f1, f2: s2 * f2, f3: -sl * fl }, [s1 * k1, s2 * k2, sl * kl])
     }
 
     /// Kinematics, slips and forces at a state.
@@ -392,6 +447,16 @@ mod tests {
     }
 
     #[test]
+    fn the_papers_tyre_exceeds_the_friction_circle_in_a_driven_turn() {
+        // Why the option exists: at the lateral peak with a wheel near its longitudinal peak,
+        // the independent forces add up to far more than μ·F_z.
+        let m = robot();
+        let slip = Slip { sr1: m.surface.longitudinal.peak_slip(), sr2: 0.0, sa: m.surface.lateral.peak_slip() };
+        let f = m.forces(&slip);
+        assert!(f.f1.hypot(0.5 * f.f3) > 1.3 * m.wheel_peak(), "{f:?}");
+    }
+
+    #[test]
     fn rolling_without_slip_has_no_traction() {
         let m = robot();
         let s = RobotState::rolling(1.0, 2.0, 0.7, 2.0, m.params.wheel_radius);
@@ -432,6 +497,31 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn the_friction_circle_keeps_every_wheel_within_mu_fz_and_the_forces_directions(
+            sr1 in -2.0f64..2.0, sr2 in -2.0f64..2.0, sa in -1.5f64..1.5,
+        ) {
+            let paper = robot();
+            let combined = SlipRobot::new(paper.params, Surface { combined_slip: CombinedSlip::FrictionCircle, ..paper.surface });
+            let slip = Slip { sr1, sr2, sa };
+            let (f0, f) = (paper.forces(&slip), combined.forces(&slip));
+            let limit = combined.wheel_peak();
+            let resultant = |f: &Forces| [f.f1.hypot(0.5 * f.f3), f.f2.hypot(0.5 * f.f3)];
+            for r in resultant(&f) {
+                prop_assert!(r <= limit * (1.0 + 1e-12), "{r} > {limit}");
+            }
+            // Scaled, never turned or grown.
+            for (a, b) in [(f0.f1, f.f1), (f0.f2, f.f2), (f0.f3, f.f3)] {
+                prop_assert!(a * b >= 0.0 && b.abs() <= a.abs() * (1.0 + 1e-15));
+            }
+            // Inside the circle the paper's forces are kept exactly; the slopes are scaled with them.
+            if resultant(&f0).iter().all(|&r| r <= limit) {
+                prop_assert_eq!(f0, f);
+            }
+            let (fs, _) = combined.forces_and_slopes(&slip);
+            prop_assert_eq!(fs, f);
+        }
+
         #[test]
         fn model_is_finite_for_any_finite_state(
             v in prop::array::uniform8(-1e6f64..1e6),

@@ -160,3 +160,30 @@ fn no_turn_is_reversed_inside_a_curve_segment_on_any_surface() {
         assert!(curves >= 1, "μ = {mu}");
     }
 }
+
+#[test]
+fn with_the_friction_circle_no_wheel_exceeds_mu_fz_and_both_stage_3_pursuers_still_capture() {
+    // The largest resultant of a wheel, (F_i, F3/2), over the plant's μ·F_z along a run.
+    let worst = |s: &Scenario, rows: &[TrajectoryRow]| {
+        let limit = chauffeur::robot::SlipRobot::new(s.robot, s.surface).wheel_peak();
+        rows.iter()
+            .map(|r| {
+                let half = 0.5 * r.f3.unwrap();
+                r.f1.unwrap().hypot(half).max(r.f2.unwrap().hypot(half)) / limit
+            })
+            .fold(0.0, f64::max)
+    };
+    for name in ["near-optimal", "traction-aware"] {
+        let mut s = preset(name).unwrap();
+        s.solver.nodes = 201;
+        let (paper_capture, paper_rows) = run(&s);
+        s.surface.combined_slip = chauffeur::robot::CombinedSlip::FrictionCircle;
+        let (capture, rows) = run(&s);
+        // The paper's tyre: 12.6 % over on Stage 3 (issue 13); the circle: within 0.5 %.
+        assert!(worst(&s, &paper_rows) > 1.05, "{name}: {}", worst(&s, &paper_rows));
+        assert!(worst(&s, &rows) <= 1.005, "{name}: {}", worst(&s, &rows));
+        // Less force in a driven turn: a later capture, but a capture.
+        let (t0, t) = (paper_capture.unwrap(), capture.expect("captured with the friction circle"));
+        assert!(t > t0 && t < 1.1 * t0, "{name}: {t0} → {t}");
+    }
+}
