@@ -6,7 +6,7 @@
 //! * World frame: x to the right, y up, z out of the plane; angles counter-clockwise from +x.
 //! * The robot's heading φ is the angle of its longitudinal axis from +x (counter-clockwise).
 //!   Heading unit vector `e_long = (cos φ, sin φ)`; left-pointing lateral unit vector
-//!   `e_lat = (−sin φ, cos φ)` (ERRATA, "Conventions").
+//!   `e_lat = (−sin φ, cos φ)` (docs/paper-notes.md, "Conventions").
 //! * `Pc` is the centre of mass; the wheel-axle centre `P0` lies a distance `d` **behind** it:
 //!   `P0 = Pc − d·e_long`.
 //! * Wheel 1 is the **right** wheel, at `P0 − b·e_lat`; wheel 2 the left, at `P0 + b·e_lat`.
@@ -17,7 +17,7 @@
 //!   lateral traction at `P0` along `e_lat`. The lateral force opposes lateral slip, so
 //!   `F3 = −F(sa)` with the Magic Formula `F` of eq. (6), odd in its argument. In a right
 //!   (clockwise) turn the lateral force points right: `F3 < 0`.
-//! * Wheel-centre speeds (eqs. 3–4, corrected by the ERRATA: they are speeds, not derivatives):
+//! * Wheel-centre speeds (eqs. 3–4, corrected in docs/paper-notes.md: they are speeds, not derivatives):
 //!   `v1 = ẋc cos φ + ẏc sin φ + b φ̇` (right), `v2 = ẋc cos φ + ẏc sin φ − b φ̇` (left),
 //!   forward speed `v = (v1 + v2)/2`, lateral speed of `P0` (eq. 5):
 //!   `η̇ = ẏc cos φ − ẋc sin φ − d φ̇`.

@@ -17,14 +17,14 @@
 //! |---|---|---|
 //! | eq. (1.1), (1.2) | [`robot::SlipRobot::derivative`] | |
 //! | eq. (2) | [`robot::SlipRobot::slip`] | regularised at standstill, `D(v) = √(v² + ε²)` |
-//! | eqs. (3)–(5) | [`frame::AxleGeometry::kinematics`] | speeds, not derivatives (ERRATA) |
+//! | eqs. (3)–(5) | [`frame::AxleGeometry::kinematics`] | speeds, not derivatives (docs/paper-notes.md) |
 //! | eq. (6) | [`tire::MagicFormula`] | `K1 = D = μ·Fz`, `K2 = C`, `K3 = B`, `K4 = E`; optional friction circle, [`robot::CombinedSlip`] (beyond the paper) |
 //! | Fig. 3 | [`tire::MagicFormula::LATERAL`] | coefficients chosen, see [`tire`] |
 //! | Sec. II (the game) | [`game`], [`game::solver::ValueFunction`], [`game::strategy`], [`game::kind`] | semi-Lagrangian tube, strategies from its snapshots |
 //! | Sec. II, "extremely hard" (beyond the paper) | [`game::traction`] | the game under the traction limit, speed (and yaw rate) as states |
 //! | Sec. IV (I/O linearization) | [`control::io_linearization`], [`control::feedback`] | derivation in the module docs; sampled-data hold compensation |
-//! | eqs. (7)–(16) (extremum seeking) | [`control::near_optimal::ExtremumSeeking`] | bracket of eq. (7) corrected (ERRATA); Φ = sin(2πs/α), the smooth form of sgn sin |
-//! | eqs. (17)–(21) (speed) | [`control::near_optimal::NearOptimalPursuer`] | sign of eq. (21) corrected (ERRATA) |
+//! | eqs. (7)–(16) (extremum seeking) | [`control::near_optimal::ExtremumSeeking`] | bracket of eq. (7) corrected (docs/paper-notes.md); Φ = sin(2πs/α), the smooth form of sgn sin |
+//! | eqs. (17)–(21) (speed) | [`control::near_optimal::NearOptimalPursuer`] | sign of eq. (21) corrected (docs/paper-notes.md) |
 //! | eqs. (22)–(28) (observer) | [`control::near_optimal::TractionObserver`] | discrete boundary layer |
 //! | Sec. V.D (force tracking) | [`control::near_optimal::force_tracking`] | designed here (the paper omits it) |
 //! | Sec. VI (presets) | [`scenario::preset`] | `classical`, `feedback`, `near-optimal` |

@@ -1,14 +1,14 @@
 //! The two-wheeled robot with longitudinal and lateral wheel slip (Section III, eqs. 1–6).
 //!
 //! State `(xc, yc, φ, ẋc, ẏc, φ̇, θ̇1, θ̇2)`, inputs the wheel torques `(τ1, τ2)`. Geometry and
-//! signs follow [`crate::frame`]. The equations implemented, with the ERRATA's corrections:
+//! signs follow [`crate::frame`]. The equations implemented, with the corrections of docs/paper-notes.md:
 //!
 //! * (1.1) `M ẍc = (F1 + F2) cos φ − F3 sin φ`, `M ÿc = (F1 + F2) sin φ + F3 cos φ`,
 //!   `I φ̈ = (F1 − F2) b − F3 d`;
 //! * (1.2) `Iw θ̈i = τi − Fi r`;
 //! * (2) slip ratio `sri = (r θ̇i − vi)/vi` and slip angle `sa = atan(η̇/v)`, regularised below;
 //! * (3)–(5) wheel-centre speeds `v1, v2` and the lateral speed `η̇` of `P0` (speeds, not
-//!   derivatives: ERRATA);
+//!   derivatives: docs/paper-notes.md);
 //! * (6) `Fi = F_long(sri)` with `D = μ·Fz,i`, and `F3 = −F_lat(sa)` with `D = μ·(Fz,1 + Fz,2)`:
 //!   the lateral force opposes lateral slip.
 //!

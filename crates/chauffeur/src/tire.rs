@@ -1,7 +1,7 @@
 //! Magic-Formula traction (eq. 6 of the paper).
 //!
 //! `F(S) = D·sin(C·atan(B·S + E·(atan(B·S) − B·S))) + Sv`, Pacejka's form with the paper's
-//! `K1 = D`, `K2 = C`, `K3 = B`, `K4 = E` (ERRATA). The peak factor scales with the friction
+//! `K1 = D`, `K2 = C`, `K3 = B`, `K4 = E` (docs/paper-notes.md). The peak factor scales with the friction
 //! coefficient and the normal load: `D = μ·Fz`. `S` is the slip ratio (longitudinal force) or the
 //! slip angle in radians (lateral force).
 //!

@@ -22,7 +22,7 @@
 //! `+|F3r|` in a left one), eqs. (7)–(10) give `ė = G·(A + B·u1) + ∂F3/∂t`,
 //! `G = (∂F3/∂sa)·v/(v² + η̇²)`, `B = −d·b/I`, `u1 = F1 − F2` and
 //! `A = −η̇·(F1 + F2)/(M·v) + F3·(1/M + d²/I) − φ̇·(v² + η̇² + d·φ̇·η̇)/v` (re-derived: the printed
-//! eq. 7 misplaces a bracket, ERRATA). The law `u1 = −B⁻¹·(Ā + γ·Φ(s))`,
+//! eq. 7 misplaces a bracket, docs/paper-notes.md). The law `u1 = −B⁻¹·(Ā + γ·Φ(s))`,
 //! `s = e + λ∫e`, `Φ(s) = sgn sin(2πs/α)`, `γ = δA + N` makes `s` slide on `s = kα` (`G > 0`) or
 //! `(k + ½)α` (`G < 0`), where `ė = −λe`: `|F3|` climbs towards `|F3r|` until the gradient is too
 //! small for the sliding condition `|G|·N > λ|e|` (eq. 16), i.e. at the peak, around which the
@@ -63,7 +63,7 @@
 //!
 //! # Speed (V.B)
 //!
-//! `s = v − vr`, `u2 = F1 + F2 = −M·C̄ − M·k·sgn(s)` (sign corrected, ERRATA), `C = φ̇·(η̇ + d·φ̇)`
+//! `s = v − vr`, `u2 = F1 + F2 = −M·C̄ − M·k·sgn(s)` (sign corrected, docs/paper-notes.md), `C = φ̇·(η̇ + d·φ̇)`
 //! measured, `k = δC + μs`: `δC` covers the force-tracking error over `M` (≈ 0.1 m/s²); `k` = 0.3.
 //!
 //! # Longitudinal force tracking (V.D, omitted by the paper)
