@@ -201,20 +201,19 @@ fn tables(r: &Reproduction) -> Tables {
         let _ = writeln!(steps, "| {} | {} | {} | {d} |", c.preset, fine(c.default_steps), fine(c.halved_steps));
     }
     let mut optimum = String::from(
-        "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A | traction-optimal (s) | traction-optimal above T*_A |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for o in &r.optimum {
         let variant = Variant::Surface(o.mu);
         let ta = r.beyond.sensitivity.iter().find(|x| x.variant == variant);
         let t = o.value.values[2];
-        let above = ta
-            .and_then(|x| x.capture_time)
-            .filter(|_| t.is_finite())
-            .map(|c| format!("{:+.0} %", (c - t) / t * 100.0))
-            .unwrap_or_default();
+        let above_t = |c: Option<f64>| {
+            c.filter(|_| t.is_finite()).map(|c| format!("{:+.0} %", (c - t) / t * 100.0)).unwrap_or_default()
+        };
+        let above = above_t(ta.and_then(|x| x.capture_time));
         let _ = writeln!(
             optimum,
-            "| {} | {} | ±{:.3} | {:.2} | {} | {} | {} | {} | {above} |",
+            "| {} | {} | ±{:.3} | {:.2} | {} | {} | {} | {} | {above} | {} | {} |",
             o.mu,
             cell(Some(t).filter(|t| t.is_finite())),
             o.value.error,
@@ -223,6 +222,8 @@ fn tables(r: &Reproduction) -> Tables {
             cell(r.sensitivity("feedback", variant).and_then(|x| x.capture_time)),
             cell(r.sensitivity("near-optimal", variant).and_then(|x| x.capture_time)),
             cell(ta.and_then(|x| x.capture_time)),
+            cell(o.pursuer_capture),
+            above_t(o.pursuer_capture),
         );
     }
     Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond, optimum }

@@ -126,6 +126,8 @@ pub struct OptimumRow {
     pub value: RichardsonEstimate,
     /// The least speed of the optimal play from the start, m/s (it brakes to turn).
     pub least_speed: f64,
+    /// The `traction-optimal` pursuer's capture time on the slip plant from the same start, s.
+    pub pursuer_capture: Option<f64>,
 }
 
 /// The grid of variant A in `reproduce` (85² × 33 speeds, about 3 s a surface; on μ = 0.3 its
@@ -327,7 +329,12 @@ fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
             let value = v.richardson_at(z, speed, 0.0)?;
             let horizon = if value.values[2].is_finite() { 3.0 * value.values[2] } else { 0.0 };
             let least_speed = v.play_out(z, speed, 0.0, horizon).iter().map(|p| p.speed).fold(speed, f64::min);
-            Ok(OptimumRow { mu, value, least_speed })
+            let mut pursuer = preset("traction-optimal").expect("the preset exists");
+            pursuer.start = stage3.start;
+            pursuer.surface.mu = mu;
+            let mut sim = crate::run::traction_optimal_simulation_with(&pursuer, Arc::new(v))?;
+            let pursuer_capture = sim.run(&mut ()).capture_time;
+            Ok(OptimumRow { mu, value, least_speed, pursuer_capture })
         })
         .collect()
 }

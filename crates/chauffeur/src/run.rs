@@ -151,6 +151,43 @@ where
     }
 }
 
+/// The grid of the traction-optimal pursuer's game (variant A, coarse preset: 85² × 33 speeds,
+/// about 2.5 s on 2 cores; on μ = 0.3 its `T*` at the paper's start is within 1 % of the standard
+/// grid's).
+pub fn traction_settings() -> crate::game::traction::TractionSettings {
+    use crate::game::traction::{TractionAccuracy, TractionSettings, Variant};
+    TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse)
+}
+
+/// Solves the game under the traction limit the traction-optimal pursuer plays (variant A, the
+/// controller's model's limits, [`traction_settings`]).
+pub fn solve_traction_game(s: &Scenario) -> Result<Arc<crate::game::traction::TractionValue>, ScenarioError> {
+    use crate::game::traction::{TractionLimits, TractionValue, Variant};
+    let limits = TractionLimits::from_scenario(s, Variant::InstantTurn);
+    Ok(Arc::new(TractionValue::solve(Variant::InstantTurn, &limits, &traction_settings())?))
+}
+
+fn traction_optimal_simulation(s: &Scenario) -> Result<ScenarioSimulation, ScenarioError> {
+    traction_optimal_simulation_with(s, solve_traction_game(s)?)
+}
+
+/// The traction-optimal pursuer's simulation with its game already solved (by
+/// [`solve_traction_game`], or with other settings).
+pub fn traction_optimal_simulation_with(
+    s: &Scenario,
+    game: Arc<crate::game::traction::TractionValue>,
+) -> Result<ScenarioSimulation, ScenarioError> {
+    s.validate()?;
+    let (plant, x0) = slip_plant(s);
+    let controller =
+        IoController { model: s.controller_model(), gains: s.pursuer.gains, torque_limit: s.pursuer.torque_limit };
+    let evader = (s.evader.policy != EvaderPolicyKind::Optimal).then(|| evader_policy(s, None));
+    let players: Box<dyn Players<Torques> + Send> =
+        Box::new(crate::control::traction_optimal::TractionOptimalPlay::new(controller, game, s.start.speed, evader));
+    let target = Point::new(s.start.evader[0], s.start.evader[1]);
+    Ok(ScenarioSimulation::Slip(Simulation::new(plant, players, settings(s), x0.to_array(), target)))
+}
+
 /// The simulation of a validated scenario's slip-model pursuer (open loop, Stage 2 or 3).
 pub type SlipSimulation = Simulation<SlipPlant, Box<dyn Players<Torques> + Send>>;
 /// The simulation of a validated scenario's kinematic (Stage 1) pursuer.
@@ -227,6 +264,9 @@ pub fn build_simulation_with(
     evader_value: Option<Arc<ValueFunction>>,
 ) -> Result<ScenarioSimulation, ScenarioError> {
     s.validate()?;
+    if s.pursuer.kind == PursuerKind::TractionOptimal {
+        return traction_optimal_simulation(s);
+    }
     let evader_guide = if s.evader_needs_own_game() {
         let v = match evader_value {
             Some(v) => {

@@ -6,6 +6,7 @@ pub mod feedback;
 pub mod io_linearization;
 pub mod near_optimal;
 pub mod open_loop;
+pub mod traction_optimal;
 
 pub use classical::ClassicalPursuer;
 pub use feedback::FeedbackPursuer;

@@ -138,13 +138,17 @@ impl Scenario {
 
     /// Whether a run needs the solved game (guidance or optimal evasion).
     pub fn needs_game(&self) -> bool {
-        self.pursuer.kind != PursuerKind::OpenLoop || self.evader.policy == EvaderPolicyKind::Optimal
+        match self.pursuer.kind {
+            PursuerKind::OpenLoop => self.evader.policy == EvaderPolicyKind::Optimal,
+            PursuerKind::TractionOptimal => false,
+            _ => true,
+        }
     }
 
     /// Whether the optimal evader plays another game than the pursuer's guidance (a second solve).
     pub fn evader_needs_own_game(&self) -> bool {
         self.evader.policy == EvaderPolicyKind::Optimal
-            && self.pursuer.kind != PursuerKind::OpenLoop
+            && !matches!(self.pursuer.kind, PursuerKind::OpenLoop | PursuerKind::TractionOptimal)
             && self.evader_game_params() != self.game_params()
     }
 }
@@ -184,6 +188,10 @@ pub enum PursuerKind {
     Feedback,
     /// Stage 3: extremum seeking of the lateral traction on curves, Stage 2's law on straights.
     NearOptimal,
+    /// Beyond the paper: the slip model playing the optimal play of the game under the traction
+    /// limit (variant A, [`crate::control::traction_optimal`]), tracked by Stage 2's controller;
+    /// the optimal evader plays that game too. The classical game is not used.
+    TractionOptimal,
 }
 
 /// Which classical game guides a slipping pursuer.

@@ -12,6 +12,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         "traction-aware",
         "Beyond the paper: Stage 3 guided by the game for the turn its model says the surface gives, against the evader of that game",
     ),
+    (
+        "traction-optimal",
+        "Beyond the paper: the slipping robot plays the optimal play of the game under its traction limit (it brakes to turn), against that game's optimal evader",
+    ),
 ];
 
 fn describe(name: &str) -> String {
@@ -26,6 +30,7 @@ pub fn preset(name: &str) -> Option<Scenario> {
         "feedback" => Some(feedback()),
         "near-optimal" => Some(near_optimal()),
         "traction-aware" => Some(traction_aware()),
+        "traction-optimal" => Some(traction_optimal()),
         _ => None,
     }
 }
@@ -85,6 +90,19 @@ fn near_optimal() -> Scenario {
     s.name = "near-optimal".into();
     s.description = describe("near-optimal");
     s.pursuer.kind = PursuerKind::NearOptimal;
+    s
+}
+
+/// The `near-optimal` robot, surface and start, with the traction-optimal pursuer: Stage 2's
+/// controller with faster poles (speed 10 rad/s, yaw rate 40 rad/s: measured on μ = 0.3 from
+/// the paper's start, the default 5 and 10 rad/s capture 0.37 s later, 80 rad/s no sooner).
+fn traction_optimal() -> Scenario {
+    let mut s = near_optimal();
+    s.name = "traction-optimal".into();
+    s.description = describe("traction-optimal");
+    s.pursuer.kind = PursuerKind::TractionOptimal;
+    s.pursuer.gains.speed_pole = 10.0;
+    s.pursuer.gains.yaw_rate_pole = 40.0;
     s
 }
 

@@ -207,6 +207,23 @@ impl Scenario {
         match self.pursuer.kind {
             PursuerKind::Classical => Ok(()),
             PursuerKind::Feedback => self.validate_controller(),
+            PursuerKind::TractionOptimal => {
+                self.validate_controller()?;
+                if self.evader.speed >= self.game.pursuer_speed {
+                    return Err(err(
+                        "evader.speed",
+                        self.evader.speed,
+                        "below game.pursuer_speed (the game needs w2 < w1)",
+                    ));
+                }
+                use crate::game::traction::{TractionLimits, Variant, validate};
+                validate(
+                    Variant::InstantTurn,
+                    &TractionLimits::from_scenario(self, Variant::InstantTurn),
+                    &crate::run::traction_settings(),
+                )?;
+                Ok(())
+            }
             PursuerKind::NearOptimal => {
                 self.validate_controller()?;
                 let g = &self.pursuer.near_optimal;

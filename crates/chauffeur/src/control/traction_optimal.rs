@@ -1,0 +1,90 @@
+//! The traction-optimal pursuer (issue 13, item 3, first form): the slip robot playing the
+//! optimal play of the game under the traction limit ([`crate::game::traction`], variant A),
+//! against the evader playing that game's optimal evasion.
+//!
+//! Each control period the pursuer reads its pose and forward speed, forms the reduced state
+//! (the evader in its frame), and asks the game for both players' choice
+//! ([`TractionValue::play`]): the tangential acceleration and the yaw rate it wants. The Stage 2
+//! controller ([`IoController`], input–output linearization with the per-wheel force bias, the
+//! torques within their bound) tracks them: the yaw rate directly, the acceleration as the speed
+//! target `v + 2·a_t/p` (the double-pole speed law with pole `p` then settles at `v̇ = a_t`). The
+//! controller sees measurements only, never the plant's forces.
+//!
+//! Variant A turns instantly and has no slip-angle dynamics, so the plant lags it: its capture
+//! time is measured against `T*`, not equal to it.
+
+use super::feedback::{BIAS_TIME_CONSTANT, IoController, Reference};
+use super::io_linearization::WheelForceBias;
+use crate::frame::{Point, Pose};
+use crate::game::reduced;
+use crate::game::traction::TractionValue;
+use crate::robot::Torques;
+use crate::sim::{Action, EvaderPolicy, Measurement, Players, Segment};
+use std::sync::Arc;
+
+/// Yaw rates below this are a straight run in the recorded segment, rad/s.
+pub const STRAIGHT_YAW_RATE: f64 = 0.05;
+
+/// Both players of the game under the traction limit: the slip robot's controller and the
+/// optimal evader (or another evader policy), sharing one solved game.
+pub struct TractionOptimalPlay {
+    /// The tracking controller.
+    pub controller: IoController,
+    /// The solved game (variant A).
+    pub game: Arc<TractionValue>,
+    /// The evader's policy when it does not play the game's optimal evasion.
+    pub evader: Option<Box<dyn EvaderPolicy + Send>>,
+    bias: WheelForceBias,
+    /// The pursuer's last measured forward speed (the optimal evader sees it), m/s.
+    speed: f64,
+    start_speed: f64,
+}
+
+impl TractionOptimalPlay {
+    /// Both players, the pursuer starting at `speed`; `evader` `None` plays the optimal evasion.
+    pub fn new(
+        controller: IoController,
+        game: Arc<TractionValue>,
+        speed: f64,
+        evader: Option<Box<dyn EvaderPolicy + Send>>,
+    ) -> Self {
+        Self { controller, game, evader, bias: WheelForceBias::default(), speed, start_speed: speed }
+    }
+
+    fn speed_in_game(&self, v: f64) -> f64 {
+        v.clamp(self.game.limits.min_speed, self.game.limits.top_speed)
+    }
+}
+
+impl Players<Torques> for TractionOptimalPlay {
+    fn pursue(&mut self, m: &Measurement, evader: Point) -> Action<Torques> {
+        self.speed = m.forward_speed;
+        let z = reduced(&m.pose, evader);
+        let play = self.game.play(z, self.speed_in_game(m.forward_speed), 0.0);
+        let c = &self.controller;
+        // The double-pole speed law ν = −2p·v̇ − p²·(v − v_ref) settles at v̇ = p·(v_ref − v)/2.
+        let speed = m.forward_speed + 2.0 * play.accel / c.gains.speed_pole;
+        let reference = Reference::YawRate { speed, yaw_rate: play.turn };
+        let bias = self.bias.update(&c.model, m, m.period, BIAS_TIME_CONSTANT);
+        let (tau, predicted) = c.torques_with_bias(m, &reference, bias);
+        self.bias.record(m, tau, predicted);
+        let segment = if play.turn.abs() > STRAIGHT_YAW_RATE { Segment::Curve } else { Segment::Straight };
+        Action { input: tau, segment: Some(segment), diagnostics: Default::default() }
+    }
+
+    fn evade(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
+        if let Some(policy) = self.evader.as_mut() {
+            return policy.heading(t, evader, pursuer);
+        }
+        let z = reduced(pursuer, evader);
+        pursuer.heading + self.game.play(z, self.speed_in_game(self.speed), 0.0).evader_heading
+    }
+
+    fn reset(&mut self) {
+        self.bias = WheelForceBias::default();
+        self.speed = self.start_speed;
+        if let Some(policy) = self.evader.as_mut() {
+            policy.reset();
+        }
+    }
+}

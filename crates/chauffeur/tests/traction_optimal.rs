@@ -1,0 +1,59 @@
+//! The traction-optimal pursuer (issue 13, item 3): the slip robot playing the optimal play of
+//! the game under the traction limit, against that game's optimal evader.
+
+use chauffeur::game::traction::{TractionLimits, Variant};
+use chauffeur::run::{run_scenario, solve_game, solve_traction_game};
+use chauffeur::scenario::{EvaderPolicyKind, Scenario, preset};
+use chauffeur::trajectory::TrajectoryRow;
+
+fn on(name: &str, mu: f64) -> Scenario {
+    let mut s = preset(name).unwrap();
+    s.surface.mu = mu;
+    s
+}
+
+#[test]
+fn it_brakes_to_turn_and_captures_sooner_than_every_pursuer_of_the_classical_game() {
+    for mu in [0.2, 0.3] {
+        let s = on("traction-optimal", mu);
+        assert!(!s.needs_game(), "the classical game is not used");
+        let game = solve_traction_game(&s).unwrap();
+        let t_star = game.value(chauffeur::run::reduced_start(&s), s.start.speed, 0.0);
+        let mut rows: Vec<TrajectoryRow> = Vec::new();
+        let t = run_scenario(&s, None, &mut rows).unwrap().capture_time.expect("captured");
+        // The game is a lower bound up to its own assumptions (instant turns, no slip-angle
+        // dynamics; its friction ellipse is stricter than the plant's tyre, so not strictly):
+        // measured 22 % and 30 % above it on μ = 0.2 and 0.3.
+        assert!(t >= 0.95 * t_star && t <= 1.5 * t_star, "μ = {mu}: {t} against T* = {t_star}");
+        // It brakes well below the top speed, as the optimal play does.
+        let slowest = rows.iter().map(|r| r.vx.hypot(r.vy)).fold(f64::INFINITY, f64::min);
+        let top = TractionLimits::from_scenario(&s, Variant::InstantTurn).top_speed;
+        assert!(slowest < 0.75 * top, "μ = {mu}: slowest {slowest}");
+        // Sooner than the traction-aware pursuer (the best of the classical game's), on its own
+        // faced evader.
+        let mut ta = on("traction-aware", mu);
+        ta.solver.nodes = 201;
+        let t_ta = run_scenario(&ta, Some(solve_game(&ta).unwrap()), &mut ()).unwrap().capture_time.unwrap();
+        assert!(t < t_ta, "μ = {mu}: {t} against traction-aware {t_ta}");
+    }
+}
+
+#[test]
+fn another_evader_policy_is_caught_too() {
+    let mut s = on("traction-optimal", 0.3);
+    s.evader.policy = EvaderPolicyKind::Flee;
+    let optimal = run_scenario(&on("traction-optimal", 0.3), None, &mut ()).unwrap().capture_time.unwrap();
+    let flee = run_scenario(&s, None, &mut ()).unwrap().capture_time.expect("captured");
+    // Fleeing straight away from the pursuer is not the optimal evasion: it is caught sooner.
+    assert!(flee < optimal, "flee {flee}, optimal {optimal}");
+}
+
+#[test]
+fn a_surface_it_cannot_turn_on_is_refused_or_escapes_without_a_hang() {
+    // μ = 0.005: a_max = 0.05 m/s², the game's grid stays valid, the evader 1 m behind escapes
+    // it: the run ends at the time limit, uncaptured.
+    let mut s = on("traction-optimal", 0.005);
+    s.game.time_limit = 5.0;
+    let r = run_scenario(&s, None, &mut ()).unwrap();
+    assert!(r.capture_time.is_none());
+}
