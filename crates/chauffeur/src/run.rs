@@ -151,12 +151,18 @@ where
     }
 }
 
-/// The grid of the traction-optimal pursuer's game (variant A, coarse preset: 85² × 33 speeds,
-/// about 2.5 s on 2 cores; on μ = 0.3 its `T*` at the paper's start is within 1 % of the standard
-/// grid's).
+/// The grid of the traction-optimal pursuer's game (variant A: the coarse preset's 12-cm spacing
+/// and 33 speeds on a ±8 m plane, 135² nodes, about 7 s on 2 cores).
 pub fn traction_settings() -> crate::game::traction::TractionSettings {
     use crate::game::traction::{TractionAccuracy, TractionSettings, Variant};
-    TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse)
+    // The coarse preset's spacing (12 cm) on a wider plane, ±8 m, so that the optimal play
+    // covers the starts of a study (within ±4 m of the pursuer) and the edge's clamped values
+    // stay away from them.
+    TractionSettings {
+        extent: 8.0,
+        nodes: 135,
+        ..TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse)
+    }
 }
 
 /// Solves the game under the traction limit the traction-optimal pursuer plays (variant A, the

@@ -384,9 +384,21 @@ fn needed(s: &Scenario) -> Vec<GameParams> {
     out
 }
 
-/// The solved games of a set of runs, each distinct game once.
+/// The solved games of a set of runs, each distinct game once: the classical games (guidance
+/// and evasion) and the games under the traction limit of traction-optimal runs.
 #[derive(Debug, Clone, Default)]
-pub struct Games(HashMap<String, Arc<ValueFunction>>);
+pub struct Games(HashMap<String, Arc<ValueFunction>>, HashMap<String, Arc<TractionValue>>);
+
+/// The key of a traction-optimal run's game: its limits (the game's grid is fixed,
+/// [`crate::run::traction_settings`]); `None` for another pursuer.
+fn traction_key(s: &Scenario) -> Option<String> {
+    (s.pursuer.kind == crate::scenario::PursuerKind::TractionOptimal).then(|| {
+        let limits = TractionLimits::from_scenario(s, TractionVariant::InstantTurn);
+        serde_json::to_string(&limits).expect("limits serialize")
+    })
+}
+
+use crate::game::traction::{TractionLimits, TractionValue, Variant as TractionVariant};
 
 impl Games {
     /// The distinct games the runs need that are not here yet.
@@ -406,14 +418,33 @@ impl Games {
     /// Solves the missing games (in parallel on the current rayon pool); returns how many.
     pub fn solve_missing<'a>(&mut self, jobs: impl IntoIterator<Item = &'a Job>) -> Result<usize, ScenarioError> {
         use rayon::prelude::*;
-        let todo = self.missing(jobs);
+        let jobs: Vec<&Job> = jobs.into_iter().collect();
+        let todo = self.missing(jobs.iter().copied());
         let solved: Vec<(String, Arc<ValueFunction>)> = todo
             .par_iter()
             .map(|(g, s)| Ok((key_of(g, s), Arc::new(ValueFunction::solve(g, s)?))))
             .collect::<Result<_, ScenarioError>>()?;
-        let n = solved.len();
+        let mut traction: std::collections::BTreeMap<String, &Scenario> = std::collections::BTreeMap::new();
+        for j in jobs.iter() {
+            if let Some(k) = traction_key(&j.scenario)
+                && !self.1.contains_key(&k)
+            {
+                traction.entry(k).or_insert(&j.scenario);
+            }
+        }
+        let traction: Vec<(String, Arc<TractionValue>)> = traction
+            .into_par_iter()
+            .map(|(k, s)| Ok((k, crate::run::solve_traction_game(s)?)))
+            .collect::<Result<_, ScenarioError>>()?;
+        let n = solved.len() + traction.len();
         self.0.extend(solved);
+        self.1.extend(traction);
         Ok(n)
+    }
+
+    /// The game under the traction limit of a traction-optimal run, if here.
+    pub fn get_traction(&self, s: &Scenario) -> Option<Arc<TractionValue>> {
+        traction_key(s).and_then(|k| self.1.get(&k).cloned())
     }
 
     /// Adds a solved (or saved) game for every run that needs it; returns how many runs use it.
@@ -443,12 +474,12 @@ impl Games {
 
     /// Number of distinct games.
     pub fn len(&self) -> usize {
-        self.0.len()
+        self.0.len() + self.1.len()
     }
 
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
+        self.0.is_empty() && self.1.is_empty()
     }
 }
 
@@ -494,7 +525,11 @@ pub fn run_job(job: &Job, games: &Games) -> StudyResult {
     let s = &job.scenario;
     let value = if s.needs_game() { games.get(s) } else { None };
     let mut stats = RunStats::for_scenario(s);
-    match crate::run::run_scenario_with(s, value, games.get_evader(s), &mut stats) {
+    let outcome = match games.get_traction(s) {
+        Some(game) => crate::run::traction_optimal_simulation_with(s, game).map(|mut sim| sim.run(&mut stats)),
+        None => crate::run::run_scenario_with(s, value, games.get_evader(s), &mut stats),
+    };
+    match outcome {
         Ok(r) => StudyResult {
             captured: r.captured,
             capture_time: r.capture_time,

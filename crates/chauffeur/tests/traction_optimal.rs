@@ -57,3 +57,40 @@ fn a_surface_it_cannot_turn_on_is_refused_or_escapes_without_a_hang() {
     let r = run_scenario(&s, None, &mut ()).unwrap();
     assert!(r.capture_time.is_none());
 }
+
+#[test]
+fn a_study_solves_each_distinct_traction_game_once_and_its_runs_equal_single_runs() {
+    use chauffeur::study::{Games, Job, run_job};
+    let mut scenarios = Vec::new();
+    for (mu, evader) in [(0.3, [0.0, 0.0]), (0.3, [1.0, -1.0]), (0.5, [0.0, 0.0])] {
+        let mut s = on("traction-optimal", mu);
+        s.start.evader = evader;
+        scenarios.push(s);
+    }
+    let jobs: Vec<Job> =
+        scenarios.iter().enumerate().map(|(index, s)| Job { index, values: Vec::new(), scenario: s.clone() }).collect();
+    let mut games = Games::default();
+    assert_eq!(games.solve_missing(&jobs).unwrap(), 2, "one game per surface");
+    assert_eq!(games.solve_missing(&jobs).unwrap(), 0, "nothing left to solve");
+    for (job, s) in jobs.iter().zip(&scenarios) {
+        let shared = run_job(job, &games).capture_time;
+        let alone = run_scenario(s, None, &mut ()).unwrap().capture_time;
+        assert_eq!(shared, alone, "{:?}", s.start.evader);
+        assert!(shared.is_some());
+    }
+}
+
+#[test]
+fn from_beyond_the_games_plane_it_closes_in_and_captures() {
+    // The evader 11.4 m away, beyond the ±8 m plane of the game: both players fall back (the
+    // pursuer closes in at its limits, the evader runs away) until the state is on the plane.
+    // Without the fall-back the clamped edge values sent the pursuer away (seen in a sweep on a
+    // ±5 m plane: 8 of 40 starts beyond 4.5 m uncaptured at the 20 s limit).
+    let mut s = on("traction-optimal", 0.3);
+    s.start.evader = [6.0, -8.0];
+    let t = run_scenario(&s, None, &mut ()).unwrap().capture_time.expect("captured");
+    // At least the gap over the top closing speed 2.5 m/s (whatever the evader does), and
+    // well inside the time limit.
+    let gap = (6.0f64).hypot(9.0) - s.game.capture_radius;
+    assert!(t > gap / 2.5 && t < 0.5 * s.game.time_limit, "{t}");
+}

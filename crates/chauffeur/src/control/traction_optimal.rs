@@ -10,6 +10,10 @@
 //! target `v + 2·a_t/p` (the double-pole speed law with pole `p` then settles at `v̇ = a_t`). The
 //! controller sees measurements only, never the plant's forces.
 //!
+//! Off the game's plane (the evader beyond 90 % of its half-width along either axis of the
+//! pursuer's frame, where the grid's values are clamped) both players fall back: the pursuer
+//! closes in at its limits, turning toward the evader, and the evader runs straight away.
+//!
 //! Variant A turns instantly and has no slip-angle dynamics, so the plant lags it: its capture
 //! time is measured against `T*`, not equal to it.
 
@@ -54,21 +58,52 @@ impl TractionOptimalPlay {
     fn speed_in_game(&self, v: f64) -> f64 {
         v.clamp(self.game.limits.min_speed, self.game.limits.top_speed)
     }
+
+    /// Whether the reduced state lies well inside the game's plane (beyond
+    /// [`GRID_MARGIN`]·extent its values are the edge's, clamped, and say nothing).
+    fn on_grid(&self, z: [f64; 2]) -> bool {
+        let e = GRID_MARGIN * self.game.grid.plane.extent;
+        z[0].abs() <= e && z[1].abs() <= e
+    }
+
+    /// Far from the evader (off the game's plane): closing in at the limits, the yaw rate
+    /// [`FAR_TURN_GAIN`]·bearing within the traction's turn rate, accelerating when the evader
+    /// is ahead and braking to turn when it is behind. `(accel, yaw rate)`.
+    fn close_in(&self, z: [f64; 2], v: f64) -> (f64, f64) {
+        let l = &self.game.limits;
+        let bearing = z[1].atan2(z[0]);
+        let turn = l.traction_accel.min(l.max_yaw_rate * v) / v;
+        let w = (FAR_TURN_GAIN * bearing).clamp(-turn, turn);
+        let a = if bearing.abs() < std::f64::consts::FRAC_PI_2 { 1.0 } else { -1.0 } * l.tangential_accel();
+        (a, w)
+    }
 }
+
+/// The part of the game's plane whose optimal play is used (the edge's values are clamped).
+pub const GRID_MARGIN: f64 = 0.9;
+
+/// Yaw rate per radian of bearing when closing in from off the game's plane, 1/s.
+pub const FAR_TURN_GAIN: f64 = 4.0;
 
 impl Players<Torques> for TractionOptimalPlay {
     fn pursue(&mut self, m: &Measurement, evader: Point) -> Action<Torques> {
         self.speed = m.forward_speed;
         let z = reduced(&m.pose, evader);
-        let play = self.game.play(z, self.speed_in_game(m.forward_speed), 0.0);
+        let v = self.speed_in_game(m.forward_speed);
+        let (accel, turn) = if self.on_grid(z) {
+            let play = self.game.play(z, v, 0.0);
+            (play.accel, play.turn)
+        } else {
+            self.close_in(z, v)
+        };
         let c = &self.controller;
         // The double-pole speed law ν = −2p·v̇ − p²·(v − v_ref) settles at v̇ = p·(v_ref − v)/2.
-        let speed = m.forward_speed + 2.0 * play.accel / c.gains.speed_pole;
-        let reference = Reference::YawRate { speed, yaw_rate: play.turn };
+        let speed = m.forward_speed + 2.0 * accel / c.gains.speed_pole;
+        let reference = Reference::YawRate { speed, yaw_rate: turn };
         let bias = self.bias.update(&c.model, m, m.period, BIAS_TIME_CONSTANT);
         let (tau, predicted) = c.torques_with_bias(m, &reference, bias);
         self.bias.record(m, tau, predicted);
-        let segment = if play.turn.abs() > STRAIGHT_YAW_RATE { Segment::Curve } else { Segment::Straight };
+        let segment = if turn.abs() > STRAIGHT_YAW_RATE { Segment::Curve } else { Segment::Straight };
         Action { input: tau, segment: Some(segment), diagnostics: Default::default() }
     }
 
@@ -77,6 +112,10 @@ impl Players<Torques> for TractionOptimalPlay {
             return policy.heading(t, evader, pursuer);
         }
         let z = reduced(pursuer, evader);
+        if !self.on_grid(z) {
+            // Off the game's plane: straight away from the pursuer.
+            return pursuer.heading + z[1].atan2(z[0]);
+        }
         pursuer.heading + self.game.play(z, self.speed_in_game(self.speed), 0.0).evader_heading
     }
 
