@@ -82,7 +82,7 @@ fn a_study_solves_each_distinct_traction_game_once_and_its_runs_equal_single_run
 
 #[test]
 fn from_beyond_the_games_plane_it_closes_in_and_captures() {
-    // The evader 11.4 m away, beyond the ±8 m plane of the game: both players fall back (the
+    // The evader 10.8 m away, beyond the ±8 m plane of the game: both players fall back (the
     // pursuer closes in at its limits, the evader runs away) until the state is on the plane.
     // Without the fall-back the clamped edge values sent the pursuer away (seen in a sweep on a
     // ±5 m plane: 8 of 40 starts beyond 4.5 m uncaptured at the 20 s limit).
