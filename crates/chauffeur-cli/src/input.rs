@@ -33,38 +33,13 @@ pub fn load_scenario(spec: &str) -> Result<Scenario, String> {
 
 /// Parses scenario TOML; errors name the dotted key.
 pub fn parse_scenario(text: &str) -> Result<Scenario, String> {
-    let de = toml::Deserializer::new(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        let msg = inner.message().trim().to_string();
-        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
-    })
+    scenario::from_toml(text)
 }
 
 /// Reads a torque schedule CSV with columns `t,tau1,tau2`.
 pub fn read_torque_csv(path: &Path) -> Result<TorqueTable, String> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let headers = r.headers().map_err(|e| e.to_string())?.clone();
-    let col = |name: &str| {
-        headers
-            .iter()
-            .position(|h| h.trim() == name)
-            .ok_or_else(|| format!("missing column `{name}` (need t,tau1,tau2)"))
-    };
-    let (it, i1, i2) = (col("t")?, col("tau1")?, col("tau2")?);
-    let mut tab = TorqueTable::default();
-    for (row, rec) in r.records().enumerate() {
-        let rec = rec.map_err(|e| e.to_string())?;
-        let get = |i: usize, name: &str| -> Result<f64, String> {
-            let field = rec.get(i).unwrap_or("").trim();
-            field.parse::<f64>().map_err(|_| format!("row {}: `{name}` = \"{field}\" is not a number", row + 2))
-        };
-        tab.t.push(get(it, "t")?);
-        tab.tau1.push(get(i1, "tau1")?);
-        tab.tau2.push(get(i2, "tau2")?);
-    }
-    Ok(tab)
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    TorqueTable::from_csv(&text)
 }
 
 /// The largest saved game read, bytes (an 801² game with its snapshots is about 100 MB).

@@ -22,11 +22,7 @@ use std::sync::Mutex;
 /// base is a scenario file beside the study, or else a preset name.
 pub fn plan(study_path: &Path) -> Result<(Study, Vec<Job>), String> {
     let text = std::fs::read_to_string(study_path).map_err(|e| format!("cannot read {}: {e}", study_path.display()))?;
-    let de = toml::Deserializer::new(&text);
-    let study: Study = serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        format!("{}: key `{path}`: {}", study_path.display(), e.into_inner().message().trim())
-    })?;
+    let study: Study = chauffeur::scenario::parse_toml(&text).map_err(|e| format!("{}: {e}", study_path.display()))?;
     let base_spec = {
         let candidate = study_path.parent().unwrap_or(Path::new(".")).join(&study.base);
         // A file beside the study wins; otherwise the name is a preset (a folder of that name, say

@@ -136,6 +136,46 @@ pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
     (SlipPlant { model, torque_limit: s.pursuer.torque_limit }, x0)
 }
 
+/// The scenario's own pursuer controller on the slip model, alone (no plant, no evader): what a
+/// front end calls as a baseline policy on measurements it got elsewhere (a Gymnasium
+/// environment's observation). The open-loop, feedback (Stage 2) and near-optimal (Stage 3)
+/// kinds; the classical pursuer drives a kinematic body and the traction-optimal one plays its
+/// own game with its evader, so they are refused. `value` as in [`build_simulation`].
+pub fn slip_pursuer(
+    s: &Scenario,
+    value: Option<Arc<ValueFunction>>,
+) -> Result<Box<dyn crate::sim::Pursuer<Torques> + Send>, ScenarioError> {
+    s.validate()?;
+    let guide = |value: Option<Arc<ValueFunction>>| -> Result<Guidance, ScenarioError> {
+        let v = match value {
+            Some(v) => {
+                check_game(s, &v)?;
+                v
+            }
+            None => solve_game(s)?,
+        };
+        Ok(guidance(s, v))
+    };
+    let controller =
+        IoController { model: s.controller_model(), gains: s.pursuer.gains, torque_limit: s.pursuer.torque_limit };
+    let speed = s.game.pursuer_speed;
+    Ok(match s.pursuer.kind {
+        PursuerKind::OpenLoop => Box::new(OpenLoop { table: s.pursuer.schedule.clone().unwrap_or_default() }),
+        PursuerKind::Feedback => Box::new(FeedbackPursuer::new(controller, guide(value)?, speed)),
+        PursuerKind::NearOptimal => {
+            Box::new(NearOptimalPursuer::new(controller, s.pursuer.near_optimal, guide(value)?, speed))
+        }
+        kind => {
+            return Err(ScenarioError {
+                key: "pursuer.kind".into(),
+                value: serde_json::to_string(&kind).unwrap_or_default(),
+                allowed: "open-loop, feedback or near-optimal for a pursuer on its own (a slip-model controller)"
+                    .into(),
+            });
+        }
+    })
+}
+
 /// A guided pursuer against the scenario's evader: paired with the optimal evader of the same
 /// game (one guidance look-up per sample), with the optimal evader of its own game, or with an
 /// independent policy.

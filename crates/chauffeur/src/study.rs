@@ -549,6 +549,32 @@ pub fn run_job(job: &Job, games: &Games) -> StudyResult {
     }
 }
 
+/// Runs jobs in parallel on the current rayon pool, each with its game from `games` (solve them
+/// first with [`Games::solve_missing`]). `on_done` is called after each run with the number done
+/// so far (a progress bar, a Python callback); once `cancel` is set, runs not yet started are
+/// skipped and come back `None` (an interrupted study: Ctrl-C in a notebook). The results are in
+/// `jobs` order, whatever the number of threads.
+pub fn run_jobs(
+    jobs: &[&Job],
+    games: &Games,
+    on_done: &(dyn Fn(usize) + Sync),
+    cancel: &std::sync::atomic::AtomicBool,
+) -> Vec<Option<StudyResult>> {
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let done = AtomicUsize::new(0);
+    jobs.par_iter()
+        .map(|job| {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            let r = run_job(job, games);
+            on_done(done.fetch_add(1, Ordering::Relaxed) + 1);
+            Some(r)
+        })
+        .collect()
+}
+
 /// The header of a study's results: `index`, the varied values' columns, [`RESULT_COLUMNS`].
 pub fn header(study: &Study, jobs: &[Job]) -> Vec<String> {
     let mut h = vec!["index".to_string()];

@@ -141,8 +141,9 @@ impl RowRecorder for () {
     }
 }
 
-/// The bridge from the engine's body records to rows.
-pub(crate) struct Rows<'a>(pub &'a mut dyn RowRecorder);
+/// The bridge from the engine's body records to rows: a [`RowRecorder`] (a `Vec` of rows,
+/// [`Columns`]) as the [`crate::sim::Recorder`] of a stepped [`crate::sim::Simulation`].
+pub struct Rows<'a>(pub &'a mut dyn RowRecorder);
 
 impl<R> crate::sim::Recorder<R> for Rows<'_>
 where

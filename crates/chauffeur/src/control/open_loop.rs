@@ -21,6 +21,37 @@ pub struct TorqueTable {
 }
 
 impl TorqueTable {
+    /// Parses a torque schedule from CSV text with the columns `t,tau1,tau2` (any order, other
+    /// columns ignored; a file's reading is the front end's). An error names the row and column.
+    ///
+    /// ```
+    /// let tab = chauffeur::control::TorqueTable::from_csv("t,tau1,tau2\n0,1,2\n1,3,4\n").unwrap();
+    /// assert_eq!(tab.tau2, vec![2.0, 4.0]);
+    /// ```
+    pub fn from_csv(text: &str) -> Result<Self, String> {
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let headers = r.headers().map_err(|e| e.to_string())?.clone();
+        let col = |name: &str| {
+            headers
+                .iter()
+                .position(|h| h.trim() == name)
+                .ok_or_else(|| format!("missing column `{name}` (need t,tau1,tau2)"))
+        };
+        let (it, i1, i2) = (col("t")?, col("tau1")?, col("tau2")?);
+        let mut tab = TorqueTable::default();
+        for (row, rec) in r.records().enumerate() {
+            let rec = rec.map_err(|e| e.to_string())?;
+            let get = |i: usize, name: &str| -> Result<f64, String> {
+                let field = rec.get(i).unwrap_or("").trim();
+                field.parse::<f64>().map_err(|_| format!("row {}: `{name}` = \"{field}\" is not a number", row + 2))
+            };
+            tab.t.push(get(it, "t")?);
+            tab.tau1.push(get(i1, "tau1")?);
+            tab.tau2.push(get(i2, "tau2")?);
+        }
+        Ok(tab)
+    }
+
     /// The torques at time `t`. The table must be valid (see the scenario's validation).
     pub fn at(&self, t: f64) -> Torques {
         let n = self.t.len();

@@ -3,7 +3,9 @@
 //! The structure is the TOML scenario file's (`chauffeur scenario PRESET` prints one). Every
 //! field has a default (the paper's values where the paper gives one), unknown keys are errors,
 //! and [`Scenario::validate`] range-checks every value, naming the dotted key, the value and
-//! what is allowed. Parsing text is the program's job; this module holds only data.
+//! what is allowed. Reading files is the front ends' job; [`from_toml`] and [`to_toml`] turn text
+//! into a scenario and back (no I/O), so that the program and the Python package give the same
+//! messages.
 //!
 //! * this module: the schema (the structure, its defaults and its documentation);
 //! * [`keys`]: the dotted key of every value, read off the schema itself — the one list that
@@ -16,6 +18,35 @@ mod presets;
 mod validate;
 
 pub use presets::{PRESETS, preset};
+
+/// Parses a scenario from TOML text (not validated: call [`Scenario::validate`]). An error names
+/// the dotted key of the offending value (`key `surface.mu`: invalid type: …`).
+///
+/// ```
+/// let s = chauffeur::scenario::from_toml("[surface]\nmu = 0.5\n").unwrap();
+/// assert_eq!(s.surface.mu, 0.5);
+/// let e = chauffeur::scenario::from_toml("[surface]\nmu = \"wet\"\n").unwrap_err();
+/// assert!(e.contains("surface.mu"), "{e}");
+/// ```
+pub fn from_toml(text: &str) -> Result<Scenario, String> {
+    parse_toml(text)
+}
+
+/// Any serde structure from TOML text, its errors naming the dotted key (scenarios, studies).
+pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, String> {
+    let de = toml::Deserializer::new(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let msg = inner.message().trim().to_string();
+        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
+    })
+}
+
+/// A scenario as TOML text (the structure of a scenario file; [`from_toml`] reads it back equal).
+pub fn to_toml(s: &Scenario) -> Result<String, String> {
+    toml::to_string(s).map_err(|e| e.to_string())
+}
 
 use crate::control::{IoGains, NearOptimalGains, TorqueTable};
 use crate::game::GameParams;

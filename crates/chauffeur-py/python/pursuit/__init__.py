@@ -1,0 +1,552 @@
+"""chauffeur from Python: pursuit-evasion with wheeled robots whose wheels slip.
+
+The package is a thin layer over the Rust library ``chauffeur``; every number comes from it, so a
+run here gives the program's (``chauffeur run``) capture time to the last digit.
+
+Conventions (the library's): SI units (m, s, rad, N, N·m); the world frame with headings
+counter-clockwise from +x; the pursuer's right wheel is wheel 1, its left wheel 2. The classical
+game's plane is the pursuer's frame: the pursuer at the origin heading +y, as in the paper.
+
+Quick start::
+
+    import pursuit
+    s = pursuit.Scenario.preset("near-optimal")
+    r = pursuit.run(s)                       # solves the classical game, then runs Stage 3
+    r.capture_time                           # 7.582... s
+    r.trajectory["F3"]                       # numpy array, one value per 1 ms control sample
+
+See ``pursuit.envs`` for the Gymnasium and PettingZoo environments and ``pursuit.baselines``
+for the paper's pursuers and the optimal evader as policies.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from .errors import ScenarioError
+
+__all__ = [
+    "MEASUREMENT_FIELDS",
+    "Game",
+    "RunResult",
+    "Scenario",
+    "ScenarioError",
+    "Simulation",
+    "__version__",
+    "reproduce",
+    "run",
+    "run_study",
+]
+
+__version__: str = _native.version()
+
+#: The entries of a measurement (``Simulation.measurement()``), in order, with their units:
+#: time (s), the pursuer's reference point (m) and heading (rad), its forward and lateral speed
+#: (m/s), yaw rate (rad/s) and wheel spin rates (rad/s; zero for the kinematic body).
+MEASUREMENT_FIELDS: Tuple[str, ...] = (
+    "t",
+    "x",
+    "y",
+    "phi",
+    "forward_speed",
+    "lateral_speed",
+    "yaw_rate",
+    "omega1",
+    "omega2",
+)
+
+ScenarioLike = Union["Scenario", str, Mapping[str, Any], os.PathLike]
+
+
+def _toml_loads(text: str) -> Dict[str, Any]:
+    try:
+        import tomllib  # Python 3.11+
+    except ImportError:  # pragma: no cover - older interpreters
+        import tomli as tomllib  # type: ignore[no-redef]
+    return tomllib.loads(text)
+
+
+def _set_dotted(tree: Dict[str, Any], key: str, value: Any) -> None:
+    parts = key.split(".")
+    cur = tree
+    for p in parts[:-1]:
+        nxt = cur.get(p)
+        if not isinstance(nxt, dict):
+            nxt = {}
+            cur[p] = nxt
+        cur = nxt
+    cur[parts[-1]] = value
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays as plain Python values (for JSON)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+class Scenario:
+    """Every parameter of a run: the TOML scenario file's structure, validated.
+
+    Make one from a preset (:meth:`preset`), TOML text (:meth:`from_toml`), a file
+    (:meth:`from_file`) or a nested dict (:meth:`from_dict`); :meth:`load` takes any of them.
+    Bad input raises :class:`ScenarioError` naming the dotted key, the value and what is allowed.
+    Scenarios are immutable: :meth:`replace` returns a changed copy.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: "_native.Scenario") -> None:
+        self._native = native
+
+    @staticmethod
+    def presets() -> Dict[str, str]:
+        """The preset names and their descriptions."""
+        return dict(_native.Scenario.presets())
+
+    @classmethod
+    def preset(cls, name: str) -> "Scenario":
+        """A named preset (``classical``, ``feedback``, ``near-optimal``, …)."""
+        return cls(_native.Scenario.preset(name))
+
+    @classmethod
+    def from_toml(cls, text: str, base_dir: Optional[Union[str, os.PathLike]] = None) -> "Scenario":
+        """From TOML text; ``pursuer.schedule_file`` is read relative to ``base_dir``."""
+        return cls(_native.Scenario.from_toml(text, _schedule_text(text, base_dir, toml=True)))
+
+    @classmethod
+    def from_file(cls, path: Union[str, os.PathLike]) -> "Scenario":
+        """From a scenario file (TOML)."""
+        p = Path(path)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as e:
+            raise ScenarioError(f"cannot read {p}: {e}") from None
+        try:
+            return cls.from_toml(text, p.parent)
+        except ScenarioError as e:
+            raise ScenarioError(f"{p}: {e}", e.key, e.value, e.allowed) from None
+
+    @classmethod
+    def from_dict(cls, tree: Mapping[str, Any], base_dir: Optional[Union[str, os.PathLike]] = None) -> "Scenario":
+        """From a nested dict of the scenario file's structure (omitted keys take their defaults)."""
+        if not isinstance(tree, Mapping):
+            raise ScenarioError(f"a scenario is a dict of sections, not {type(tree).__name__}")
+        text = json.dumps(_plain(tree), allow_nan=True)
+        return cls(_native.Scenario.from_json(text, _schedule_text(tree, base_dir, toml=False)))
+
+    @classmethod
+    def load(cls, spec: ScenarioLike) -> "Scenario":
+        """A scenario from a :class:`Scenario`, a preset name, a file path, TOML text or a dict."""
+        if isinstance(spec, Scenario):
+            return spec
+        if isinstance(spec, Mapping):
+            return cls.from_dict(spec)
+        if isinstance(spec, os.PathLike):
+            return cls.from_file(spec)
+        if isinstance(spec, str):
+            if spec in cls.presets():
+                return cls.preset(spec)
+            if "\n" not in spec and Path(spec).is_file():
+                return cls.from_file(spec)
+            if "=" in spec or "[" in spec:
+                return cls.from_toml(spec)
+            return cls.preset(spec)  # raises, listing the presets
+        raise ScenarioError(f"cannot make a scenario from {type(spec).__name__}")
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The complete nested structure (every key, defaults included)."""
+        return json.loads(self._native.to_json())
+
+    def to_toml(self) -> str:
+        """The scenario file's text (``from_toml`` reads it back equal)."""
+        return self._native.to_toml()
+
+    def replace(self, changes: Optional[Mapping[str, Any]] = None, **kw: Any) -> "Scenario":
+        """A copy with dotted keys set, validated: ``s.replace({"surface.mu": 0.5})`` or, for keys
+        without dots, ``s.replace(name="wet")``."""
+        tree = self.to_dict()
+        for k, v in {**(changes or {}), **kw}.items():
+            _set_dotted(tree, k, _plain(v))
+        # A schedule given inline stays inline; the file name is not read again.
+        return Scenario.from_dict(tree)
+
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+        return self._native.name
+
+    @property
+    def pursuer_kind(self) -> str:
+        """The pursuer kind (``near-optimal``, …)."""
+        return self._native.pursuer_kind
+
+    @property
+    def control_period(self) -> float:
+        """The control period, s."""
+        return self._native.control_period
+
+    @property
+    def time_limit(self) -> float:
+        """The time limit of a run, s."""
+        return self._native.time_limit
+
+    @property
+    def torque_limit(self) -> float:
+        """The bound on each wheel torque, N·m."""
+        return self._native.torque_limit
+
+    @property
+    def capture_radius(self) -> float:
+        """The capture radius, m."""
+        return self._native.capture_radius
+
+    @property
+    def evader_speed(self) -> float:
+        """The evader's speed, m/s."""
+        return self._native.evader_speed
+
+    def needs_game(self) -> bool:
+        """Whether its run needs the classical game solved."""
+        return self._native.needs_game()
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Scenario) and self._native == other._native
+
+    def __repr__(self) -> str:
+        return repr(self._native)
+
+
+def _schedule_text(source: Any, base_dir: Optional[Union[str, os.PathLike]], toml: bool) -> Optional[str]:
+    """The text of ``pursuer.schedule_file``, if the scenario names one (read relative to
+    ``base_dir``, default the working folder)."""
+    if toml:
+        try:
+            tree = _toml_loads(source)
+        except Exception:
+            return None  # the library reports the syntax error with its key
+    else:
+        tree = source
+    pursuer = tree.get("pursuer") if isinstance(tree, Mapping) else None
+    file = pursuer.get("schedule_file") if isinstance(pursuer, Mapping) else None
+    if not isinstance(file, str):
+        return None
+    path = Path(base_dir or ".") / file
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(
+            f'pursuer.schedule_file = "{file}": cannot read {path}: {e}',
+            "pursuer.schedule_file",
+            file,
+            "a readable CSV file with the columns t,tau1,tau2",
+        ) from None
+
+
+def _columns(names: List[str], arrays: List[np.ndarray], segments: List[str]) -> Dict[str, np.ndarray]:
+    out: Dict[str, np.ndarray] = dict(zip(names, arrays))
+    out["segment"] = np.array(segments, dtype=object)
+    return out
+
+
+class RunResult:
+    """A finished run: the summary as attributes and the trajectory as numpy arrays.
+
+    ``trajectory`` maps the columns of the program's ``trajectory.csv`` (``t``, ``px``, ``py``,
+    ``phi``, …, ``F3``, ``F3_hat``, …, ``ex``, ``ey``, ``segment``) to arrays, one entry per
+    control sample; a quantity a pursuer does not have is ``nan`` (the CSV's empty field).
+    """
+
+    def __init__(self, summary: Dict[str, Any], trajectory: Dict[str, np.ndarray]) -> None:
+        s = summary["summary"]
+        #: Whether the evader came within the capture radius before the time limit.
+        self.captured: bool = s["captured"]
+        #: Capture time, s (``None`` if not captured).
+        self.capture_time: Optional[float] = s["capture_time"]
+        #: Distance at the end, m.
+        self.final_distance: float = s["final_distance"]
+        #: Smallest distance, m.
+        self.min_distance: float = s["min_distance"]
+        #: Time the run stopped, s.
+        self.end_time: float = s["end_time"]
+        #: Why it did not capture (``"time limit"``, ``"non-finite state"``) or ``None``.
+        self.failure: Optional[str] = s["failure"]
+        #: The run's details (phases, the game's value at the start, …), as in summary.json.
+        self.details: Dict[str, Any] = summary["details"]
+        #: The classical game's value at the start, s, when the run used the game.
+        self.game_value_at_start: Optional[float] = self.details.get("game_value_at_start")
+        #: The trajectory's columns.
+        self.trajectory: Dict[str, np.ndarray] = trajectory
+
+    def to_pandas(self) -> "Any":
+        """The trajectory as a pandas DataFrame (pandas is needed only for this)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install pandas") from e
+        return pd.DataFrame(self.trajectory)
+
+    def __repr__(self) -> str:
+        if self.captured:
+            return f"RunResult(captured at {self.capture_time:.4f} s)"
+        return f"RunResult(not captured: {self.failure}, final distance {self.final_distance:.3f} m)"
+
+
+def run(scenario: ScenarioLike, game: Optional["Game"] = None) -> RunResult:
+    """Runs a scenario to its end (``chauffeur run`` without the files). The classical game is
+    solved unless ``game`` gives it (it must be the scenario's: same ``game`` and ``solver``
+    keys). The interpreter lock is released while it runs."""
+    s = Scenario.load(scenario)
+    text, cols = _native.run(s._native, game._native if game is not None else None)
+    return RunResult(json.loads(text), _columns(*cols))
+
+
+class Simulation:
+    """A run stepped one control period at a time, for a program that decides some of the
+    inputs itself (a learning agent, a scripted evader).
+
+    Each :meth:`step` is one control period (``scenario.control_period``, 1 ms by default). A
+    step given ``torques`` (τ1 right, τ2 left, N·m; the plant clips them to the bound) replaces
+    the scenario's pursuer for that period; ``evader_heading`` (rad, world frame) replaces its
+    evader; for the classical game's kinematic pursuer, ``turn`` (curvature, 1/m) replaces the
+    pursuer. What is not given is decided by the scenario's own players, so
+    ``while not sim.step(): pass`` is the program's run.
+    """
+
+    def __init__(self, scenario: ScenarioLike, game: Optional["Game"] = None, record: bool = False) -> None:
+        self.scenario = Scenario.load(scenario)
+        self._sim = _native.Simulation(self.scenario._native, game._native if game is not None else None, record)
+        self._done = False
+
+    def reset(self) -> None:
+        """Back to the scenario's start."""
+        self._sim.reset()
+        self._done = False
+
+    def step(
+        self,
+        torques: Optional[Iterable[float]] = None,
+        evader_heading: Optional[float] = None,
+        turn: Optional[float] = None,
+    ) -> bool:
+        """One control period; returns whether the run has ended (after the end, a step does
+        nothing)."""
+        tq = None if torques is None else tuple(float(x) for x in torques)
+        if tq is not None and len(tq) != 2:
+            raise ValueError(f"torques are two numbers (τ1, τ2), not {len(tq)}")
+        eh = None if evader_heading is None else float(evader_heading)
+        tn = None if turn is None else float(turn)
+        self._done = self._sim.step(tq, eh, tn)
+        return self._done
+
+    def run(self) -> Dict[str, Any]:
+        """Steps to the end with the scenario's own players; returns the summary."""
+        out = json.loads(self._sim.run_to_end())
+        self._done = True
+        return out
+
+    @property
+    def done(self) -> bool:
+        """Whether the run has ended."""
+        return self._done
+
+    @property
+    def kinematic(self) -> bool:
+        """Whether the pursuer is the kinematic body (``turn``) rather than the slip model."""
+        return self._sim.kinematic
+
+    @property
+    def time(self) -> float:
+        """Time, s."""
+        return self._sim.time
+
+    def measurement(self) -> np.ndarray:
+        """The pursuer's sensors, :data:`MEASUREMENT_FIELDS` in order."""
+        return self._sim.measurement()
+
+    def evader(self) -> np.ndarray:
+        """The evader's position ``[x, y]``, m."""
+        return self._sim.evader()
+
+    def distance(self) -> float:
+        """The pursuer–evader distance, m."""
+        return self._sim.distance()
+
+    def summary(self) -> Optional[Dict[str, Any]]:
+        """The summary once the run has ended, else ``None``."""
+        text = self._sim.summary()
+        return None if text is None else json.loads(text)
+
+    def trajectory(self) -> Dict[str, np.ndarray]:
+        """The rows so far as columns (needs ``record=True``)."""
+        cols = self._sim.trajectory()
+        if cols is None:
+            raise ValueError("this simulation does not record: make it with record=True")
+        return _columns(*cols)
+
+
+class Game:
+    """The classical Homicidal Chauffeur game, solved on a grid of the pursuer's frame.
+
+    :meth:`value` gives the capture time ``T(x, y)`` (s) of the evader at ``(x, y)`` (m) when
+    both play optimally, vectorised over numpy arrays; :meth:`play` the optimal controls;
+    :meth:`plane` the grid and field for a heat map; :meth:`save` and :meth:`load` a ``.npz``
+    file that ``np.load`` reads and ``chauffeur --game`` accepts.
+    """
+
+    def __init__(self, native: "_native.Game") -> None:
+        self._native = native
+
+    @classmethod
+    def solve(cls, scenario: ScenarioLike = "classical", **changes: Any) -> "Game":
+        """Solves the game of a scenario's ``game`` and ``solver`` keys; keyword arguments set
+        keys of those two sections by their names, e.g. ``Game.solve(turn_radius=1.36,
+        nodes=201)`` (``nodes``, ``extent``, ``t_max``, ``snapshot_interval``, ``sl_courant``
+        are the solver's). The lock is released while it solves."""
+        s = Scenario.load(scenario)
+        if changes:
+            solver_keys = {"nodes", "extent", "t_max", "snapshot_interval", "sl_courant"}
+            s = s.replace({(f"solver.{k}" if k in solver_keys else f"game.{k}"): v for k, v in changes.items()})
+        return cls(_native.Game.solve(s._native))
+
+    @classmethod
+    def load(cls, path: Union[str, os.PathLike]) -> "Game":
+        """A game saved by :meth:`save` or by ``chauffeur value`` (``game.npz``)."""
+        try:
+            data = Path(path).read_bytes()
+        except OSError as e:
+            raise ScenarioError(f"cannot read {path}: {e}") from None
+        return cls(_native.Game.from_npz(data))
+
+    def save(self, path: Union[str, os.PathLike]) -> None:
+        """Writes the game as ``.npz``, atomically (a temporary file beside it, then renamed)."""
+        data = self._native.to_npz()
+        target = Path(path)
+        fd, tmp = tempfile.mkstemp(prefix=".pursuit-", suffix=".npz", dir=target.parent or ".")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+            os.replace(tmp, target)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+    @property
+    def params(self) -> Dict[str, Any]:
+        """The game's parameters (``game``) and solver settings (``solver``)."""
+        return json.loads(self._native.params_json())
+
+    def value(self, x: Any, y: Any) -> np.ndarray:
+        """``T(x, y)``, s, broadcast over ``x`` and ``y`` (m, the pursuer's frame); ``inf``
+        where the evader escapes within the solved horizon."""
+        xb, yb = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        out = self._native.value(np.ascontiguousarray(xb.ravel()), np.ascontiguousarray(yb.ravel()))
+        return out.reshape(xb.shape)
+
+    __call__ = value
+
+    def contains(self, x: Any, y: Any) -> np.ndarray:
+        """Whether each point lies on the solved grid (outside it, values are the edge's)."""
+        xb, yb = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        out = self._native.contains(np.ascontiguousarray(xb.ravel()), np.ascontiguousarray(yb.ravel()))
+        return np.array(out, dtype=bool).reshape(xb.shape)
+
+    def play(self, x: Any, y: Any) -> Dict[str, np.ndarray]:
+        """The optimal play at points of the pursuer's frame: ``turn`` (the pursuer's turn rate
+        over its maximum, −1 right … 1 left), ``evader_heading`` (rad, in that frame) and
+        ``segment`` (``straight`` or ``curve``)."""
+        xb, yb = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        turn, heading, seg = self._native.play(np.ascontiguousarray(xb.ravel()), np.ascontiguousarray(yb.ravel()))
+        return {
+            "turn": turn.reshape(xb.shape),
+            "evader_heading": heading.reshape(xb.shape),
+            "segment": np.array(seg, dtype=object).reshape(xb.shape),
+        }
+
+    def plane(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The solved plane: node abscissae ``x`` (m), ordinates ``y`` (m) and ``T`` as a
+        ``(len(y), len(x))`` array (s), ready for ``plt.pcolormesh(x, y, T)``."""
+        xs, ys, t = self._native.plane()
+        return xs, ys, t.reshape(len(ys), len(xs))
+
+
+def _parse_column(name: str, texts: List[str]) -> np.ndarray:
+    if name == "captured":
+        return np.array([t == "true" for t in texts], dtype=bool)
+    if name == "index":
+        return np.array([int(t) for t in texts], dtype=np.int64)
+    try:
+        return np.array([float(t) if t != "" else np.nan for t in texts], dtype=float)
+    except ValueError:
+        return np.array(texts, dtype=object)
+
+
+def run_study(
+    study: Union[Mapping[str, Any], str, os.PathLike],
+    base: Optional[ScenarioLike] = None,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], Any]] = None,
+    as_frame: bool = False,
+) -> Any:
+    """Runs a study: a dict of the study file's structure (``{"base": "near-optimal", "vary":
+    [{"key": "surface.mu", "values": [0.3, 0.7]}]}``), its TOML text or a study file.
+
+    Returns the rows of ``chauffeur sweep``'s ``results.csv`` (the same text, parsed) as a dict
+    of arrays, column by column (a pandas DataFrame with ``as_frame=True``). ``base``: the base
+    scenario, else the study's ``base`` (a preset name, or a scenario file beside a study file).
+    ``progress(done, total)`` is called about ten times a second. Ctrl-C stops the runs not yet
+    started and raises ``KeyboardInterrupt``. The runs go on ``threads`` threads (all cores by
+    default) with the interpreter lock released.
+    """
+    base_dir: Optional[Path] = None
+    if isinstance(study, os.PathLike) or (isinstance(study, str) and "\n" not in study and Path(study).is_file()):
+        p = Path(study)
+        base_dir = p.parent
+        try:
+            study = p.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as e:
+            raise ScenarioError(f"cannot read {p}: {e}") from None
+    if isinstance(study, str):
+        try:
+            tree = _toml_loads(study)
+        except Exception as e:
+            raise ScenarioError(f"study: {e}") from None
+    elif isinstance(study, Mapping):
+        tree = _plain(study)
+    else:
+        raise ScenarioError(f"a study is a dict, TOML text or a file, not {type(study).__name__}")
+    if base is None and base_dir is not None and isinstance(tree.get("base"), str):
+        candidate = base_dir / tree["base"]
+        if candidate.is_file():
+            base = candidate
+    native_base = Scenario.load(base)._native if base is not None else None
+    header, rows = _native.run_study(json.dumps(tree), native_base, threads, progress)
+    columns = {name: _parse_column(name, [r[i] for r in rows]) for i, name in enumerate(header)}
+    if as_frame:
+        import pandas as pd
+
+        return pd.DataFrame(columns)
+    return columns
+
+
+def reproduce(game: Optional[Game] = None) -> Dict[str, Any]:
+    """The paper's reproduction as data (``chauffeur reproduce`` without the files): ``table``
+    (Table I: problem, preset, the paper's and our capture times, s), ``game_value`` (T at the
+    paper's start on three grids, extrapolated), ``sensitivity`` (each stage over μ and with the
+    controller's model μ ±20 %), ``base_mu`` and ``optimum`` (the game under the traction limit on
+    each surface). Solves the presets' 401² game unless ``game`` gives it; about half a minute."""
+    return json.loads(_native.reproduce(game._native if game is not None else None))
