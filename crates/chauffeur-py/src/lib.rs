@@ -28,6 +28,11 @@ use pyo3::types::PyBytes;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
+/// A float64 numpy array.
+type Array<'py> = Bound<'py, PyArray1<f64>>;
+/// A trajectory as columns: the names (trajectory.csv's), the numeric arrays and the segments.
+type ColumnsOut<'py> = (Vec<&'static str>, Vec<Array<'py>>, Vec<&'static str>);
+
 /// The Python exception for bad input: `pursuit.errors.ScenarioError(message, key, value,
 /// allowed)`, defined in Python so that it has documented attributes.
 fn scenario_error(message: String, key: Option<String>, value: Option<String>, allowed: Option<String>) -> PyErr {
@@ -271,7 +276,7 @@ impl PyGame {
         py: Python<'py>,
         x: PyReadonlyArray1<'py, f64>,
         y: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Vec<&'static str>)> {
+    ) -> PyResult<(Array<'py>, Array<'py>, Vec<&'static str>)> {
         let (x, y) = (x.as_slice()?, y.as_slice()?);
         if x.len() != y.len() {
             return Err(PyValueError::new_err(format!("x has {} points, y {}", x.len(), y.len())));
@@ -286,10 +291,7 @@ impl PyGame {
 
     /// The full plane of the solution: node abscissae, ordinates (m) and `T` row by row
     /// (`len(y)` rows of `len(x)`), s.
-    fn plane<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+    fn plane<'py>(&self, py: Python<'py>) -> (Array<'py>, Array<'py>, Array<'py>) {
         let (xs, ys, t) = self.inner.full_plane();
         (PyArray1::from_vec(py, xs), PyArray1::from_vec(py, ys), PyArray1::from_vec(py, t))
     }
@@ -433,11 +435,7 @@ impl PySimulation {
     }
 
     /// The recorded rows as columns (`record=True`): `(names, arrays, segments)`.
-    #[allow(clippy::type_complexity)]
-    fn trajectory<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<Option<(Vec<&'static str>, Vec<Bound<'py, PyArray1<f64>>>, Vec<&'static str>)>> {
+    fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<Option<ColumnsOut<'py>>> {
         let rows = lock(&self.rows)?;
         Ok(rows.as_ref().map(|c| columns_out(py, c)))
     }
@@ -464,10 +462,7 @@ fn measurement_vec(m: &Measurement) -> [f64; 9] {
     ]
 }
 
-fn columns_out<'py>(
-    py: Python<'py>,
-    c: &Columns,
-) -> (Vec<&'static str>, Vec<Bound<'py, PyArray1<f64>>>, Vec<&'static str>) {
+fn columns_out<'py>(py: Python<'py>, c: &Columns) -> ColumnsOut<'py> {
     let names = c.numeric.iter().map(|(n, _)| *n).collect();
     let arrays = c.numeric.iter().map(|(_, v)| PyArray1::from_slice(py, v)).collect();
     let segments = c.segment.iter().map(|s| s.map(|s| s.as_str()).unwrap_or("")).collect();
@@ -478,12 +473,7 @@ fn columns_out<'py>(
 /// details as JSON text, and the trajectory's columns. The lock is released while it runs.
 #[pyfunction]
 #[pyo3(signature = (scenario, game = None))]
-#[allow(clippy::type_complexity)]
-fn run<'py>(
-    py: Python<'py>,
-    scenario: &PyScenario,
-    game: Option<&PyGame>,
-) -> PyResult<(String, (Vec<&'static str>, Vec<Bound<'py, PyArray1<f64>>>, Vec<&'static str>))> {
+fn run<'py>(py: Python<'py>, scenario: &PyScenario, game: Option<&PyGame>) -> PyResult<(String, ColumnsOut<'py>)> {
     let s = scenario.inner.clone();
     let value = game.map(|g| g.inner.clone());
     let run = py.detach(|| chauffeur::run::record(s, value)).map_err(from_scenario_error)?;

@@ -5,7 +5,8 @@ run here gives the program's (``chauffeur run``) capture time to the last digit.
 
 Conventions (the library's): SI units (m, s, rad, N, N·m); the world frame with headings
 counter-clockwise from +x; the pursuer's right wheel is wheel 1, its left wheel 2. The classical
-game's plane is the pursuer's frame: the pursuer at the origin heading +y, as in the paper.
+game's plane is the pursuer's frame (Isaacs' reduction): the pursuer at the origin, ``x`` along
+its heading and ``y`` to its left.
 
 Quick start::
 
@@ -22,6 +23,7 @@ for the paper's pursuers and the optimal evader as policies.
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -85,16 +87,21 @@ def _set_dotted(tree: Dict[str, Any], key: str, value: Any) -> None:
     cur[parts[-1]] = value
 
 
-def _plain(value: Any) -> Any:
-    """numpy scalars and arrays as plain Python values (for JSON)."""
+def _plain(value: Any, key: str = "") -> Any:
+    """numpy scalars and arrays as plain Python values (for JSON). JSON has no NaN or infinity,
+    so a non-finite number is refused here, by its dotted key, as the library refuses it."""
     if isinstance(value, np.ndarray):
-        return value.tolist()
+        return _plain(value.tolist(), key)
     if isinstance(value, np.generic):
-        return value.item()
+        return _plain(value.item(), key)
     if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
+        return {k: _plain(v, f"{key}.{k}" if key else str(k)) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
+        return [_plain(v, f"{key}[{i}]") for i, v in enumerate(value)]
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(
+            f"invalid value for `{key}`: {value} (allowed: a finite number)", key or None, str(value), "a finite number"
+        )
     return value
 
 
@@ -180,8 +187,8 @@ class Scenario:
         without dots, ``s.replace(name="wet")``."""
         tree = self.to_dict()
         for k, v in {**(changes or {}), **kw}.items():
-            _set_dotted(tree, k, _plain(v))
-        # A schedule given inline stays inline; the file name is not read again.
+            _set_dotted(tree, k, _plain(v, k))
+        # A schedule read from a file is inline in the copy; the file is not read again.
         return Scenario.from_dict(tree)
 
     @property
@@ -223,6 +230,19 @@ class Scenario:
         """Whether its run needs the classical game solved."""
         return self._native.needs_game()
 
+    def __reduce__(self):
+        return (Scenario._from_json_text, (self._native.to_json(),))
+
+    @classmethod
+    def _from_json_text(cls, text: str) -> "Scenario":
+        return cls(_native.Scenario.from_json(text, None))
+
+    def __copy__(self) -> "Scenario":
+        return self  # immutable
+
+    def __deepcopy__(self, memo: Dict[int, Any]) -> "Scenario":
+        return self
+
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Scenario) and self._native == other._native
 
@@ -242,8 +262,8 @@ def _schedule_text(source: Any, base_dir: Optional[Union[str, os.PathLike]], tom
         tree = source
     pursuer = tree.get("pursuer") if isinstance(tree, Mapping) else None
     file = pursuer.get("schedule_file") if isinstance(pursuer, Mapping) else None
-    if not isinstance(file, str):
-        return None
+    if not isinstance(file, str) or pursuer.get("schedule") is not None:
+        return None  # no file, or its table is already inline (a copy made by replace())
     path = Path(base_dir or ".") / file
     try:
         return path.read_text(encoding="utf-8")
@@ -444,6 +464,20 @@ class Game:
             if os.path.exists(tmp):
                 os.unlink(tmp)
             raise
+
+    @classmethod
+    def _from_npz_bytes(cls, data: bytes) -> "Game":
+        return cls(_native.Game.from_npz(data))
+
+    def __reduce__(self):
+        # Pickled as its .npz bytes (for vector environments in subprocesses).
+        return (Game._from_npz_bytes, (bytes(self._native.to_npz()),))
+
+    def __copy__(self) -> "Game":
+        return self  # immutable: copies share the solution
+
+    def __deepcopy__(self, memo: Dict[int, Any]) -> "Game":
+        return self
 
     @property
     def params(self) -> Dict[str, Any]:
