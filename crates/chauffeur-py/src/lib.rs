@@ -30,8 +30,12 @@ use std::sync::{Arc, Mutex};
 
 /// A float64 numpy array.
 type Array<'py> = Bound<'py, PyArray1<f64>>;
-/// A trajectory as columns: the names (trajectory.csv's), the numeric arrays and the segments.
-type ColumnsOut<'py> = (Vec<&'static str>, Vec<Array<'py>>, Vec<&'static str>);
+/// A trajectory as columns: the names (trajectory.csv's), the numeric arrays and the segments
+/// as codes (0 none, 1 straight, 2 curve: [`SEGMENT_NAMES`]).
+type ColumnsOut<'py> = (Vec<&'static str>, Vec<Array<'py>>, Bound<'py, PyArray1<u8>>);
+
+/// The segment names by code, as `ColumnsOut` gives them.
+const SEGMENT_NAMES: [&str; 3] = ["", "straight", "curve"];
 
 /// The Python exception for bad input: `pursuit.errors.ScenarioError(message, key, value,
 /// allowed)`, defined in Python so that it has documented attributes.
@@ -465,7 +469,13 @@ fn measurement_vec(m: &Measurement) -> [f64; 9] {
 fn columns_out<'py>(py: Python<'py>, c: &Columns) -> ColumnsOut<'py> {
     let names = c.numeric.iter().map(|(n, _)| *n).collect();
     let arrays = c.numeric.iter().map(|(_, v)| PyArray1::from_slice(py, v)).collect();
-    let segments = c.segment.iter().map(|s| s.map(|s| s.as_str()).unwrap_or("")).collect();
+    let code = |s: &Option<chauffeur::sim::Segment>| match s {
+        None => 0u8,
+        Some(chauffeur::sim::Segment::Straight) => 1,
+        Some(chauffeur::sim::Segment::Curve) => 2,
+    };
+    debug_assert_eq!(SEGMENT_NAMES[1], chauffeur::sim::Segment::Straight.as_str());
+    let segments = PyArray1::from_vec(py, c.segment.iter().map(code).collect());
     (names, arrays, segments)
 }
 
@@ -691,5 +701,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_study, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add("SEGMENT_NAMES", SEGMENT_NAMES.to_vec())?;
     Ok(())
 }

@@ -17,7 +17,7 @@ REPO = Path(__file__).resolve().parents[3]
 def cli() -> Path:
     """The `chauffeur` program (`CHAUFFEUR_BIN`, else the release build of this checkout;
     scripts/test builds it first)."""
-    path = Path(os.environ.get("CHAUFFEUR_BIN", REPO / "target" / "release" / "chauffeur"))
+    path = Path(os.environ.get("CHAUFFEUR_BIN", REPO / "target" / "release" / "chauffeur")).resolve()
     if not path.is_file():
         pytest.fail(f"the program is not built at {path}: run `cargo build --release` (scripts/test does)")
     return path

@@ -23,6 +23,13 @@ fn main() {
         run_scenario(&s, Some(value.clone()), &mut ()).unwrap();
     }
     println!("{name} 10 s run: {:.2} ms", t0.elapsed().as_secs_f64() * 1e3 / n as f64);
+    // The run with every row kept, as `chauffeur run` and the Python package's `run` make it
+    // (crates/chauffeur-py/bench/overhead.py times the same run from Python).
+    let t0 = Instant::now();
+    for _ in 0..n {
+        chauffeur::run::record(s.clone(), Some(value.clone())).unwrap();
+    }
+    println!("{name} 10 s run with its rows (record): {:.2} ms", t0.elapsed().as_secs_f64() * 1e3 / n as f64);
     let g = chauffeur::run::guidance(&s, value.clone());
     let t0 = Instant::now();
     let mut acc = 0.0;

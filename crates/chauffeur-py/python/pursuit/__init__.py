@@ -276,9 +276,12 @@ def _schedule_text(source: Any, base_dir: Optional[Union[str, os.PathLike]], tom
         ) from None
 
 
-def _columns(names: List[str], arrays: List[np.ndarray], segments: List[str]) -> Dict[str, np.ndarray]:
+_SEGMENTS = np.array(_native.SEGMENT_NAMES, dtype=object)
+
+
+def _columns(names: List[str], arrays: List[np.ndarray], segments: np.ndarray) -> Dict[str, np.ndarray]:
     out: Dict[str, np.ndarray] = dict(zip(names, arrays))
-    out["segment"] = np.array(segments, dtype=object)
+    out["segment"] = _SEGMENTS[segments]  # the codes as the CSV's names ("" where none)
     return out
 
 

@@ -7,7 +7,8 @@ import numpy as np
 import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
-Columns = Tuple[List[str], List[FloatArray], List[str]]
+Columns = Tuple[List[str], List[FloatArray], npt.NDArray[np.uint8]]
+SEGMENT_NAMES: List[str]
 
 class Scenario:
     @staticmethod
