@@ -23,6 +23,10 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Replace an existing non-empty output folder that chauffeur did not write (a folder it
+    /// wrote is always replaced whole; without this flag any other one is refused).
+    #[arg(long, global = true)]
+    replace: bool,
 }
 
 #[derive(Subcommand)]
@@ -45,7 +49,7 @@ enum Command {
     Run {
         /// Preset name or path to a scenario TOML file.
         scenario: String,
-        /// Output folder (created; files in it are replaced).
+        /// Output folder (created, or replaced whole).
         #[arg(long, default_value = "out/run")]
         out: PathBuf,
         /// A saved classical game (`chauffeur value` writes game.npz) instead of solving it; it
@@ -112,6 +116,8 @@ pub enum Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output::set_replace(cli.replace);
+    output::install_signal_cleanup();
     let result = match cli.command {
         Command::Reproduce { out, game } => paper::reproduce(&out, game.as_deref()),
         Command::Run { scenario, out, game } => runs::run(&scenario, &out, game.as_deref()),

@@ -1,5 +1,15 @@
-//! Writing a run's files atomically: everything is written into a fresh temporary folder beside
-//! the target, then moved into place with renames, so a failed run leaves no partial output.
+//! Writing a run's files atomically: everything is written into a fresh staging folder beside
+//! the target, then put in place by renames, so a failed run leaves no partial output and an
+//! output folder never mixes two runs.
+//!
+//! * The target must not exist, be empty, or be a folder this program wrote (it holds
+//!   [`MARKER`]): then it is replaced whole. Any other non-empty folder is refused unless the
+//!   user passes `--replace` ([`set_replace`]), which replaces it whole too.
+//! * Replacing is two renames (the old folder aside, the staging folder in) and then the old
+//!   folder's removal: at no moment does the target hold files of both runs.
+//! * The staging folder is named after the process (`.chauffeur-staging-<pid>-…`). It is removed
+//!   when the run fails, on SIGINT/SIGTERM ([`install_signal_cleanup`]), and, after a `kill -9`,
+//!   by the next run writing beside it (a staging folder whose process is gone).
 
 use chauffeur::run::RunSummary;
 use chauffeur::scenario::Scenario;
@@ -7,6 +17,60 @@ use chauffeur::trajectory::{HEADER, TrajectoryRow};
 use serde::Serialize;
 use std::fs;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The file that marks a folder as this program's output (its content: the command line).
+pub const MARKER: &str = ".chauffeur-output";
+const STAGING: &str = ".chauffeur-staging-";
+const REPLACED: &str = ".chauffeur-replaced-";
+
+static REPLACE: AtomicBool = AtomicBool::new(false);
+/// The staging folders of this process, removed on SIGINT/SIGTERM.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// `--replace`: replace a non-empty output folder that this program did not write.
+pub fn set_replace(on: bool) {
+    REPLACE.store(on, Ordering::Relaxed);
+}
+
+/// On SIGINT or SIGTERM, removes this process's staging folders and exits with 130.
+pub fn install_signal_cleanup() {
+    let _ = ctrlc::set_handler(|| {
+        if let Ok(live) = LIVE.lock() {
+            for p in live.iter() {
+                let _ = fs::remove_dir_all(p);
+            }
+        }
+        eprintln!("interrupted: partial output removed");
+        std::process::exit(130);
+    });
+}
+
+fn forget(path: &Path) {
+    if let Ok(mut live) = LIVE.lock() {
+        live.retain(|p| p != path);
+    }
+}
+
+/// Whether the process of a staging folder's name is gone (Linux: no `/proc/<pid>`; elsewhere
+/// nothing is assumed gone).
+fn owner_gone(name: &str, prefix: &str) -> bool {
+    let Some(pid) = name.strip_prefix(prefix).and_then(|rest| rest.split('-').next()) else { return false };
+    let Ok(pid) = pid.parse::<u32>() else { return false };
+    cfg!(target_os = "linux") && pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// Removes staging and replaced folders left in `parent` by processes that are gone (killed).
+pub fn sweep_stale(parent: &Path) {
+    let Ok(entries) = fs::read_dir(parent) else { return };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if owner_gone(&name, STAGING) || owner_gone(&name, REPLACED) {
+            let _ = fs::remove_dir_all(e.path());
+        }
+    }
+}
 
 /// An output folder being written.
 pub struct OutputDir {
@@ -15,7 +79,8 @@ pub struct OutputDir {
 }
 
 impl OutputDir {
-    /// Starts an output folder at `target` (created on [`OutputDir::commit`]).
+    /// Starts an output folder at `target` (put in place on [`OutputDir::commit`]). Refuses a
+    /// non-empty folder this program did not write, unless `--replace` was given.
     pub fn new(target: &Path) -> Result<Self, String> {
         let parent = match target.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -24,11 +89,28 @@ impl OutputDir {
         if target.exists() && !target.is_dir() {
             return Err(format!("output path {} exists and is not a folder", target.display()));
         }
+        if target.is_dir() && !REPLACE.load(Ordering::Relaxed) {
+            let mut entries = fs::read_dir(target).map_err(|e| format!("cannot read {}: {e}", target.display()))?;
+            let empty = entries.next().is_none();
+            if !empty && !target.join(MARKER).is_file() {
+                return Err(format!(
+                    "output folder {} exists, is not empty and was not written by chauffeur: choose another --out, or pass --replace to replace it whole",
+                    target.display()
+                ));
+            }
+        }
         fs::create_dir_all(&parent).map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+        sweep_stale(&parent);
         let staging = tempfile::Builder::new()
-            .prefix(".chauffeur-staging-")
+            .prefix(&format!("{STAGING}{}-", std::process::id()))
             .tempdir_in(&parent)
             .map_err(|e| format!("cannot create a staging folder in {}: {e}", parent.display()))?;
+        if let Ok(mut live) = LIVE.lock() {
+            live.push(staging.path().to_path_buf());
+        }
+        let command: Vec<String> = std::env::args().collect();
+        fs::write(staging.path().join(MARKER), command.join(" ") + "\n")
+            .map_err(|e| format!("cannot write in {}: {e}", staging.path().display()))?;
         Ok(Self { target: target.to_path_buf(), staging })
     }
 
@@ -37,32 +119,38 @@ impl OutputDir {
         self.staging.path()
     }
 
-    /// Moves the written files into place: the whole folder at once if the target does not exist
-    /// yet, else file by file (each rename atomic).
+    /// Puts the written folder in place of the target, replacing it whole.
     pub fn commit(self) -> Result<PathBuf, String> {
         let target = self.target.clone();
-        if !target.exists() {
-            let staged = self.staging.keep();
-            fs::rename(&staged, &target).map_err(|e| format!("cannot move output into {}: {e}", target.display()))?;
-            return Ok(target);
+        let staged_path = self.staging.path().to_path_buf();
+        let parent = staged_path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+        let aside = if target.exists() {
+            let aside = tempfile::Builder::new()
+                .prefix(&format!("{REPLACED}{}-", std::process::id()))
+                .tempdir_in(&parent)
+                .map_err(|e| format!("cannot replace {}: {e}", target.display()))?
+                .keep();
+            fs::rename(&target, &aside).map_err(|e| format!("cannot replace {}: {e}", target.display()))?;
+            Some(aside)
+        } else {
+            None
+        };
+        let staged = self.staging.keep();
+        if let Err(e) = fs::rename(&staged, &target) {
+            // Put the old folder back rather than lose both.
+            if let Some(a) = &aside {
+                let _ = fs::rename(a, &target);
+            }
+            let _ = fs::remove_dir_all(&staged);
+            forget(&staged_path);
+            return Err(format!("cannot move output into {}: {e}", target.display()));
         }
-        move_contents(self.staging.path(), &target)?;
+        forget(&staged_path);
+        if let Some(a) = aside {
+            let _ = fs::remove_dir_all(a);
+        }
         Ok(target)
     }
-}
-
-fn move_contents(from: &Path, to: &Path) -> Result<(), String> {
-    for entry in fs::read_dir(from).map_err(|e| e.to_string())? {
-        let entry = entry.map_err(|e| e.to_string())?;
-        let dest = to.join(entry.file_name());
-        if entry.file_type().map_err(|e| e.to_string())?.is_dir() {
-            fs::create_dir_all(&dest).map_err(|e| e.to_string())?;
-            move_contents(&entry.path(), &dest)?;
-        } else {
-            fs::rename(entry.path(), &dest).map_err(|e| format!("cannot write {}: {e}", dest.display()))?;
-        }
-    }
-    Ok(())
 }
 
 fn opt(x: Option<f64>) -> String {

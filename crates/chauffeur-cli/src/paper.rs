@@ -252,6 +252,8 @@ fn top_figures(r: &Reproduction) -> Result<Vec<(&'static str, crate::figures::Ch
 pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let t0 = Instant::now();
     let scenarios = stage_scenarios();
+    // The output folder first: a folder that would be refused is refused before the work.
+    let dir = OutputDir::new(out).map_err(runtime)?;
     let value: Arc<ValueFunction> = match game {
         Some(path) => {
             let v = crate::input::load_game(path).map_err(Failure::Input)?;
@@ -275,7 +277,6 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
         r.step_check.len()
     );
     let t = tables(&r);
-    let dir = OutputDir::new(out).map_err(runtime)?;
     let p = dir.path();
     for (sub, preset) in
         [("stage1_classical", "classical"), ("stage2_feedback", "feedback"), ("stage3_near_optimal", "near-optimal")]

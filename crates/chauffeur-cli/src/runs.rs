@@ -54,12 +54,13 @@ pub fn write_run(dir: &Path, run: &RecordedRun, refs: &Counterparts) -> Result<(
 pub fn run(spec: &str, out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let scenario = load_scenario(spec).map_err(Failure::Input)?;
     let saved = game.map(load_game).transpose().map_err(Failure::Input)?;
+    // The output folder first: a folder that would be refused is refused before the run.
+    let dir = OutputDir::new(out).map_err(runtime)?;
     if scenario.needs_game() && saved.is_none() {
         eprintln!("solving the classical game ({} nodes a side)…", scenario.solver.nodes);
     }
     let run = execute(scenario, saved)?;
     let refs = Counterparts::of(&run).map_err(|e| Failure::Input(e.to_string()))?;
-    let dir = OutputDir::new(out).map_err(runtime)?;
     write_run(dir.path(), &run, &refs)?;
     let target = dir.commit().map_err(runtime)?;
     let (scenario, summary) = (&run.scenario, &run.summary);

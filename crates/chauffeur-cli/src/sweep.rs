@@ -20,7 +20,7 @@ use std::sync::Mutex;
 
 /// Reads a study file and expands and validates every run (no run happens on a bad study). The
 /// base is a scenario file beside the study, or else a preset name.
-pub fn plan(study_path: &Path) -> Result<(Study, Vec<Job>), String> {
+pub fn plan(study_path: &Path) -> Result<(Study, chauffeur::scenario::Scenario, Vec<Job>), String> {
     let text = std::fs::read_to_string(study_path).map_err(|e| format!("cannot read {}: {e}", study_path.display()))?;
     let study: Study = chauffeur::scenario::parse_toml(&text).map_err(|e| format!("{}: {e}", study_path.display()))?;
     let base_spec = {
@@ -31,7 +31,7 @@ pub fn plan(study_path: &Path) -> Result<(Study, Vec<Job>), String> {
     };
     let base = load_scenario(&base_spec).map_err(|e| format!("base: {e}"))?;
     let jobs = study.expand(&base).map_err(|e| format!("{}: {e}", study_path.display()))?;
-    Ok((study, jobs))
+    Ok((study, base, jobs))
 }
 
 /// Parses `--shard k/n`.
@@ -45,22 +45,77 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 /// Rows of a results file keyed by run index.
 type Rows = BTreeMap<usize, Vec<String>>;
 
-/// Reads a results file: header and rows keyed by index.
-fn read_results(path: &Path) -> Result<(Vec<String>, Rows), String> {
+/// Reads a results file: header and rows keyed by index. A malformed row is refused with its
+/// line, except (with `tolerate_cut_tail`, for `--resume`) a last row cut short by an
+/// interruption, which is dropped and run again.
+fn read_results(path: &Path, tolerate_cut_tail: bool) -> Result<(Vec<String>, Rows), String> {
     let mut r =
-        csv::ReaderBuilder::new().flexible(false).from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        csv::ReaderBuilder::new().flexible(true).from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let header: Vec<String> = r.headers().map_err(|e| e.to_string())?.iter().map(String::from).collect();
     if header.first().map(String::as_str) != Some("index") {
         return Err(format!("{}: not a sweep results file (first column must be `index`)", path.display()));
     }
+    let records: Vec<_> = r.records().collect();
+    let last = records.len().saturating_sub(1);
     let mut rows = BTreeMap::new();
-    for rec in r.records() {
-        // A row cut short by an interruption is dropped and rerun.
-        let Ok(rec) = rec else { continue };
-        let Ok(i) = rec[0].parse::<usize>() else { continue };
-        rows.insert(i, rec.iter().map(String::from).collect());
+    for (k, rec) in records.into_iter().enumerate() {
+        let line = k + 2;
+        let parsed = rec.map_err(|e| e.to_string()).and_then(|rec| {
+            if rec.len() != header.len() {
+                return Err(format!("{} fields, the header has {}", rec.len(), header.len()));
+            }
+            let i = rec[0].parse::<usize>().map_err(|_| format!("index `{}` is not a run number", &rec[0]))?;
+            Ok((i, rec.iter().map(String::from).collect::<Vec<String>>()))
+        });
+        match parsed {
+            Ok((i, row)) => {
+                if let Some(old) = rows.insert(i, row.clone())
+                    && old != row
+                {
+                    return Err(format!(
+                        "{} line {line}: run {i} appears twice with different results",
+                        path.display()
+                    ));
+                }
+            }
+            Err(_) if tolerate_cut_tail && k == last => {}
+            Err(e) => return Err(format!("{} line {line}: malformed row: {e}", path.display())),
+        }
     }
     Ok((header, rows))
+}
+
+/// What a results file was made from, kept beside it (`results.study.json`): `--resume` and
+/// `merge` check it, so that rows of another study are never kept or joined.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Provenance {
+    /// The study, as read.
+    study: Study,
+    /// The base scenario, resolved.
+    base: chauffeur::scenario::Scenario,
+    /// Runs of the whole study (before sharding).
+    runs: usize,
+}
+
+fn side_file(results: &Path) -> PathBuf {
+    results.with_extension("study.json")
+}
+
+fn read_provenance(results: &Path) -> Result<Provenance, String> {
+    let side = side_file(results);
+    let text = std::fs::read_to_string(&side)
+        .map_err(|e| format!("{}: {e} (it records which study {} was made from)", side.display(), results.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", side.display()))
+}
+
+fn write_provenance(results: &Path, p: &Provenance) -> Result<(), String> {
+    let side = side_file(results);
+    let dir = side.parent().unwrap_or(Path::new("."));
+    let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| e.to_string())?;
+    std::fs::write(tmp.path(), serde_json::to_string_pretty(p).map_err(|e| e.to_string())? + "\n")
+        .map_err(|e| e.to_string())?;
+    tmp.persist(&side).map_err(|e| e.to_string())?;
+    Ok(())
 }
 
 fn write_sorted(path: &Path, header: &[String], rows: &BTreeMap<usize, Vec<String>>) -> Result<(), String> {
@@ -86,9 +141,13 @@ pub struct SweepArgs {
     /// Output folder (results.csv inside).
     #[arg(long, default_value = "out/sweep")]
     pub out: PathBuf,
-    /// Continue an interrupted sweep: keep the rows already in results.csv, run the rest.
-    #[arg(long)]
+    /// Continue an interrupted sweep: keep the rows already in results.csv, run the rest (the
+    /// study must be the one the file was made from: results.study.json says).
+    #[arg(long, conflicts_with = "overwrite")]
     pub resume: bool,
+    /// Start afresh over an existing results.csv (without this or --resume it is refused).
+    #[arg(long)]
+    pub overwrite: bool,
     /// Run only the k-th of n disjoint parts ("k/n", 1 ≤ k ≤ n).
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
@@ -106,27 +165,41 @@ pub struct SweepArgs {
 
 /// `chauffeur sweep`.
 pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
-    let (study, jobs) = plan(&a.study).map_err(Failure::Input)?;
+    let (study, base, jobs) = plan(&a.study).map_err(Failure::Input)?;
+    let provenance = Provenance { study: study.clone(), base, runs: jobs.len() };
     let jobs: Vec<Job> = match a.shard {
         Some((k, n)) => jobs.into_iter().filter(|j| j.index % n == k - 1).collect(),
         None => jobs,
     };
     let header = header(&study, &jobs);
-    std::fs::create_dir_all(&a.out).map_err(|e| runtime(format!("{}: {e}", a.out.display())))?;
     let path = a.out.join("results.csv");
     let mut done: BTreeMap<usize, Vec<String>> = BTreeMap::new();
-    if a.resume && path.exists() {
-        let (h, rows) = read_results(&path).map_err(Failure::Input)?;
-        if h != header {
+    if path.exists() {
+        if a.resume {
+            let made_from = read_provenance(&path).map_err(|e| Failure::Input(format!("cannot resume: {e}")))?;
+            if made_from != provenance {
+                return Err(Failure::Input(format!(
+                    "{}: it was made from another study or base scenario than {} (see {}); cannot resume: pass --overwrite to start afresh, or another --out",
+                    path.display(),
+                    a.study.display(),
+                    side_file(&path).display()
+                )));
+            }
+            let (h, rows) = read_results(&path, true).map_err(Failure::Input)?;
+            if h != header {
+                return Err(Failure::Input(format!(
+                    "{}: its columns do not match this study; cannot resume",
+                    path.display()
+                )));
+            }
+            done = rows;
+        } else if !a.overwrite {
             return Err(Failure::Input(format!(
-                "{}: its columns do not match this study; cannot resume",
+                "{} exists: pass --resume to continue it, --overwrite to start afresh, or another --out",
                 path.display()
             )));
         }
-        done = rows;
     }
-    // Start the file afresh with the rows kept, so appends follow a complete header and rows.
-    write_sorted(&path, &header, &done).map_err(runtime)?;
     let pending: Vec<&Job> = jobs.iter().filter(|j| !done.contains_key(&j.index)).collect();
     let pending: Vec<&Job> = match a.stop_after {
         Some(n) => pending.into_iter().take(n).collect(),
@@ -136,7 +209,8 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
         .num_threads(a.threads.unwrap_or(0))
         .build()
         .map_err(|e| runtime(e.to_string()))?;
-    // Solve each distinct game once, up front (a saved game that matches is not solved again).
+    // Solve each distinct game once, up front (a saved game that matches is not solved again),
+    // before any file is written: a study whose game cannot be solved leaves nothing.
     let mut games = Games::default();
     if let Some(path) = a.game.as_deref() {
         let saved = crate::input::load_game(path).map_err(Failure::Input)?;
@@ -147,6 +221,10 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
         eprintln!("solving {missing} classical game(s)…");
     }
     pool.install(|| games.solve_missing(pending.iter().copied())).map_err(|e| Failure::Input(e.to_string()))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| runtime(format!("{}: {e}", a.out.display())))?;
+    write_provenance(&path, &provenance).map_err(runtime)?;
+    // Start the file afresh with the rows kept, so appends follow a complete header and rows.
+    write_sorted(&path, &header, &done).map_err(runtime)?;
     let bar = ProgressBar::new(pending.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, {eta} left")
@@ -192,14 +270,29 @@ pub struct MergeArgs {
     /// The merged file.
     #[arg(long, default_value = "out/sweep/results.csv")]
     pub out: PathBuf,
+    /// Merge parts that do not cover the whole study (by default every run must be there).
+    #[arg(long)]
+    pub partial: bool,
 }
 
 /// `chauffeur merge`.
 pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
     let mut header: Option<Vec<String>> = None;
+    let mut made_from: Option<Provenance> = None;
     let mut rows = BTreeMap::new();
     for p in &a.parts {
-        let (h, r) = read_results(p).map_err(Failure::Input)?;
+        let prov = read_provenance(p).map_err(Failure::Input)?;
+        match &made_from {
+            Some(first) if *first != prov => {
+                return Err(Failure::Input(format!(
+                    "{}: a part of another study or base scenario than {}",
+                    p.display(),
+                    a.parts[0].display()
+                )));
+            }
+            _ => made_from = Some(prov),
+        }
+        let (h, r) = read_results(p, false).map_err(Failure::Input)?;
         match &header {
             Some(h0) if *h0 != h => {
                 return Err(Failure::Input(format!(
@@ -219,9 +312,22 @@ pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
         }
     }
     let header = header.unwrap_or_default();
+    let prov = made_from.expect("merge has at least one part");
+    let missing: Vec<usize> = (0..prov.runs).filter(|i| !rows.contains_key(i)).collect();
+    if !missing.is_empty() && !a.partial {
+        let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
+        return Err(Failure::Input(format!(
+            "the parts cover {} of the study's {} runs; missing: {}{} (pass --partial to merge them anyway)",
+            rows.len(),
+            prov.runs,
+            shown.join(", "),
+            if missing.len() > 10 { ", …" } else { "" }
+        )));
+    }
     if let Some(parent) = a.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| runtime(e.to_string()))?;
     }
+    write_provenance(&a.out, &prov).map_err(runtime)?;
     write_sorted(&a.out, &header, &rows).map_err(runtime)?;
     println!("merged {} runs from {} files into {}", rows.len(), a.parts.len(), a.out.display());
     Ok(())
@@ -272,7 +378,7 @@ fn axis_label(key: &str) -> String {
 
 pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     use crate::figures::{Chart, Series, Stroke, palette};
-    let (header, rows) = read_results(&a.results).map_err(Failure::Input)?;
+    let (header, rows) = read_results(&a.results, true).map_err(Failure::Input)?;
     let col = |name: &str| {
         header.iter().position(|h| h == name).ok_or_else(|| {
             Failure::Input(format!("{}: no column `{name}` (columns: {})", a.results.display(), header.join(", ")))

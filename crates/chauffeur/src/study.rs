@@ -266,11 +266,7 @@ fn set_key(root: &mut Value, key: &str, value: Value) -> Result<(), String> {
 /// A scenario from a tree (JSON-like values, as any serde front end gives), its errors naming the
 /// dotted key.
 pub fn scenario_from_tree(tree: Value) -> Result<Scenario, String> {
-    serde_path_to_error::deserialize(tree).map_err(|e| {
-        let path = e.path().to_string();
-        let msg = e.into_inner().to_string();
-        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
-    })
+    crate::scenario::from_tree(tree)
 }
 
 /// One run of a study: its index, the varied values (in study order) and the scenario.

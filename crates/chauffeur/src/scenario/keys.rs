@@ -7,7 +7,7 @@ use crate::control::TorqueTable;
 use serde_json::Value;
 
 /// A scenario with every optional part given, so that its tree has every key.
-fn complete() -> Scenario {
+pub(crate) fn complete() -> Scenario {
     let mut s = Scenario::default();
     s.pursuer.model.robot = Some(s.robot);
     s.pursuer.model.surface = Some(s.surface);

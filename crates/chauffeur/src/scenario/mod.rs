@@ -15,6 +15,7 @@
 
 pub mod keys;
 mod presets;
+mod shape;
 mod validate;
 
 pub use presets::{PRESETS, preset};
@@ -29,7 +30,28 @@ pub use presets::{PRESETS, preset};
 /// assert!(e.contains("surface.mu"), "{e}");
 /// ```
 pub fn from_toml(text: &str) -> Result<Scenario, String> {
+    let tree: toml::Value = parse_toml(text)?;
+    shape::check(&shape::from_toml(&tree), &shape::schema(), "")?;
     parse_toml(text)
+}
+
+/// A scenario from a tree (JSON-like values, as any serde front end gives: a Python dict, a
+/// study's base with its varied keys set), its errors naming the dotted key. Not validated.
+pub fn from_tree(tree: serde_json::Value) -> Result<Scenario, String> {
+    shape::check(&tree, &shape::schema(), "")?;
+    serde_path_to_error::deserialize(tree).map_err(|e| {
+        let path = e.path().to_string();
+        let msg = e.into_inner().to_string();
+        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
+    })
+}
+
+/// Line and column (both from 1) of a byte offset in `text`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
 }
 
 /// Any serde structure from TOML text, its errors naming the dotted key (scenarios, studies).
@@ -38,8 +60,10 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Strin
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let msg = inner.message().trim().to_string();
-        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
+        let msg = inner.message().trim().replace('\n', " ");
+        let at = inner.span().map(|r| line_column(text, r.start));
+        let at = at.map(|(l, c)| format!("line {l}, column {c}: ")).unwrap_or_default();
+        if path == "." || path.is_empty() { format!("{at}{msg}") } else { format!("{at}key `{path}`: {msg}") }
     })
 }
 

@@ -113,26 +113,26 @@ impl Scenario {
             }
             validate_solver(&self.game_params(), &self.solver)?;
             validate_solver(&self.evader_game_params(), &self.solver)?;
-            let st = &self.strategy;
-            in_range("strategy.boundary_layer", st.boundary_layer, 0.0, 1.0, true, "a number in (0, 1]")?;
-            in_range(
-                "strategy.dispersal_band",
-                st.dispersal_band,
-                1.0,
-                100.0,
-                false,
-                "a number in [1, 100] grid spacings",
-            )?;
-            in_range("strategy.chase_cone", st.chase_cone, 0.0, 1.5, true, "a number in (0, 1.5] rad")?;
-            in_range(
-                "strategy.chase_linear",
-                st.chase_linear,
-                0.0,
-                st.chase_cone,
-                true,
-                "a number in (0, chase_cone] rad",
-            )?;
         }
+        let st = &self.strategy;
+        in_range("strategy.boundary_layer", st.boundary_layer, 0.0, 1.0, true, "a number in (0, 1]")?;
+        in_range(
+            "strategy.dispersal_band",
+            st.dispersal_band,
+            1.0,
+            100.0,
+            false,
+            "a number in [1, 100] grid spacings",
+        )?;
+        in_range("strategy.chase_cone", st.chase_cone, 0.0, 1.5, true, "a number in (0, 1.5] rad")?;
+        in_range(
+            "strategy.chase_linear",
+            st.chase_linear,
+            0.0,
+            st.chase_cone,
+            true,
+            "a number in (0, chase_cone] rad",
+        )?;
         positive("game.time_limit", self.game.time_limit)?;
         if self.game.time_limit > 3600.0 {
             return Err(err("game.time_limit", self.game.time_limit, "at most 3600 s"));
@@ -203,12 +203,17 @@ impl Scenario {
         ))
     }
 
+    /// The pursuer's keys, whatever its kind uses: a value out of range is refused even where
+    /// this run would not read it (a study that varies the kind, a file edited later).
     fn validate_pursuer(&self) -> Result<(), ScenarioError> {
+        self.validate_controller()?;
+        self.validate_near_optimal_gains()?;
+        if let Some(tab) = &self.pursuer.schedule {
+            Self::validate_schedule(tab)?;
+        }
         match self.pursuer.kind {
-            PursuerKind::Classical => Ok(()),
-            PursuerKind::Feedback => self.validate_controller(),
+            PursuerKind::Classical | PursuerKind::Feedback | PursuerKind::NearOptimal => Ok(()),
             PursuerKind::TractionOptimal => {
-                self.validate_controller()?;
                 if self.evader.speed >= self.game.pursuer_speed {
                     return Err(err(
                         "evader.speed",
@@ -224,63 +229,58 @@ impl Scenario {
                 )?;
                 Ok(())
             }
-            PursuerKind::NearOptimal => {
-                self.validate_controller()?;
-                let g = &self.pursuer.near_optimal;
-                if let Some(b) = g.f3_bound {
-                    positive("pursuer.near_optimal.f3_bound", b)?;
-                }
-                positive("pursuer.near_optimal.lambda", g.lambda)?;
-                if let Some(a) = g.alpha {
-                    positive("pursuer.near_optimal.alpha", a)?;
-                }
-                non_negative("pursuer.near_optimal.delta_a", g.delta_a)?;
-                if let Some(n) = g.esc_gain {
-                    positive("pursuer.near_optimal.esc_gain", n)?;
-                }
-                positive("pursuer.near_optimal.speed_gain", g.speed_gain)?;
-                in_range(
-                    "pursuer.near_optimal.observer_gain",
-                    g.observer_gain,
-                    1.0,
-                    100.0,
-                    true,
-                    "a number in (1, 100]",
-                )?;
-                positive("pursuer.near_optimal.observer_filter", g.observer_filter)?;
-                positive("pursuer.near_optimal.force_time_constant", g.force_time_constant)?;
-                if let Some(p) = g.entry_pole {
-                    in_range("pursuer.near_optimal.entry_pole", p, 0.0, 200.0, true, "a number in (0, 200] rad/s")?;
-                }
-                in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.95, false, "a number in [0, 0.95]")
-            }
-            PursuerKind::OpenLoop => {
-                let Some(tab) = &self.pursuer.schedule else {
-                    return Err(err("pursuer.schedule", "missing", "a table {t, tau1, tau2} or pursuer.schedule_file"));
-                };
-                if tab.t.is_empty() {
-                    return Err(err("pursuer.schedule.t", "[]", "at least one knot"));
-                }
-                if tab.tau1.len() != tab.t.len() || tab.tau2.len() != tab.t.len() {
-                    return Err(err(
-                        "pursuer.schedule",
-                        format!("t: {}, tau1: {}, tau2: {} values", tab.t.len(), tab.tau1.len(), tab.tau2.len()),
-                        "columns t, tau1 and tau2 of equal length",
-                    ));
-                }
-                for (i, w) in tab.t.windows(2).enumerate() {
-                    if w[1] < w[0] {
-                        return Err(err(&format!("pursuer.schedule.t[{}]", i + 1), w[1], "non-decreasing times"));
-                    }
-                }
-                for (col, v) in [("t", &tab.t), ("tau1", &tab.tau1), ("tau2", &tab.tau2)] {
-                    for (i, x) in v.iter().enumerate() {
-                        finite(&format!("pursuer.schedule.{col}[{i}]"), *x)?;
-                    }
-                }
-                Ok(())
+            PursuerKind::OpenLoop => match &self.pursuer.schedule {
+                Some(_) => Ok(()),
+                None => Err(err("pursuer.schedule", "missing", "a table {t, tau1, tau2} or pursuer.schedule_file")),
+            },
+        }
+    }
+
+    fn validate_near_optimal_gains(&self) -> Result<(), ScenarioError> {
+        let g = &self.pursuer.near_optimal;
+        if let Some(b) = g.f3_bound {
+            positive("pursuer.near_optimal.f3_bound", b)?;
+        }
+        positive("pursuer.near_optimal.lambda", g.lambda)?;
+        if let Some(a) = g.alpha {
+            positive("pursuer.near_optimal.alpha", a)?;
+        }
+        non_negative("pursuer.near_optimal.delta_a", g.delta_a)?;
+        if let Some(n) = g.esc_gain {
+            positive("pursuer.near_optimal.esc_gain", n)?;
+        }
+        positive("pursuer.near_optimal.speed_gain", g.speed_gain)?;
+        in_range("pursuer.near_optimal.observer_gain", g.observer_gain, 1.0, 100.0, true, "a number in (1, 100]")?;
+        positive("pursuer.near_optimal.observer_filter", g.observer_filter)?;
+        positive("pursuer.near_optimal.force_time_constant", g.force_time_constant)?;
+        if let Some(p) = g.entry_pole {
+            in_range("pursuer.near_optimal.entry_pole", p, 0.0, 200.0, true, "a number in (0, 200] rad/s")?;
+        }
+        in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.95, false, "a number in [0, 0.95]")
+    }
+
+    fn validate_schedule(tab: &crate::control::TorqueTable) -> Result<(), ScenarioError> {
+        if tab.t.is_empty() {
+            return Err(err("pursuer.schedule.t", "[]", "at least one knot"));
+        }
+        if tab.tau1.len() != tab.t.len() || tab.tau2.len() != tab.t.len() {
+            return Err(err(
+                "pursuer.schedule",
+                format!("t: {}, tau1: {}, tau2: {} values", tab.t.len(), tab.tau1.len(), tab.tau2.len()),
+                "columns t, tau1 and tau2 of equal length",
+            ));
+        }
+        for (i, w) in tab.t.windows(2).enumerate() {
+            if w[1] < w[0] {
+                return Err(err(&format!("pursuer.schedule.t[{}]", i + 1), w[1], "non-decreasing times"));
             }
         }
+        for (col, v) in [("t", &tab.t), ("tau1", &tab.tau1), ("tau2", &tab.tau2)] {
+            for (i, x) in v.iter().enumerate() {
+                finite(&format!("pursuer.schedule.{col}[{i}]"), *x)?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -321,6 +321,47 @@ mod tests {
             s.numerics.plant_step = s.numerics.control_period;
             s.validate().unwrap();
         }
+    }
+
+    #[test]
+    fn a_value_is_checked_where_the_run_does_not_use_it() {
+        // Stage 1 has no wheel controller, but a NaN pole is still refused by its key.
+        let mut s = preset("classical").unwrap();
+        s.pursuer.gains.speed_pole = f64::NAN;
+        assert_eq!(s.validate().unwrap_err().key, "pursuer.gains.speed_pole");
+        let mut s = preset("open-loop-turn").unwrap();
+        s.pursuer.near_optimal.observer_gain = 0.5;
+        assert_eq!(s.validate().unwrap_err().key, "pursuer.near_optimal.observer_gain");
+        let mut s = preset("open-loop-turn").unwrap();
+        s.strategy.chase_cone = -1.0;
+        assert_eq!(s.validate().unwrap_err().key, "strategy.chase_cone");
+    }
+
+    #[test]
+    fn tables_and_fixed_arrays_are_read_by_their_shape_only() {
+        // A table given as an array would be read positionally by serde; a longer fixed array
+        // would lose its tail. Both are refused, naming the key.
+        let e = from_toml("game = [1.0, 2.0]\n").unwrap_err();
+        assert!(e.contains("key `game`") && e.contains("expected a table"), "{e}");
+        let e = from_toml("[start]\npursuer = [0.0, 1.0, 99.0]\n").unwrap_err();
+        assert!(e.contains("key `start.pursuer`") && e.contains("exactly 2"), "{e}");
+        let e = from_toml("[start]\nevader = [0.0]\n").unwrap_err();
+        assert!(e.contains("key `start.evader`"), "{e}");
+        // A schedule's lists have any length.
+        let s = from_toml("[pursuer.schedule]\nt = [0.0, 1.0, 2.0]\ntau1 = [0, 0, 0]\ntau2 = [0, 0, 0]\n").unwrap();
+        assert_eq!(s.pursuer.schedule.unwrap().t.len(), 3);
+        // The same from a tree (the Python package's dicts, a study's runs).
+        let e = from_tree(serde_json::json!({"start": {"evader": [1.0, 2.0, 3.0]}})).unwrap_err();
+        assert!(e.contains("start.evader"), "{e}");
+    }
+
+    #[test]
+    fn syntax_and_type_errors_give_line_and_column() {
+        let e = from_toml("[surface]\nmu = \n").unwrap_err();
+        assert!(e.starts_with("line 2, column 6"), "{e}");
+        let e = from_toml("name = \"x\"\n[surface]\nmu = \"wet\"\n").unwrap_err();
+        assert!(e.starts_with("line 3, column 6: key `surface.mu`"), "{e}");
+        assert!(!e.contains('\n'), "one line: {e}");
     }
 
     #[test]
