@@ -693,7 +693,7 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
             let travelled = settings.evader_speed * (j + 1) as f64 * h;
             let e_new = Point::new(evader.x + travelled * hc, evader.y + travelled * hs);
             // A non-finite evader (a heading that is not a number) ends the run as one too.
-            if !state.is_finite() || !(e_new.x.is_finite() && e_new.y.is_finite()) {
+            if !(state.is_finite() && e_new.x.is_finite() && e_new.y.is_finite()) {
                 self.state = state;
                 self.evader = e_new;
                 self.dist = dist;
