@@ -98,9 +98,13 @@ impl RobotParams {
 pub struct Surface {
     /// Friction coefficient μ, in (0, 2]. Default 0.3 (the paper's slippery surface).
     pub mu: f64,
-    /// Lateral Magic-Formula coefficients (argument: slip angle, rad).
+    /// Lateral Magic-Formula coefficients (argument: slip angle, rad); a coefficient left out
+    /// of the file takes its default.
+    #[serde(deserialize_with = "crate::tire::lateral_or_default")]
     pub lateral: MagicFormula,
-    /// Longitudinal Magic-Formula coefficients (argument: slip ratio).
+    /// Longitudinal Magic-Formula coefficients (argument: slip ratio); a coefficient left out
+    /// takes its default.
+    #[serde(deserialize_with = "crate::tire::longitudinal_or_default")]
     pub longitudinal: MagicFormula,
     /// How longitudinal and lateral slip combine. Default `none`: independently, as in the
     /// paper's eq. (6), which lets a wheel's resultant force exceed `μ·F_z` in a driven turn.

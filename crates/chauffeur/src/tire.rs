@@ -46,6 +46,43 @@ pub struct MagicFormula {
     pub sv: f64,
 }
 
+/// A Magic-Formula table of a scenario file in which any coefficient may be left out: the
+/// missing ones take the defaults of the curve it describes ([`MagicFormula::LATERAL`] or
+/// [`MagicFormula::LONGITUDINAL`]), so that `[surface.lateral] B = 8` changes only `B`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PartialMagicFormula {
+    #[serde(rename = "B")]
+    b: Option<f64>,
+    #[serde(rename = "C")]
+    c: Option<f64>,
+    #[serde(rename = "E")]
+    e: Option<f64>,
+    #[serde(rename = "Sv")]
+    sv: Option<f64>,
+}
+
+impl PartialMagicFormula {
+    fn over(self, d: MagicFormula) -> MagicFormula {
+        MagicFormula {
+            b: self.b.unwrap_or(d.b),
+            c: self.c.unwrap_or(d.c),
+            e: self.e.unwrap_or(d.e),
+            sv: self.sv.unwrap_or(d.sv),
+        }
+    }
+}
+
+/// Deserializes lateral coefficients, the missing ones from [`MagicFormula::LATERAL`].
+pub(crate) fn lateral_or_default<'de, D: serde::Deserializer<'de>>(d: D) -> Result<MagicFormula, D::Error> {
+    PartialMagicFormula::deserialize(d).map(|p| p.over(MagicFormula::LATERAL))
+}
+
+/// Deserializes longitudinal coefficients, the missing ones from [`MagicFormula::LONGITUDINAL`].
+pub(crate) fn longitudinal_or_default<'de, D: serde::Deserializer<'de>>(d: D) -> Result<MagicFormula, D::Error> {
+    PartialMagicFormula::deserialize(d).map(|p| p.over(MagicFormula::LONGITUDINAL))
+}
+
 impl MagicFormula {
     /// Default lateral coefficients (see the module docs for the reasoning).
     pub const LATERAL: MagicFormula = MagicFormula { b: 12.0, c: 1.3, e: -0.5, sv: 0.0 };

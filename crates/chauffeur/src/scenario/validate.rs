@@ -19,10 +19,6 @@ fn positive(key: &str, x: f64) -> Result<(), ScenarioError> {
     if x.is_finite() && x > 0.0 { Ok(()) } else { Err(err(key, x, "a finite number > 0")) }
 }
 
-fn non_negative(key: &str, x: f64) -> Result<(), ScenarioError> {
-    if x.is_finite() && x >= 0.0 { Ok(()) } else { Err(err(key, x, "a finite number ≥ 0")) }
-}
-
 fn finite(key: &str, x: f64) -> Result<(), ScenarioError> {
     if x.is_finite() { Ok(()) } else { Err(err(key, x, "a finite number")) }
 }
@@ -32,6 +28,11 @@ fn in_range(key: &str, x: f64, lo: f64, hi: f64, lo_open: bool, allowed: &str) -
     if x.is_finite() && above && x <= hi { Ok(()) } else { Err(err(key, x, allowed)) }
 }
 
+/// What a pole may be.
+const POLE: &str = "a number in (0, 10 000] rad/s";
+/// Where a start may be.
+const PLACE: &str = "a number in [-10 000, 10 000] m";
+
 fn check_magic_formula(key: &str, mf: &MagicFormula) -> Result<(), ScenarioError> {
     positive(&format!("{key}.B"), mf.b)?;
     if !(mf.c.is_finite() && mf.c > 1.0 && mf.c < 2.0) {
@@ -40,20 +41,39 @@ fn check_magic_formula(key: &str, mf: &MagicFormula) -> Result<(), ScenarioError
     if !(mf.e.is_finite() && mf.e < 1.0 && mf.e >= -10.0) {
         return Err(err(&format!("{key}.E"), mf.e, "a number in [-10, 1): the curve must be single-peaked"));
     }
-    finite(&format!("{key}.Sv"), mf.sv)
+    in_range(&format!("{key}.Sv"), mf.sv, -1e4, 1e4, false, "a number in [-10 000, 10 000] N (usually 0)")
 }
+
+/// The physically plausible range of each robot parameter, from a toy robot to a car: `(field,
+/// lower, upper, lower bound open, allowed)`. Values outside are refused before any run (a
+/// 10⁹-m axle offset is a typo, and would need 10¹⁹ substeps a period).
+pub(crate) const ROBOT_RANGES: [(&str, f64, f64, bool, &str); 8] = [
+    ("mass", 0.0, 1e4, true, "a number in (0, 10 000] kg"),
+    ("yaw_inertia", 0.0, 1e5, true, "a number in (0, 100 000] kg·m²"),
+    ("wheel_inertia", 0.0, 100.0, true, "a number in (0, 100] kg·m²"),
+    ("wheel_radius", 0.0, 2.0, true, "a number in (0, 2] m"),
+    ("half_track", 0.0, 5.0, true, "a number in (0, 5] m"),
+    ("axle_offset", 0.0, 5.0, false, "a number in [0, 5] m"),
+    ("gravity", 0.0, 100.0, true, "a number in (0, 100] m/s²"),
+    ("slip_speed_epsilon", 0.0, 1.0, true, "a number in (0, 1] m/s"),
+];
 
 fn check_robot(key: &str, r: &RobotParams) -> Result<(), ScenarioError> {
     let k = |f: &str| format!("{key}.{f}");
-    positive(&k("mass"), r.mass)?;
-    positive(&k("yaw_inertia"), r.yaw_inertia)?;
-    positive(&k("wheel_inertia"), r.wheel_inertia)?;
-    positive(&k("wheel_radius"), r.wheel_radius)?;
-    positive(&k("half_track"), r.half_track)?;
-    non_negative(&k("axle_offset"), r.axle_offset)?;
-    in_range(&k("drive_load_fraction"), r.drive_load_fraction, 0.0, 1.0, true, "a number in (0, 1]")?;
-    positive(&k("gravity"), r.gravity)?;
-    positive(&k("slip_speed_epsilon"), r.slip_speed_epsilon)
+    let values = [
+        r.mass,
+        r.yaw_inertia,
+        r.wheel_inertia,
+        r.wheel_radius,
+        r.half_track,
+        r.axle_offset,
+        r.gravity,
+        r.slip_speed_epsilon,
+    ];
+    for ((field, lo, hi, open, allowed), x) in ROBOT_RANGES.iter().zip(values) {
+        in_range(&k(field), x, *lo, *hi, *open, allowed)?;
+    }
+    in_range(&k("drive_load_fraction"), r.drive_load_fraction, 0.0, 1.0, true, "a number in (0, 1]")
 }
 
 fn check_surface(key: &str, s: &Surface) -> Result<(), ScenarioError> {
@@ -70,20 +90,20 @@ impl Scenario {
         self.check_substep_budget()?;
         let s = &self.start;
         for (i, x) in s.pursuer.iter().enumerate() {
-            finite(&format!("start.pursuer[{i}]"), *x)?;
+            in_range(&format!("start.pursuer[{i}]"), *x, -1e4, 1e4, false, PLACE)?;
         }
         for (i, x) in s.evader.iter().enumerate() {
-            finite(&format!("start.evader[{i}]"), *x)?;
+            in_range(&format!("start.evader[{i}]"), *x, -1e4, 1e4, false, PLACE)?;
         }
-        finite("start.heading", s.heading)?;
-        finite("start.speed", s.speed)?;
-        positive("pursuer.torque_limit", self.pursuer.torque_limit)?;
+        in_range("start.heading", s.heading, -1e3, 1e3, false, "a number in [-1000, 1000] rad")?;
+        in_range("start.speed", s.speed, -100.0, 100.0, false, "a number in [-100, 100] m/s")?;
+        in_range("pursuer.torque_limit", self.pursuer.torque_limit, 0.0, 1e4, true, "a number in (0, 10 000] N·m")?;
         self.validate_pursuer()?;
-        non_negative("evader.speed", self.evader.speed)?;
-        finite("evader.heading", self.evader.heading)?;
-        positive("game.capture_radius", self.game.capture_radius)?;
-        positive("game.pursuer_speed", self.game.pursuer_speed)?;
-        positive("game.turn_radius", self.game.turn_radius)?;
+        in_range("evader.speed", self.evader.speed, 0.0, 100.0, false, "a number in [0, 100] m/s")?;
+        in_range("evader.heading", self.evader.heading, -1e3, 1e3, false, "a number in [-1000, 1000] rad")?;
+        in_range("game.capture_radius", self.game.capture_radius, 0.0, 100.0, true, "a number in (0, 100] m")?;
+        in_range("game.pursuer_speed", self.game.pursuer_speed, 0.0, 100.0, true, "a number in (0, 100] m/s")?;
+        in_range("game.turn_radius", self.game.turn_radius, 0.0, 1e3, true, "a number in (0, 1000] m")?;
         if self.needs_game() {
             if self.evader.speed >= self.game.pursuer_speed {
                 return Err(err(
@@ -160,9 +180,10 @@ impl Scenario {
 
     fn validate_controller(&self) -> Result<(), ScenarioError> {
         let g = &self.pursuer.gains;
-        positive("pursuer.gains.speed_pole", g.speed_pole)?;
-        positive("pursuer.gains.yaw_rate_pole", g.yaw_rate_pole)?;
-        positive("pursuer.gains.heading_pole", g.heading_pole)?;
+        // Poles beyond 10⁴ rad/s are far past what a 1 ms control period can realise.
+        in_range("pursuer.gains.speed_pole", g.speed_pole, 0.0, 1e4, true, POLE)?;
+        in_range("pursuer.gains.yaw_rate_pole", g.yaw_rate_pole, 0.0, 1e4, true, POLE)?;
+        in_range("pursuer.gains.heading_pole", g.heading_pole, 0.0, 1e4, true, POLE)?;
         in_range("pursuer.gains.gain_floor", g.gain_floor, 0.0, 1.0, true, "a number in (0, 1)")?;
         if g.gain_floor >= 1.0 {
             return Err(err("pursuer.gains.gain_floor", g.gain_floor, "a number in (0, 1)"));
@@ -198,7 +219,7 @@ impl Scenario {
             "numerics.control_period",
             self.numerics.control_period,
             &format!(
-                "a period the plant can be integrated over in at most {MAX_SUBSTEPS_PER_PERIOD} substeps: this robot and surface have a stiffness of {lambda:.3e} s⁻¹ at standstill (set by robot.mass, robot.wheel_inertia, robot.wheel_radius, robot.yaw_inertia and the Magic-Formula B, C, D), which needs {needed:.3e}; shorten the control period or change those values"
+                "a period the plant can be integrated over in at most {MAX_SUBSTEPS_PER_PERIOD} substeps: this robot and surface have a stiffness of {lambda:.3e} s⁻¹ at standstill (set by robot.mass, robot.yaw_inertia, robot.wheel_inertia, robot.wheel_radius, robot.half_track, robot.axle_offset, robot.gravity, surface.mu and the Magic-Formula B and C of surface.lateral and surface.longitudinal), which needs {needed:.3e}; shorten the control period or change those values"
             ),
         ))
     }
@@ -231,7 +252,11 @@ impl Scenario {
             }
             PursuerKind::OpenLoop => match &self.pursuer.schedule {
                 Some(_) => Ok(()),
-                None => Err(err("pursuer.schedule", "missing", "a table {t, tau1, tau2} or pursuer.schedule_file")),
+                None => Err(err(
+                    "pursuer.schedule",
+                    "missing",
+                    "a table {t, tau1, tau2} or pursuer.schedule_file: the open-loop pursuer (pursuer.kind = \"open-loop\", the default kind) plays a torque schedule",
+                )),
             },
         }
     }
@@ -239,20 +264,27 @@ impl Scenario {
     fn validate_near_optimal_gains(&self) -> Result<(), ScenarioError> {
         let g = &self.pursuer.near_optimal;
         if let Some(b) = g.f3_bound {
-            positive("pursuer.near_optimal.f3_bound", b)?;
+            in_range("pursuer.near_optimal.f3_bound", b, 0.0, 1e6, true, "a number in (0, 10⁶] N")?;
         }
-        positive("pursuer.near_optimal.lambda", g.lambda)?;
+        in_range("pursuer.near_optimal.lambda", g.lambda, 0.0, 1e4, true, "a number in (0, 10 000] 1/s")?;
         if let Some(a) = g.alpha {
-            positive("pursuer.near_optimal.alpha", a)?;
+            in_range("pursuer.near_optimal.alpha", a, 0.0, 1e6, true, "a number in (0, 10⁶] N")?;
         }
-        non_negative("pursuer.near_optimal.delta_a", g.delta_a)?;
+        in_range("pursuer.near_optimal.delta_a", g.delta_a, 0.0, 1e3, false, "a number in [0, 1000] m/s²")?;
         if let Some(n) = g.esc_gain {
-            positive("pursuer.near_optimal.esc_gain", n)?;
+            in_range("pursuer.near_optimal.esc_gain", n, 0.0, 1e6, true, "a number in (0, 10⁶] N/s")?;
         }
-        positive("pursuer.near_optimal.speed_gain", g.speed_gain)?;
+        in_range("pursuer.near_optimal.speed_gain", g.speed_gain, 0.0, 1e4, true, "a number in (0, 10 000]")?;
         in_range("pursuer.near_optimal.observer_gain", g.observer_gain, 1.0, 100.0, true, "a number in (1, 100]")?;
-        positive("pursuer.near_optimal.observer_filter", g.observer_filter)?;
-        positive("pursuer.near_optimal.force_time_constant", g.force_time_constant)?;
+        in_range("pursuer.near_optimal.observer_filter", g.observer_filter, 0.0, 10.0, true, "a number in (0, 10] s")?;
+        in_range(
+            "pursuer.near_optimal.force_time_constant",
+            g.force_time_constant,
+            0.0,
+            10.0,
+            true,
+            "a number in (0, 10] s",
+        )?;
         if let Some(p) = g.entry_pole {
             in_range("pursuer.near_optimal.entry_pole", p, 0.0, 200.0, true, "a number in (0, 200] rad/s")?;
         }
@@ -298,10 +330,18 @@ mod tests {
     #[test]
     fn a_plant_too_stiff_for_the_substep_budget_is_refused_before_it_runs() {
         // Each of these made the substep count of a control period astronomically large (a hang).
+        // A mass or gravity of 1e300 is now out of its plausible range, refused by its own key.
+        let mut s = preset("open-loop-turn").unwrap();
+        s.robot.mass = 1e300;
+        assert_eq!(s.validate().unwrap_err().key, "robot.mass");
+        let mut s = preset("open-loop-turn").unwrap();
+        s.robot.gravity = 1e300;
+        assert_eq!(s.validate().unwrap_err().key, "robot.gravity");
+        // Within the ranges, a plant can still be too stiff: the budget refuses it.
         type Break = fn(&mut Scenario);
         let breaks: [(&str, Break); 5] = [
-            ("robot.mass = 1e300", |s| s.robot.mass = 1e300),
-            ("robot.gravity = 1e300", |s| s.robot.gravity = 1e300),
+            ("surface.longitudinal.B = 1e300", |s| s.surface.longitudinal.b = 1e300),
+            ("robot.wheel_inertia = 1e-12", |s| s.robot.wheel_inertia = 1e-12),
             ("robot.wheel_inertia = 1e-300", |s| s.robot.wheel_inertia = 1e-300),
             ("robot.yaw_inertia = 1e-300", |s| s.robot.yaw_inertia = 1e-300),
             ("surface.lateral.B = 1e300", |s| s.surface.lateral.b = 1e300),

@@ -702,6 +702,13 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
             }
             let p = vehicle.pose(&state).position;
             let d_new = ((p.x - e_new.x).powi(2) + (p.y - e_new.y).powi(2)).sqrt();
+            if !d_new.is_finite() {
+                // Finite positions too far apart to measure (≈ 10¹⁵⁴ m): as good as diverged.
+                self.state = state;
+                self.evader = e_new;
+                self.result = Some(self.finish(Outcome::Diverged(tj + h), tj + h));
+                return self.result.as_ref();
+            }
             self.min_distance = self.min_distance.min(d_new);
             if d_new <= l {
                 let frac = ((dist - l) / (dist - d_new)).clamp(0.0, 1.0);
