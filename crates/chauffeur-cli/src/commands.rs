@@ -25,10 +25,13 @@ pub fn print_scenario(name: Option<&str>, list: bool) -> Result<(), Failure> {
     let s = scenario::preset(name)
         .ok_or_else(|| Failure::Input(format!("unknown preset `{name}` (presets: {})", names())))?;
     let text = toml::to_string(&s).map_err(|e| runtime(e.to_string()))?;
-    print!(
-        "# chauffeur scenario `{name}`: {}\n# Every key is optional; omitted keys take these defaults.\n\n{text}",
-        s.description
-    );
+    println!("# chauffeur scenario `{name}`: {}", s.description);
+    println!("# Any key may be left out of a file; a key left out takes its default, which is this");
+    println!("# preset's value except for these keys (default in brackets):");
+    for (key, default) in differences_from_default(&s) {
+        println!("#   {key} [{default}]");
+    }
+    print!("\n{text}");
     Ok(())
 }
 
@@ -70,4 +73,35 @@ pub fn traction_figure() -> Chart {
         ));
     }
     chart
+}
+
+/// The dotted keys where a scenario differs from the default one, with the default's value
+/// (what a file that leaves the key out gets), read off the two serialized trees.
+fn differences_from_default(s: &chauffeur::scenario::Scenario) -> Vec<(String, String)> {
+    fn flat(prefix: &str, v: &serde_json::Value, out: &mut std::collections::BTreeMap<String, serde_json::Value>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, c) in m {
+                    let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                    flat(&key, c, out);
+                }
+            }
+            other => {
+                out.insert(prefix.to_string(), other.clone());
+            }
+        }
+    }
+    let (mut a, mut d) = (Default::default(), Default::default());
+    flat("", &serde_json::to_value(s).unwrap_or_default(), &mut a);
+    flat("", &serde_json::to_value(chauffeur::scenario::Scenario::default()).unwrap_or_default(), &mut d);
+    a.iter()
+        .filter(|(k, v)| d.get(*k) != Some(*v))
+        .map(|(k, _)| {
+            let shown = match d.get(k) {
+                None | Some(serde_json::Value::Null) => "none".to_string(),
+                Some(v) => v.to_string(),
+            };
+            (k.clone(), shown)
+        })
+        .collect()
 }

@@ -17,7 +17,7 @@ pub fn load_scenario(spec: &str) -> Result<Scenario, String> {
             let names: Vec<&str> = scenario::PRESETS.iter().map(|p| p.0).collect();
             return Err(format!("`{spec}` is neither a preset nor an existing file (presets: {})", names.join(", ")));
         }
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {spec}: {e}"))?;
+        let text = read_text(path, MAX_TEXT_FILE)?;
         let mut s = parse_scenario(&text).map_err(|e| format!("{spec}: {e}"))?;
         if let Some(file) = s.pursuer.schedule_file.clone() {
             let base = path.parent().unwrap_or(Path::new("."));
@@ -36,9 +36,26 @@ pub fn parse_scenario(text: &str) -> Result<Scenario, String> {
     scenario::from_toml(text)
 }
 
+/// The largest scenario or study file read, bytes.
+pub const MAX_TEXT_FILE: u64 = 16 << 20;
+
+/// Reads a text file that must be a regular file of at most `max` bytes: `/dev/zero` or a
+/// multi-gigabyte file is refused before it is read, not read until memory runs out.
+pub fn read_text(path: &Path, max: u64) -> Result<String, String> {
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if !meta.is_file() || meta.len() > max {
+        return Err(format!("{} is not a regular file of at most {max} bytes", path.display()));
+    }
+    std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
+/// The largest torque schedule file read, bytes.
+const MAX_SCHEDULE_FILE: u64 = 64 << 20;
+
 /// Reads a torque schedule CSV with columns `t,tau1,tau2`.
 pub fn read_torque_csv(path: &Path) -> Result<TorqueTable, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    // 64 MiB is about two million knots.
+    let text = read_text(path, MAX_SCHEDULE_FILE)?;
     TorqueTable::from_csv(&text)
 }
 

@@ -21,7 +21,7 @@ use std::sync::Mutex;
 /// Reads a study file and expands and validates every run (no run happens on a bad study). The
 /// base is a scenario file beside the study, or else a preset name.
 pub fn plan(study_path: &Path) -> Result<(Study, chauffeur::scenario::Scenario, Vec<Job>), String> {
-    let text = std::fs::read_to_string(study_path).map_err(|e| format!("cannot read {}: {e}", study_path.display()))?;
+    let text = crate::input::read_text(study_path, crate::input::MAX_TEXT_FILE)?;
     let study: Study = chauffeur::scenario::parse_toml(&text).map_err(|e| format!("{}: {e}", study_path.display()))?;
     let base_spec = {
         let candidate = study_path.parent().unwrap_or(Path::new(".")).join(&study.base);
@@ -32,6 +32,15 @@ pub fn plan(study_path: &Path) -> Result<(Study, chauffeur::scenario::Scenario, 
     let base = load_scenario(&base_spec).map_err(|e| format!("base: {e}"))?;
     let jobs = study.expand(&base).map_err(|e| format!("{}: {e}", study_path.display()))?;
     Ok((study, base, jobs))
+}
+
+/// Parses `--threads`: 1 to 1024 (each thread has its own stack; more than the machine's cores
+/// only slows a sweep down).
+pub fn parse_threads(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=1024).contains(&n) => Ok(n),
+        _ => Err(format!("`{s}` is not a number of threads in [1, 1024]")),
+    }
 }
 
 /// Parses `--shard k/n`.
@@ -151,8 +160,8 @@ pub struct SweepArgs {
     /// Run only the k-th of n disjoint parts ("k/n", 1 ≤ k ≤ n).
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads (default: all cores), 1 to 1024.
+    #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,
     /// A saved classical game (`chauffeur value` writes game.npz): runs whose game and solver
     /// keys match it use it instead of solving; other games are solved as usual.

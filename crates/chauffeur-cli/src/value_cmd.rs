@@ -120,6 +120,26 @@ struct ValueSummary<'a> {
 /// Jump of `T` between neighbouring nodes that marks the barrier, s.
 pub const BARRIER_JUMP: f64 = 0.5;
 
+/// A solver error in the words of the command line: the flag that set the value, not the
+/// scenario key behind it (`--w2 2`, not `game.evader_speed`).
+fn flag_error(e: &chauffeur::game::solver::SolverError, a: &ValueArgs) -> String {
+    let flag = match e.key {
+        "game.pursuer_speed" => "--w1",
+        "game.evader_speed" => "--w2",
+        "game.capture_radius" => "--l",
+        "game.turn_radius" => "--R",
+        "solver.extent" => "--extent",
+        "solver.nodes" if a.nodes.is_some() => "--nodes",
+        "solver.nodes" => "--accuracy",
+        _ => return e.to_string(),
+    };
+    format!(
+        "invalid value for {flag}: {} (allowed: {})",
+        e.value,
+        e.allowed.replace("pursuer_speed", "--w1").replace("capture_radius", "--l")
+    )
+}
+
 /// `chauffeur value`.
 pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     if a.game == GameArg::Traction {
@@ -136,11 +156,20 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         settings.nodes = n;
     }
     settings.extent = a.extent.unwrap_or(8.0);
-    chauffeur::game::solver::validate(&game, &settings).map_err(|e| Failure::Input(e.to_string()))?;
-    if let Some(z) = a.at
-        && !(z[0].abs() <= settings.extent && z[1].abs() <= settings.extent)
-    {
-        return Err(Failure::Input(format!("--at {},{} lies outside the grid ±{} m", z[0], z[1], settings.extent)));
+    chauffeur::game::solver::validate(&game, &settings).map_err(|e| Failure::Input(flag_error(&e, a)))?;
+    if let Some(z) = a.at {
+        if !(z[0].abs() <= settings.extent && z[1].abs() <= settings.extent) {
+            return Err(Failure::Input(format!("--at {},{} lies outside the grid ±{} m", z[0], z[1], settings.extent)));
+        }
+        // The error estimate solves two coarser grids, (n−1)/2+1 and (n−1)/4+1 nodes: check them
+        // before the solve, not after it.
+        let coarsest = SolverSettings { nodes: ((settings.nodes - 1) / 4 + 1) | 1, ..settings };
+        if chauffeur::game::solver::validate(&game, &coarsest).is_err() {
+            return Err(Failure::Input(format!(
+                "--at needs two coarser grids for its error estimate: --nodes {} is too few (at least 41)",
+                settings.nodes
+            )));
+        }
     }
     let t0 = Instant::now();
     let v = Arc::new(ValueFunction::solve(&game, &settings).map_err(|e| Failure::Input(e.to_string()))?);

@@ -72,7 +72,7 @@ const SCHEDULE: &str = "[pursuer.schedule]\nt = [0.0]\ntau1 = [0.5]\ntau2 = [0.5
 
 #[test]
 fn negative_mass_is_refused_naming_the_key() {
-    refused(&format!("[robot]\nmass = -3.0\n{SCHEDULE}"), &["robot.mass", "-3", "> 0"]);
+    refused(&format!("[robot]\nmass = -3.0\n{SCHEDULE}"), &["robot.mass", "-3", "[0.001, 10 000] kg"]);
 }
 
 #[test]
@@ -173,11 +173,16 @@ fn value_command_writes_a_readable_grid() {
     assert_eq!(j["isaacs_capture_guaranteed"], true);
     assert!(j["barrier_points"].as_u64().unwrap() > 100);
     assert!(out.join("value.png").exists() && out.join("value.svg").exists() && out.join("barrier.csv").exists());
-    // Bad parameters are refused, naming the key.
+    // Bad parameters are refused, naming the flag that set them (not the key behind it).
     let o = chauffeur(&["value", "--w2", "3", "--out", tmp.path().join("bad").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("evader_speed"));
+    assert!(stderr(&o).contains("--w2: 3"), "{}", stderr(&o));
     assert!(!tmp.path().join("bad").exists());
+    // --at's error estimate needs two coarser grids: refused before the solve.
+    let o = chauffeur(&["value", "--at=-1,0", "--nodes", "11", "--out", tmp.path().join("bad").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--nodes 11"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("solved"), "refused before solving: {}", stderr(&o));
 }
 
 #[test]

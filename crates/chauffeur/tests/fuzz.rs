@@ -137,7 +137,7 @@ fn case(preset: &str, key: &str, m: &Mutation) -> Result<&'static str, TestCaseE
         Err(e) => {
             // A scenario refused when the run is built (its game's cost, say) names its key too.
             let msg = e.to_string();
-            prop_assert!(names_key(&msg) || !msg.is_empty(), "{preset}: {key} = {m:?}: empty refusal");
+            prop_assert!(names_key(&msg), "{preset}: {key} = {m:?}: the refusal `{msg}` does not name the key");
             return Ok("refused when built");
         }
     };

@@ -126,7 +126,12 @@ pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError
     )?;
     check(pos(game.capture_radius), "game.capture_radius", game.capture_radius, "a finite number > 0")?;
     check(pos(game.turn_radius), "game.turn_radius", game.turn_radius, "a finite number > 0")?;
-    check(pos(s.extent) && s.extent > game.capture_radius, "solver.extent", s.extent, "a number > capture_radius")?;
+    check(
+        pos(s.extent) && s.extent > game.capture_radius && s.extent <= 1e4,
+        "solver.extent",
+        s.extent,
+        "a number in (capture_radius, 10 000] m",
+    )?;
     check(
         s.nodes % 2 == 1 && (11..=4001).contains(&s.nodes),
         "solver.nodes",

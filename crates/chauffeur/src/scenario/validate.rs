@@ -48,14 +48,14 @@ fn check_magic_formula(key: &str, mf: &MagicFormula) -> Result<(), ScenarioError
 /// lower, upper, lower bound open, allowed)`. Values outside are refused before any run (a
 /// 10⁹-m axle offset is a typo, and would need 10¹⁹ substeps a period).
 pub(crate) const ROBOT_RANGES: [(&str, f64, f64, bool, &str); 8] = [
-    ("mass", 0.0, 1e4, true, "a number in (0, 10 000] kg"),
-    ("yaw_inertia", 0.0, 1e5, true, "a number in (0, 100 000] kg·m²"),
-    ("wheel_inertia", 0.0, 100.0, true, "a number in (0, 100] kg·m²"),
-    ("wheel_radius", 0.0, 2.0, true, "a number in (0, 2] m"),
-    ("half_track", 0.0, 5.0, true, "a number in (0, 5] m"),
+    ("mass", 1e-3, 1e4, false, "a number in [0.001, 10 000] kg"),
+    ("yaw_inertia", 1e-6, 1e5, false, "a number in [10⁻⁶, 100 000] kg·m²"),
+    ("wheel_inertia", 1e-9, 100.0, false, "a number in [10⁻⁹, 100] kg·m²"),
+    ("wheel_radius", 1e-3, 2.0, false, "a number in [0.001, 2] m"),
+    ("half_track", 1e-3, 5.0, false, "a number in [0.001, 5] m"),
     ("axle_offset", 0.0, 5.0, false, "a number in [0, 5] m"),
-    ("gravity", 0.0, 100.0, true, "a number in (0, 100] m/s²"),
-    ("slip_speed_epsilon", 0.0, 1.0, true, "a number in (0, 1] m/s"),
+    ("gravity", 1e-2, 100.0, false, "a number in [0.01, 100] m/s²"),
+    ("slip_speed_epsilon", 1e-6, 1.0, false, "a number in [10⁻⁶, 1] m/s"),
 ];
 
 fn check_robot(key: &str, r: &RobotParams) -> Result<(), ScenarioError> {
@@ -339,11 +339,13 @@ mod tests {
         assert_eq!(s.validate().unwrap_err().key, "robot.gravity");
         // Within the ranges, a plant can still be too stiff: the budget refuses it.
         type Break = fn(&mut Scenario);
-        let breaks: [(&str, Break); 5] = [
+        let breaks: [(&str, Break); 4] = [
             ("surface.longitudinal.B = 1e300", |s| s.surface.longitudinal.b = 1e300),
-            ("robot.wheel_inertia = 1e-12", |s| s.robot.wheel_inertia = 1e-12),
-            ("robot.wheel_inertia = 1e-300", |s| s.robot.wheel_inertia = 1e-300),
-            ("robot.yaw_inertia = 1e-300", |s| s.robot.yaw_inertia = 1e-300),
+            ("surface.longitudinal.B = 1e9", |s| s.surface.longitudinal.b = 1e9),
+            ("robot.wheel_inertia = 1e-9 with surface.longitudinal.B = 1e5", |s| {
+                s.robot.wheel_inertia = 1e-9;
+                s.surface.longitudinal.b = 1e5;
+            }),
             ("surface.lateral.B = 1e300", |s| s.surface.lateral.b = 1e300),
         ];
         for (what, f) in breaks {
