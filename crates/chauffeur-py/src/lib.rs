@@ -467,8 +467,13 @@ fn measurement_vec(m: &Measurement) -> [f64; 9] {
 }
 
 fn columns_out<'py>(py: Python<'py>, c: &Columns) -> ColumnsOut<'py> {
+    columns_into(py, c.clone())
+}
+
+/// The columns handed to numpy without a copy (each `Vec` becomes an array's buffer).
+fn columns_into<'py>(py: Python<'py>, c: Columns) -> ColumnsOut<'py> {
     let names = c.numeric.iter().map(|(n, _)| *n).collect();
-    let arrays = c.numeric.iter().map(|(_, v)| PyArray1::from_slice(py, v)).collect();
+    let arrays = c.numeric.into_iter().map(|(_, v)| PyArray1::from_vec(py, v)).collect();
     let code = |s: &Option<chauffeur::sim::Segment>| match s {
         None => 0u8,
         Some(chauffeur::sim::Segment::Straight) => 1,
@@ -489,7 +494,8 @@ fn run<'py>(py: Python<'py>, scenario: &PyScenario, game: Option<&PyGame>) -> Py
     let run = py.detach(|| chauffeur::run::record(s, value)).map_err(from_scenario_error)?;
     let summary = serde_json::json!({"summary": run.summary, "details": run.details});
     let text = serde_json::to_string(&summary).map_err(json_error)?;
-    Ok((text, columns_out(py, &Columns::of(&run.samples))))
+    let columns = py.detach(|| Columns::of(&run.samples));
+    Ok((text, columns_into(py, columns)))
 }
 
 /// A slip-model pursuer's controller on its own (Stage 2 `feedback`, Stage 3 `near-optimal`,

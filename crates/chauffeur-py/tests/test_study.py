@@ -75,3 +75,29 @@ def test_a_bad_study_raises_before_any_run():
     assert "surface.muu" in str(e.value)
     with pytest.raises(pursuit.ScenarioError):
         pursuit.run_study({"base": "near-optimal", "vary": [{"key": "surface.mu", "values": [-1.0]}]})
+
+
+def test_ctrl_c_stops_a_long_study():
+    import os
+    import signal
+    import threading
+
+    # 400 runs of 20 s each: well over a minute on one thread; SIGINT after half a second.
+    study = {
+        "base": "near-optimal",
+        "vary": [
+            {"key": "solver.nodes", "values": [101]},
+            {"key": "start.evader", "random": {"count": 400, "seed": 3, "low": [-4.0, -4.0], "high": [4.0, 4.0]}},
+        ],
+    }
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    seen = []
+    timer.start()
+    try:
+        # Without the interrupt the study would finish and return: raising is the check.
+        with pytest.raises(KeyboardInterrupt):
+            pursuit.run_study(study, threads=1, progress=lambda done, total: seen.append(done))
+    finally:
+        timer.cancel()
+    # It stopped at the runs in flight: the last progress report is short of the 400.
+    assert not seen or seen[-1] < 400

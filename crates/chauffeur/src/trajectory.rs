@@ -197,6 +197,10 @@ impl Columns {
     /// The columns of a list of rows.
     pub fn of(rows: &[TrajectoryRow]) -> Self {
         let mut c = Self::new();
+        for col in &mut c.numeric {
+            col.1.reserve_exact(rows.len());
+        }
+        c.segment.reserve_exact(rows.len());
         for r in rows {
             c.record(r);
         }
