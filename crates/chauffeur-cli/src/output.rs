@@ -157,39 +157,77 @@ fn opt(x: Option<f64>) -> String {
     x.map(|v| format!("{v}")).unwrap_or_default()
 }
 
+/// A row of `trajectory.csv` as its fields.
+fn row_fields(s: &TrajectoryRow) -> [String; 23] {
+    [
+        format!("{}", s.t),
+        format!("{}", s.px),
+        format!("{}", s.py),
+        format!("{}", s.phi),
+        format!("{}", s.vx),
+        format!("{}", s.vy),
+        format!("{}", s.phidot),
+        opt(s.omega1),
+        opt(s.omega2),
+        opt(s.tau1),
+        opt(s.tau2),
+        opt(s.f1),
+        opt(s.f2),
+        opt(s.f3),
+        opt(s.f3_hat),
+        opt(s.sr1),
+        opt(s.sr2),
+        opt(s.sa),
+        opt(s.v),
+        opt(s.eta_dot),
+        format!("{}", s.ex),
+        format!("{}", s.ey),
+        s.segment.map(|x| x.as_str().to_string()).unwrap_or_default(),
+    ]
+}
+
 /// Writes `trajectory.csv`.
 pub fn write_trajectory(path: &Path, samples: &[TrajectoryRow]) -> Result<(), String> {
-    let mut w = csv::Writer::from_path(path).map_err(|e| e.to_string())?;
-    w.write_record(HEADER).map_err(|e| e.to_string())?;
+    use chauffeur::trajectory::RowRecorder;
+    let mut w = TrajectoryCsv::create(path)?;
     for s in samples {
-        let rec = [
-            format!("{}", s.t),
-            format!("{}", s.px),
-            format!("{}", s.py),
-            format!("{}", s.phi),
-            format!("{}", s.vx),
-            format!("{}", s.vy),
-            format!("{}", s.phidot),
-            opt(s.omega1),
-            opt(s.omega2),
-            opt(s.tau1),
-            opt(s.tau2),
-            opt(s.f1),
-            opt(s.f2),
-            opt(s.f3),
-            opt(s.f3_hat),
-            opt(s.sr1),
-            opt(s.sr2),
-            opt(s.sa),
-            opt(s.v),
-            opt(s.eta_dot),
-            format!("{}", s.ex),
-            format!("{}", s.ey),
-            s.segment.map(|x| x.as_str().to_string()).unwrap_or_default(),
-        ];
-        w.write_record(&rec).map_err(|e| e.to_string())?;
+        w.record(s);
     }
-    w.flush().map_err(|e| e.to_string())
+    w.finish()
+}
+
+/// `trajectory.csv` written row by row as a run goes (memory does not grow with the run).
+pub struct TrajectoryCsv {
+    writer: csv::Writer<std::io::BufWriter<fs::File>>,
+    error: Option<String>,
+}
+
+impl TrajectoryCsv {
+    /// Creates the file and writes its header.
+    pub fn create(path: &Path) -> Result<Self, String> {
+        let file = fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let mut writer = csv::Writer::from_writer(std::io::BufWriter::new(file));
+        writer.write_record(HEADER).map_err(|e| e.to_string())?;
+        Ok(Self { writer, error: None })
+    }
+
+    /// Flushes; the first write error, if any.
+    pub fn finish(mut self) -> Result<(), String> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.writer.flush().map_err(|e| e.to_string())
+    }
+}
+
+impl chauffeur::trajectory::RowRecorder for TrajectoryCsv {
+    fn record(&mut self, row: &TrajectoryRow) {
+        if self.error.is_none()
+            && let Err(e) = self.writer.write_record(row_fields(row))
+        {
+            self.error = Some(e.to_string());
+        }
+    }
 }
 
 /// The content of `summary.json`: the run's summary fields, its details and the scenario.

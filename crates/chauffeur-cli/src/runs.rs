@@ -3,17 +3,24 @@
 use crate::Failure;
 use crate::commands::runtime;
 use crate::input::{load_game, load_scenario};
-use crate::output::{OutputDir, write_summary, write_trajectory};
+use crate::output::{OutputDir, TrajectoryCsv, write_summary, write_trajectory};
 use crate::run_figures::paths_figure;
 use chauffeur::game::solver::ValueFunction;
-use chauffeur::run::{Counterparts, RecordedRun, record};
+use chauffeur::run::{Counterparts, RecordedRun, record_streaming};
 use chauffeur::scenario::{PursuerKind, Scenario};
 use std::path::Path;
 use std::sync::Arc;
 
-/// Runs a loaded scenario (solving its game if it needs one and none is given).
-pub fn execute(scenario: Scenario, value: Option<Arc<ValueFunction>>) -> Result<RecordedRun, Failure> {
-    record(scenario, value).map_err(|e| Failure::Input(e.to_string()))
+/// The most rows a run keeps in memory for its figures (its trajectory.csv has every row).
+const KEPT_ROWS: usize = 50_000;
+
+/// Runs a loaded scenario (solving its game if it needs one and none is given), streaming every
+/// row into `dir`'s trajectory.csv and keeping at most [`KEPT_ROWS`] for the figures.
+pub fn execute(scenario: Scenario, value: Option<Arc<ValueFunction>>, dir: &Path) -> Result<RecordedRun, Failure> {
+    let mut csv = TrajectoryCsv::create(&dir.join("trajectory.csv")).map_err(runtime)?;
+    let run = record_streaming(scenario, value, &mut csv, KEPT_ROWS).map_err(|e| Failure::Input(e.to_string()))?;
+    csv.finish().map_err(runtime)?;
+    Ok(run)
 }
 
 /// The figure name and title of a run's paths, from its scenario: the paper's figure numbers
@@ -37,6 +44,11 @@ pub fn paths_figure_name(scenario: &Scenario) -> (&'static str, String) {
 /// runs come from the caller.
 pub fn write_run(dir: &Path, run: &RecordedRun, refs: &Counterparts) -> Result<(), Failure> {
     write_trajectory(&dir.join("trajectory.csv"), &run.samples).map_err(runtime)?;
+    write_run_files(dir, run, refs)
+}
+
+/// [`write_run`] without trajectory.csv (a run that streamed it, [`execute`]).
+pub fn write_run_files(dir: &Path, run: &RecordedRun, refs: &Counterparts) -> Result<(), Failure> {
     write_summary(&dir.join("summary.json"), &run.summary, &run.scenario, Some(&run.details)).map_err(runtime)?;
     let (stem, title) = paths_figure_name(&run.scenario);
     let reference = refs.classical.as_ref().map(|r| r.samples.as_slice());
@@ -59,9 +71,9 @@ pub fn run(spec: &str, out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     if scenario.needs_game() && saved.is_none() {
         eprintln!("solving the classical game ({} nodes a side)…", scenario.solver.nodes);
     }
-    let run = execute(scenario, saved)?;
+    let run = execute(scenario, saved, dir.path())?;
     let refs = Counterparts::of(&run).map_err(|e| Failure::Input(e.to_string()))?;
-    write_run(dir.path(), &run, &refs)?;
+    write_run_files(dir.path(), &run, &refs)?;
     let target = dir.commit().map_err(runtime)?;
     let (scenario, summary) = (&run.scenario, &run.summary);
     if let Some(t) = run.details.game_value_at_start {

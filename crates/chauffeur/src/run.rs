@@ -547,12 +547,39 @@ impl RunDetails {
 /// Runs a scenario keeping every row (its game solved here if it needs one and `value` does not
 /// give it).
 pub fn record(scenario: Scenario, value: Option<Arc<ValueFunction>>) -> Result<RecordedRun, ScenarioError> {
+    record_streaming(scenario, value, &mut (), usize::MAX)
+}
+
+/// [`record`] for runs of any length in bounded memory: every row goes to `sink` (the program
+/// streams them into `trajectory.csv`), and the run keeps at most about `keep` of them
+/// ([`crate::trajectory::Thinned`]: the details are exact; figures see a thinned trajectory).
+/// With `keep` at least the run's rows, `samples` are all the rows, as [`record`] gives.
+pub fn record_streaming(
+    scenario: Scenario,
+    value: Option<Arc<ValueFunction>>,
+    sink: &mut dyn RowRecorder,
+    keep: usize,
+) -> Result<RecordedRun, ScenarioError> {
     let value = match (scenario.needs_game(), value) {
         (true, None) => Some(solve_game(&scenario)?),
         (_, v) => v,
     };
-    let mut samples: Vec<TrajectoryRow> = Vec::new();
-    let summary = run_scenario(&scenario, value.clone(), &mut samples)?;
+    let (summary, samples) = if keep == usize::MAX {
+        struct Both<'a>(&'a mut dyn RowRecorder, Vec<TrajectoryRow>);
+        impl RowRecorder for Both<'_> {
+            fn record(&mut self, row: &TrajectoryRow) {
+                self.0.record(row);
+                self.1.push(*row);
+            }
+        }
+        let mut both = Both(sink, Vec::new());
+        let summary = run_scenario(&scenario, value.clone(), &mut both)?;
+        (summary, both.1)
+    } else {
+        let mut thinned = crate::trajectory::Thinned::new(sink, keep);
+        let summary = run_scenario(&scenario, value.clone(), &mut thinned)?;
+        (summary, thinned.into_rows())
+    };
     let start = value.as_ref().map(|v| value_at_start(&scenario, v));
     let details = RunDetails::of(&samples, &summary, start);
     Ok(RecordedRun { scenario, samples, summary, details, value })
@@ -571,8 +598,13 @@ pub fn counterpart(run: &RecordedRun, kind: PursuerKind) -> Result<Option<Record
         s.evader.game = crate::scenario::EvaderGame::Faced;
     }
     let value = check_game(&s, &value).is_ok().then_some(value);
-    record(s, value).map(Some)
+    // A comparison for figures: as many rows as the run it compares with keeps, at most.
+    let keep = if run.samples.len() >= COUNTERPART_ROWS { COUNTERPART_ROWS } else { usize::MAX };
+    record_streaming(s, value, &mut (), keep).map(Some)
 }
+
+/// The most rows a counterpart of a thinned run keeps.
+const COUNTERPART_ROWS: usize = 50_000;
 
 /// The runs a run's figures compare with: Stage 1 for a slipping pursuer's paths, Stage 2 for
 /// Stage 3's traction and slip figures. Computed once by whoever orchestrates.

@@ -141,6 +141,57 @@ impl RowRecorder for () {
     }
 }
 
+/// A run's rows thinned to at most about `capacity` (for figures and details of runs of any
+/// length, in bounded memory), every row also passed on to a sink (the program's CSV writer).
+///
+/// It keeps every `stride`-th row, doubling the stride whenever more than `capacity` are kept,
+/// and always the first row, the last, and every row where the segment changes, so that the
+/// phases, the curve window and the turn direction ([`crate::run::RunDetails`]) read off the
+/// kept rows are those of all rows. A run shorter than `capacity` rows keeps them all.
+pub struct Thinned<'a> {
+    sink: &'a mut dyn RowRecorder,
+    capacity: usize,
+    stride: usize,
+    seen: usize,
+    kept: Vec<(usize, bool, TrajectoryRow)>,
+    last: Option<TrajectoryRow>,
+}
+
+impl<'a> Thinned<'a> {
+    /// Keeps at most about `capacity` rows (at least 2), passing every row to `sink`.
+    pub fn new(sink: &'a mut dyn RowRecorder, capacity: usize) -> Self {
+        Self { sink, capacity: capacity.max(2), stride: 1, seen: 0, kept: Vec::new(), last: None }
+    }
+
+    /// The kept rows in time order, the last row included.
+    pub fn into_rows(self) -> Vec<TrajectoryRow> {
+        let kept_last = self.kept.last().map(|k| k.0 + 1 == self.seen).unwrap_or(false);
+        let mut rows: Vec<TrajectoryRow> = self.kept.into_iter().map(|k| k.2).collect();
+        if let (false, Some(last)) = (kept_last, self.last) {
+            rows.push(last);
+        }
+        rows
+    }
+}
+
+impl RowRecorder for Thinned<'_> {
+    fn record(&mut self, row: &TrajectoryRow) {
+        self.sink.record(row);
+        let change = self.last.is_none_or(|l| l.segment != row.segment);
+        let i = self.seen;
+        if change || i % self.stride == 0 {
+            self.kept.push((i, change, *row));
+        }
+        if self.kept.len() > self.capacity {
+            self.stride *= 2;
+            let stride = self.stride;
+            self.kept.retain(|k| k.1 || k.0 % stride == 0);
+        }
+        self.last = Some(*row);
+        self.seen += 1;
+    }
+}
+
 /// The bridge from the engine's body records to rows: a [`RowRecorder`] (a `Vec` of rows,
 /// [`Columns`]) as the [`crate::sim::Recorder`] of a stepped [`crate::sim::Simulation`].
 pub struct Rows<'a>(pub &'a mut dyn RowRecorder);
@@ -245,6 +296,40 @@ impl RowRecorder for Columns {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thinned_rows_are_bounded_and_keep_every_segment_change_the_first_and_the_last() {
+        // 100 000 rows with segments switching at irregular rows.
+        let seg = |i: usize| match i {
+            0..=12_344 => Some(Segment::Straight),
+            12_345..=50_000 => Some(Segment::Curve),
+            50_001..=50_002 => Some(Segment::Straight),
+            _ => Some(Segment::Curve),
+        };
+        let rows: Vec<TrajectoryRow> =
+            (0..100_000).map(|i| TrajectoryRow { t: i as f64 * 1e-3, segment: seg(i), ..Default::default() }).collect();
+        let mut all: Vec<TrajectoryRow> = Vec::new();
+        let mut thinned = Thinned::new(&mut all, 1000);
+        for r in &rows {
+            thinned.record(r);
+        }
+        let kept = thinned.into_rows();
+        assert_eq!(all.len(), rows.len(), "every row reached the sink");
+        assert!(kept.len() <= 1000 + 5, "{} rows kept", kept.len());
+        assert!(kept.len() >= 1000 / 2, "the stride doubles only when needed: {}", kept.len());
+        assert_eq!(kept.first().unwrap().t, 0.0);
+        assert_eq!(kept.last().unwrap().t, rows.last().unwrap().t);
+        assert!(kept.windows(2).all(|w| w[0].t < w[1].t), "in time order");
+        // The phases read off the kept rows are those of all rows.
+        assert_eq!(crate::run::phases(&kept, 100.0), crate::run::phases(&rows, 100.0));
+        // Fewer rows than the capacity: all kept.
+        let mut sink = ();
+        let mut t = Thinned::new(&mut sink, 1000);
+        for r in &rows[..900] {
+            t.record(r);
+        }
+        assert_eq!(t.into_rows(), rows[..900].to_vec());
+    }
 
     #[test]
     fn the_header_is_the_rows_serialized_field_names_in_order() {
