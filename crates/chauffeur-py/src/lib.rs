@@ -182,10 +182,10 @@ impl PyScenario {
     }
 
     /// The classical game's value at the scenario's start, reduced to the pursuer's frame, if
-    /// the game `game` is the scenario's.
-    fn value_at_start(&self, game: &PyGame) -> PyResult<f64> {
+    /// the game `game` is the scenario's; `None` where the start lies outside its grid.
+    fn value_at_start(&self, game: &PyGame) -> PyResult<Option<f64>> {
         chauffeur::run::check_game(&self.inner, &game.inner).map_err(from_scenario_error)?;
-        Ok(chauffeur::run::value_at_start(&self.inner, &game.inner))
+        Ok(chauffeur::run::game_value_at_start(&self.inner, &game.inner))
     }
 
     fn __eq__(&self, other: &Self) -> bool {

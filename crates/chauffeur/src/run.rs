@@ -89,9 +89,17 @@ pub fn reduced_start(s: &Scenario) -> [f64; 2] {
     crate::game::reduced(&pose, Point::new(s.start.evader[0], s.start.evader[1]))
 }
 
-/// The value of the classical game at the scenario's start, `T(z0)`, s.
+/// The value of the classical game at the scenario's start, `T(z0)`, s. Outside the solved
+/// grid this is the edge's clamped value, not the game's: reports use [`game_value_at_start`].
 pub fn value_at_start(s: &Scenario, value: &ValueFunction) -> f64 {
     value.value(reduced_start(s))
+}
+
+/// `T(z0)` when the start lies on the solved grid, else `None` (a value read beyond the grid
+/// would be the edge's, and is never reported as the game's).
+pub fn game_value_at_start(s: &Scenario, value: &ValueFunction) -> Option<f64> {
+    let z = reduced_start(s);
+    value.grid.contains(z).then(|| value.value(z))
 }
 
 /// What a run reports, beside its trajectory.
@@ -580,7 +588,7 @@ pub fn record_streaming(
         let summary = run_scenario(&scenario, value.clone(), &mut thinned)?;
         (summary, thinned.into_rows())
     };
-    let start = value.as_ref().map(|v| value_at_start(&scenario, v));
+    let start = value.as_ref().and_then(|v| game_value_at_start(&scenario, v));
     let details = RunDetails::of(&samples, &summary, start);
     Ok(RecordedRun { scenario, samples, summary, details, value })
 }

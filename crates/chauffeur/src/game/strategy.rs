@@ -91,6 +91,9 @@ impl ValueFunction {
 
     /// Optimal play at reduced state `z`.
     pub fn play(&self, z: [f64; 2], s: &StrategySettings) -> Play {
+        if !self.grid.contains(z) {
+            return self.far_play(z, s);
+        }
         let value = self.value(z);
         let l = self.game.capture_radius;
         let band = s.dispersal_band * self.grid.dx;
@@ -114,5 +117,26 @@ impl ValueFunction {
         let evader_heading = if p[0] == 0.0 && p[1] == 0.0 { z[1].atan2(z[0]) } else { p[1].atan2(p[0]) };
         let segment = if turn.abs() < 0.5 { Segment::Straight } else { Segment::Curve };
         Play { value, turn, evader_heading, segment, gradient: p, chase_bearing: chase.then_some(bearing) }
+    }
+
+    /// The play beyond the solved grid, where the tube says nothing: far from the pursuer the
+    /// game's optimal play is to turn towards the evader at full rate and then run straight at
+    /// it, while the evader runs straight away along the line of sight (Isaacs' far field,
+    /// where `∇T` points along `z`). The pursuer turns with the same proportional law near its
+    /// nose as on the grid, so the hand-over at the grid's edge is smooth. `value` is the far
+    /// field's estimate `|θ|·R/w1 + (|z| − l)/(w1 − w2)` (turn, then close in), flagged by the
+    /// caller's grid check: no report prints it as the game's value.
+    fn far_play(&self, z: [f64; 2], s: &StrategySettings) -> Play {
+        let g = &self.game;
+        let bearing = z[1].atan2(z[0]);
+        let chase = bearing.abs() < s.chase_cone;
+        let turn = if chase { (bearing / s.chase_linear).clamp(-1.0, 1.0) } else { bearing.signum() };
+        let distance = (z[0] * z[0] + z[1] * z[1]).sqrt();
+        let closing = g.pursuer_speed - g.evader_speed;
+        let value = bearing.abs() * g.turn_radius / g.pursuer_speed + (distance - g.capture_radius).max(0.0) / closing;
+        let gradient =
+            if distance > 0.0 { [z[0] / (distance * closing), z[1] / (distance * closing)] } else { [0.0; 2] };
+        let segment = if turn.abs() < 0.5 { Segment::Straight } else { Segment::Curve };
+        Play { value, turn, evader_heading: bearing, segment, gradient, chase_bearing: chase.then_some(bearing) }
     }
 }
