@@ -87,6 +87,8 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         check_robot("robot", &self.robot)?;
         check_surface("surface", &self.surface)?;
+        let period = self.numerics.control_period;
+        in_range("numerics.control_period", period, 0.0, 0.1, true, "a number in (0, 0.1] s")?;
         self.check_substep_budget()?;
         let s = &self.start;
         for (i, x) in s.pursuer.iter().enumerate() {
@@ -153,13 +155,16 @@ impl Scenario {
             true,
             "a number in (0, chase_cone] rad",
         )?;
-        positive("game.time_limit", self.game.time_limit)?;
-        if self.game.time_limit > 3600.0 {
-            return Err(err("game.time_limit", self.game.time_limit, "at most 3600 s"));
-        }
+        in_range("game.time_limit", self.game.time_limit, 0.0, 3600.0, true, "a number in (0, 3600] s")?;
         let n = &self.numerics;
-        in_range("numerics.control_period", n.control_period, 0.0, 0.1, true, "a number in (0, 0.1] s")?;
-        positive("numerics.plant_step", n.plant_step)?;
+        in_range(
+            "numerics.plant_step",
+            n.plant_step,
+            0.0,
+            n.control_period,
+            true,
+            "a number in (0, numerics.control_period] s, a whole fraction of it",
+        )?;
         let ratio = n.control_period / n.plant_step;
         if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) {
             return Err(err(
@@ -288,7 +293,15 @@ impl Scenario {
         if let Some(p) = g.entry_pole {
             in_range("pursuer.near_optimal.entry_pole", p, 0.0, 200.0, true, "a number in (0, 200] rad/s")?;
         }
-        in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.95, false, "a number in [0, 0.95]")
+        in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.95, false, "a number in [0, 0.95]")?;
+        in_range(
+            "pursuer.near_optimal.entry_slip_gain",
+            g.entry_slip_gain,
+            0.0,
+            1e3,
+            false,
+            "a number in [0, 1000] 1/s",
+        )
     }
 
     fn validate_schedule(tab: &crate::control::TorqueTable) -> Result<(), ScenarioError> {

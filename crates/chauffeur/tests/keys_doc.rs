@@ -1,0 +1,31 @@
+//! docs/scenario-keys.md is the table the code makes (`scenario::keys::ranges_markdown`):
+//! regenerate it with `CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc`.
+
+use chauffeur::scenario::keys::{ranges, ranges_markdown};
+
+#[test]
+fn the_keys_table_in_the_docs_is_the_code_s() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenario-keys.md");
+    let made = ranges_markdown();
+    if std::env::var_os("CHAUFFEUR_WRITE_DOCS").is_some() {
+        std::fs::write(&path, &made).unwrap();
+    }
+    let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        on_disk == made,
+        "docs/scenario-keys.md is out of date: CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc"
+    );
+}
+
+#[test]
+fn every_numeric_key_has_a_range_of_its_own() {
+    let r = ranges();
+    assert!(r.len() > 60, "{} numeric keys", r.len());
+    for k in &r {
+        assert!(!k.allowed.is_empty(), "{}", k.key);
+        // A NaN is refused by the key's own check, not waved through or blamed on another key.
+        assert!(k.allowed != "any number", "{} accepts NaN", k.key);
+    }
+    let mu = r.iter().find(|k| k.key == "surface.mu").unwrap();
+    assert_eq!((mu.default.as_str(), mu.allowed.as_str()), ("0.3", "a number in (0, 2]"));
+}
