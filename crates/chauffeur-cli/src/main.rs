@@ -12,6 +12,7 @@ mod runs;
 mod sweep;
 mod traction_cmd;
 mod value_cmd;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -82,6 +83,9 @@ enum Command {
         after_help = "Examples:\n  chauffeur region --pursuer near-optimal --mu 0.3 --out out/region\n  chauffeur region --pursuer feedback --mu 0.2 --nodes 41 --out out/region-fb"
     )]
     Region(region::RegionArgs),
+    /// Write a self-contained replay page (view.html) of run folders, overlaid.
+    #[command(after_help = "Examples:\n  chauffeur view out/run\n  chauffeur view out/a out/b --out out/both.html")]
+    View(view::ViewArgs),
     /// Join the results files of a sharded sweep.
     #[command(after_help = "Example:\n  chauffeur merge out/part*/results.csv --out out/study/results.csv")]
     Merge(sweep::MergeArgs),
@@ -126,6 +130,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => sweep::sweep(&a),
         Command::Region(a) => region::region(&a),
         Command::Merge(a) => sweep::merge(&a),
+        Command::View(a) => view::view(&a),
         Command::Plot(PlotCommand::Traction { out }) => commands::plot_traction(&out),
         Command::Plot(PlotCommand::Results(a)) => sweep::plot_results(&a),
     };

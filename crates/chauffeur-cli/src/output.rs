@@ -230,6 +230,43 @@ impl chauffeur::trajectory::RowRecorder for TrajectoryCsv {
     }
 }
 
+/// Where an output came from: the program's version, the git commit it was built from (when
+/// built from a checkout), the date (UTC) and the command line. Every JSON output and the report
+/// carry it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Provenance {
+    /// `chauffeur`.
+    pub program: &'static str,
+    /// The program's version.
+    pub version: &'static str,
+    /// The git commit of the build, if built from a checkout.
+    pub commit: Option<&'static str>,
+    /// When the output was made, RFC 3339, UTC, to the second.
+    pub date: String,
+    /// The command line.
+    pub command: Vec<String>,
+}
+
+/// The provenance of outputs made now.
+pub fn provenance() -> Provenance {
+    Provenance {
+        program: "chauffeur",
+        version: env!("CARGO_PKG_VERSION"),
+        commit: option_env!("CHAUFFEUR_GIT_COMMIT"),
+        date: humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string(),
+        command: std::env::args().collect(),
+    }
+}
+
+/// A JSON object with its `provenance` added.
+pub fn with_provenance<T: Serialize>(value: &T) -> Result<serde_json::Value, String> {
+    let mut v = serde_json::to_value(value).map_err(|e| e.to_string())?;
+    if let serde_json::Value::Object(m) = &mut v {
+        m.insert("provenance".into(), serde_json::to_value(provenance()).map_err(|e| e.to_string())?);
+    }
+    Ok(v)
+}
+
 /// The content of `summary.json`: the run's summary fields, its details and the scenario.
 #[derive(Serialize)]
 pub struct SummaryFile<'a, X: Serialize> {
@@ -251,6 +288,6 @@ pub fn write_summary<X: Serialize>(
     details: Option<X>,
 ) -> Result<(), String> {
     let file = SummaryFile { summary: s, details, scenario };
-    let text = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&with_provenance(&file)?).map_err(|e| e.to_string())?;
     std::fs::write(path, text + "\n").map_err(|e| e.to_string())
 }

@@ -248,6 +248,31 @@ fn top_figures(r: &Reproduction) -> Result<Vec<(&'static str, crate::figures::Ch
     Ok(out)
 }
 
+/// `sensitivity.csv`: one row per sensitivity run (the table's data, for pandas and plotting):
+/// the stage, what is varied (`surface` μ or the controller's `model_mu` factor) and its value,
+/// the capture time (s, empty if not captured), the peak traction ratio and the saturation time.
+fn write_sensitivity_csv(path: &Path, r: &chauffeur::paper::Reproduction) -> Result<(), String> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| e.to_string())?;
+    w.write_record(["preset", "varied", "value", "capture_time", "peak_traction_ratio", "saturation_time"])
+        .map_err(|e| e.to_string())?;
+    for s in &r.sensitivity {
+        let (varied, value) = match s.variant {
+            chauffeur::paper::Variant::Surface(mu) => ("surface_mu", mu),
+            chauffeur::paper::Variant::ModelMu(f) => ("model_mu_factor", f),
+        };
+        w.write_record([
+            s.preset.to_string(),
+            varied.to_string(),
+            format!("{value}"),
+            s.capture_time.map(|t| format!("{t}")).unwrap_or_default(),
+            format!("{}", s.peak_traction_ratio),
+            format!("{}", s.saturation_time),
+        ])
+        .map_err(|e| e.to_string())?;
+    }
+    w.flush().map_err(|e| e.to_string())
+}
+
 /// `chauffeur reproduce`.
 pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let t0 = Instant::now();
@@ -293,6 +318,19 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     std::fs::write(p.join("table1.csv"), &t.table1_csv).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("table1.md"), &t.table1_md).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("sensitivity.md"), &t.sensitivity).map_err(|e| runtime(e.to_string()))?;
+    write_sensitivity_csv(&p.join("sensitivity.csv"), &r).map_err(runtime)?;
+    // The replay of the three stages, overlaid (view.html; the report links it).
+    let shown: Vec<crate::view::ViewRun> = r
+        .stages
+        .iter()
+        .map(|run| crate::view::ViewRun {
+            name: run.scenario.name.clone(),
+            scenario: &run.scenario,
+            summary: &run.summary,
+            rows: &run.samples,
+        })
+        .collect();
+    crate::view::write(&p.join("view.html"), "the three stages of Table I", &shown).map_err(runtime)?;
     std::fs::write(p.join("stage3_limits.md"), &t.limits).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("step_check.md"), &t.steps).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("beyond_traction_aware.md"), &t.beyond).map_err(|e| runtime(e.to_string()))?;
@@ -448,7 +486,17 @@ fn report(
                 .map_err(|e| runtime(e.to_string()))
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let made = crate::output::provenance();
+    let made_by = format!(
+        "Made by {} {}{} on {}: {}",
+        made.program,
+        made.version,
+        made.commit.map(|c| format!(" (commit {c})")).unwrap_or_default(),
+        made.date,
+        made.command.join(" ")
+    );
     let ctx = minijinja::context! {
+        made_by => made_by,
         table1 => minijinja::Value::from_safe_string(md_to_html(&t.table1_md)),
         steps => minijinja::Value::from_safe_string(md_to_html(&t.steps)),
         sensitivity => minijinja::Value::from_safe_string(md_to_html(&t.sensitivity)),

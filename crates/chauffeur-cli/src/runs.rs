@@ -49,6 +49,22 @@ pub fn write_run(dir: &Path, run: &RecordedRun, refs: &Counterparts) -> Result<(
 
 /// [`write_run`] without trajectory.csv (a run that streamed it, [`execute`]).
 pub fn write_run_files(dir: &Path, run: &RecordedRun, refs: &Counterparts) -> Result<(), Failure> {
+    // The replay page: the run, with its Stage 1 counterpart where it has one.
+    let mut shown = vec![crate::view::ViewRun {
+        name: run.scenario.name.clone(),
+        scenario: &run.scenario,
+        summary: &run.summary,
+        rows: &run.samples,
+    }];
+    if let Some(c) = &refs.classical {
+        shown.push(crate::view::ViewRun {
+            name: "Stage 1 (kinematic) counterpart".into(),
+            scenario: &c.scenario,
+            summary: &c.summary,
+            rows: &c.samples,
+        });
+    }
+    crate::view::write(&dir.join("view.html"), &run.scenario.name, &shown).map_err(runtime)?;
     write_summary(&dir.join("summary.json"), &run.summary, &run.scenario, Some(&run.details)).map_err(runtime)?;
     let (stem, title) = paths_figure_name(&run.scenario);
     let reference = refs.classical.as_ref().map(|r| r.samples.as_slice());

@@ -98,12 +98,21 @@ fn read_results(path: &Path, tolerate_cut_tail: bool) -> Result<(Vec<String>, Ro
 /// `merge` check it, so that rows of another study are never kept or joined.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Provenance {
+    /// Who made the file and when (written, not compared).
+    #[serde(default, skip_serializing, rename = "provenance")]
+    made_by: Option<serde_json::Value>,
     /// The study, as read.
     study: Study,
     /// The base scenario, resolved.
     base: chauffeur::scenario::Scenario,
     /// Runs of the whole study (before sharding).
     runs: usize,
+}
+
+impl Provenance {
+    fn same_study(&self, other: &Self) -> bool {
+        (&self.study, &self.base, self.runs) == (&other.study, &other.base, other.runs)
+    }
 }
 
 fn side_file(results: &Path) -> PathBuf {
@@ -121,8 +130,9 @@ fn write_provenance(results: &Path, p: &Provenance) -> Result<(), String> {
     let side = side_file(results);
     let dir = side.parent().unwrap_or(Path::new("."));
     let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| e.to_string())?;
-    std::fs::write(tmp.path(), serde_json::to_string_pretty(p).map_err(|e| e.to_string())? + "\n")
-        .map_err(|e| e.to_string())?;
+    // Also who made it and when (`provenance`: not compared on resume or merge).
+    let text = serde_json::to_string_pretty(&crate::output::with_provenance(p)?).map_err(|e| e.to_string())?;
+    std::fs::write(tmp.path(), text + "\n").map_err(|e| e.to_string())?;
     tmp.persist(&side).map_err(|e| e.to_string())?;
     Ok(())
 }
@@ -175,7 +185,7 @@ pub struct SweepArgs {
 /// `chauffeur sweep`.
 pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     let (study, base, jobs) = plan(&a.study).map_err(Failure::Input)?;
-    let provenance = Provenance { study: study.clone(), base, runs: jobs.len() };
+    let provenance = Provenance { made_by: None, study: study.clone(), base, runs: jobs.len() };
     let jobs: Vec<Job> = match a.shard {
         Some((k, n)) => jobs.into_iter().filter(|j| j.index % n == k - 1).collect(),
         None => jobs,
@@ -186,7 +196,7 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     if path.exists() {
         if a.resume {
             let made_from = read_provenance(&path).map_err(|e| Failure::Input(format!("cannot resume: {e}")))?;
-            if made_from != provenance {
+            if !made_from.same_study(&provenance) {
                 return Err(Failure::Input(format!(
                     "{}: it was made from another study or base scenario than {} (see {}); cannot resume: pass --overwrite to start afresh, or another --out",
                     path.display(),
@@ -292,7 +302,7 @@ pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
     for p in &a.parts {
         let prov = read_provenance(p).map_err(Failure::Input)?;
         match &made_from {
-            Some(first) if *first != prov => {
+            Some(first) if !first.same_study(&prov) => {
                 return Err(Failure::Input(format!(
                     "{}: a part of another study or base scenario than {}",
                     p.display(),

@@ -130,6 +130,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         play_capture_time: captured,
         play_least_speed: play.iter().map(|p| p.speed).fold(f64::INFINITY, f64::min),
     };
+    let summary = crate::output::with_provenance(&summary).map_err(runtime)?;
     let text = serde_json::to_string_pretty(&summary).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(dir.path().join("value.json"), text + "\n").map_err(|e| runtime(e.to_string()))?;
     let target = dir.commit().map_err(runtime)?;

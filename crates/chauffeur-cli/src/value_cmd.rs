@@ -203,6 +203,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         barrier_points: barrier.len(),
         at: at.as_ref(),
     };
+    let summary = crate::output::with_provenance(&summary).map_err(runtime)?;
     let text = serde_json::to_string_pretty(&summary).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(dir.path().join("value.json"), text + "\n").map_err(|e| runtime(e.to_string()))?;
     let saved = v.to_npz().map_err(|e| runtime(e.to_string()))?;

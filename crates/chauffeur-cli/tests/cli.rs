@@ -257,7 +257,24 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
         assert_eq!(s["captured"], true, "{stage}");
+        // Provenance: the program's version and the command line that made it.
+        assert_eq!(s["provenance"]["version"], env!("CARGO_PKG_VERSION"), "{stage}");
+        assert_eq!(s["provenance"]["command"][1], "reproduce", "{stage}");
+        assert!(d.join("view.html").is_file(), "{stage}: its replay page");
     }
+    // The sensitivity table as data: one row per run.
+    let mut r = csv::Reader::from_path(out.join("sensitivity.csv")).unwrap();
+    assert_eq!(
+        r.headers().unwrap().iter().collect::<Vec<_>>(),
+        ["preset", "varied", "value", "capture_time", "peak_traction_ratio", "saturation_time"]
+    );
+    let sens: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert!(sens.len() >= 15, "{} sensitivity rows", sens.len());
+    // The replay of the three stages, linked from the report, which says who made it.
+    let view = std::fs::read_to_string(out.join("view.html")).unwrap();
+    assert_eq!(view.matches("\"name\":").count(), 3, "three runs on the page");
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(report.contains("href=\"view.html\"") && report.contains("Made by chauffeur"));
     let mut r = csv::Reader::from_path(out.join("table1.csv")).unwrap();
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
     let t = |preset: &str| rows.iter().find(|x| &x[1] == preset).unwrap()[3].parse::<f64>().unwrap();

@@ -60,7 +60,11 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Strin
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let msg = inner.message().trim().replace('\n', " ");
+        let mut msg = inner.message().trim().replace('\n', " ");
+        if msg.is_empty() {
+            // The parser says nothing when the text ends where a value must come (`key =`).
+            msg = "a value is missing here".to_string();
+        }
         let at = inner.span().map(|r| line_column(text, r.start));
         let at = at.map(|(l, c)| format!("line {l}, column {c}: ")).unwrap_or_default();
         if path == "." || path.is_empty() { format!("{at}{msg}") } else { format!("{at}key `{path}`: {msg}") }

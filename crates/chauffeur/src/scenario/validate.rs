@@ -417,6 +417,9 @@ mod tests {
         let e = from_toml("name = \"x\"\n[surface]\nmu = \"wet\"\n").unwrap_err();
         assert!(e.starts_with("line 3, column 6: key `surface.mu`"), "{e}");
         assert!(!e.contains('\n'), "one line: {e}");
+        // A file that ends where a value must come.
+        let e = from_toml("[numerics]\nplant_step =").unwrap_err();
+        assert!(e.starts_with("line 2, column 13: ") && e.len() > "line 2, column 13: ".len(), "{e}");
     }
 
     #[test]
