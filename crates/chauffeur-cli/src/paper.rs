@@ -248,6 +248,32 @@ fn top_figures(r: &Reproduction) -> Result<Vec<(&'static str, crate::figures::Ch
     Ok(out)
 }
 
+/// A figure's caption, from the chart itself: its title, what each curve is (with its line
+/// style) and the axes with their units.
+fn caption(chart: &crate::figures::Chart) -> String {
+    use crate::figures::Stroke;
+    let curves: Vec<String> = chart
+        .series
+        .iter()
+        .filter(|s| !s.label.is_empty())
+        .map(|s| {
+            let style = match s.stroke {
+                Stroke::Solid => "solid",
+                Stroke::Dashed => "dashed",
+                Stroke::Points => "points",
+            };
+            format!("{} ({style})", s.label)
+        })
+        .collect();
+    format!(
+        "{}. Shown: {}. Horizontal: {}; vertical: {}.",
+        chart.title,
+        if curves.is_empty() { "the field".to_string() } else { curves.join("; ") },
+        chart.x_label,
+        chart.y_label
+    )
+}
+
 /// `sensitivity.csv`: one row per sensitivity run (the table's data, for pandas and plotting):
 /// the stage, what is varied (`surface` μ or the controller's `model_mu` factor) and its value,
 /// the capture time (s, empty if not captured), the peak traction ratio and the saturation time.
@@ -474,7 +500,7 @@ fn report(
         figure_refs.push(FigureRef {
             stem,
             uri: png_data_uri(&dir.join(format!("{stem}.png")))?,
-            caption: chart.title.clone(),
+            caption: caption(chart),
         });
     }
     let scenarios = r

@@ -34,7 +34,7 @@ from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
-from . import Game, Scenario, ScenarioLike, Simulation
+from . import MEASUREMENT_FIELDS, Game, Scenario, ScenarioLike, Simulation
 
 try:
     import gymnasium as gym
@@ -50,20 +50,9 @@ __all__ = [
     "evader_in_body_frame",
 ]
 
-#: The pursuer's observation, in order (units: s, m, m, rad, m/s, m/s, rad/s, rad/s, rad/s, m, m).
-OBSERVATION_FIELDS = (
-    "t",
-    "x",
-    "y",
-    "phi",
-    "forward_speed",
-    "lateral_speed",
-    "yaw_rate",
-    "omega1",
-    "omega2",
-    "ex_body",
-    "ey_body",
-)
+#: The pursuer's observation, in order: the measurement (:data:`pursuit.MEASUREMENT_FIELDS`:
+#: s, m, m, rad, m/s, m/s, rad/s, rad/s, rad/s) and the evader in the body frame (m, m).
+OBSERVATION_FIELDS = MEASUREMENT_FIELDS + ("ex_body", "ey_body")
 
 #: The evader's observation in the two-player game, world frame (s, m, m, m, m, rad, m/s, m/s, rad/s).
 EVADER_OBSERVATION_FIELDS = ("t", "ex", "ey", "px", "py", "phi", "forward_speed", "lateral_speed", "yaw_rate")
