@@ -331,9 +331,18 @@ fn a_saved_game_replaces_the_solve_and_numpy_reads_it() {
         game.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    for f in ["trajectory.csv", "summary.json"] {
-        assert_eq!(std::fs::read(solved.join(f)).unwrap(), std::fs::read(saved.join(f)).unwrap(), "{f}");
-    }
+    assert_eq!(
+        std::fs::read(solved.join("trajectory.csv")).unwrap(),
+        std::fs::read(saved.join("trajectory.csv")).unwrap()
+    );
+    // The same summary, but for its provenance (the command lines differ).
+    let summary = |dir: &std::path::Path| {
+        let mut j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+        j.as_object_mut().unwrap().remove("provenance").expect("summary.json has its provenance");
+        j
+    };
+    assert_eq!(summary(&solved), summary(&saved));
     // Another game's file is refused, naming the key that differs; nothing is written.
     let bad = tmp.path().join("bad");
     let o = chauffeur(&["run", "classical", "--out", bad.to_str().unwrap(), "--game", game.to_str().unwrap()]);
