@@ -6,19 +6,16 @@ use crate::input::{load_game, load_scenario};
 use crate::output::{OutputDir, TrajectoryCsv, write_summary, write_trajectory};
 use crate::run_figures::paths_figure;
 use chauffeur::game::solver::ValueFunction;
-use chauffeur::run::{Counterparts, RecordedRun, record_streaming};
+use chauffeur::run::{Counterparts, FIGURE_ROWS, RecordedRun, record_streaming};
 use chauffeur::scenario::{PursuerKind, Scenario};
 use std::path::Path;
 use std::sync::Arc;
 
-/// The most rows a run keeps in memory for its figures (its trajectory.csv has every row).
-const KEPT_ROWS: usize = 50_000;
-
 /// Runs a loaded scenario (solving its game if it needs one and none is given), streaming every
-/// row into `dir`'s trajectory.csv and keeping at most [`KEPT_ROWS`] for the figures.
+/// row into `dir`'s trajectory.csv and keeping at most [`FIGURE_ROWS`] for the figures.
 pub fn execute(scenario: Scenario, value: Option<Arc<ValueFunction>>, dir: &Path) -> Result<RecordedRun, Failure> {
     let mut csv = TrajectoryCsv::create(&dir.join("trajectory.csv")).map_err(runtime)?;
-    let run = record_streaming(scenario, value, &mut csv, KEPT_ROWS).map_err(|e| Failure::Input(e.to_string()))?;
+    let run = record_streaming(scenario, value, &mut csv, FIGURE_ROWS).map_err(|e| Failure::Input(e.to_string()))?;
     csv.finish().map_err(runtime)?;
     Ok(run)
 }

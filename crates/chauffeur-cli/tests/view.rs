@@ -93,9 +93,12 @@ fn the_replay_plays_moves_the_markers_along_the_recorded_path_and_seeks() {
     assert_eq!(t0, 0.0);
     // Play advanced the time by about the second the probe waited (virtual time), at speed 1.
     assert!((0.9..1.5).contains(&t1), "played to t = {t1}");
-    // The slider at 40 % of its range puts the time at 40 % of the longest run (Stage 1's here).
-    let longest = probe["seeked"].as_array().unwrap().len();
-    assert!(longest == 2 && t2 > t1, "seeked to t = {t2}");
+    // The slider at 40 % of its range puts the time at 40 % of the longest run (two runs on the
+    // page: this one and its Stage 1 counterpart, which lasts longer).
+    let page_end = probe["T"].as_f64().unwrap();
+    assert_eq!(probe["seeked"].as_array().unwrap().len(), 2);
+    assert!(page_end >= recorded.last().unwrap()[0], "the page spans the run: {page_end}");
+    assert!((t2 - 0.4 * page_end).abs() < 1e-9, "seeked to t = {t2}, not 0.4 × {page_end}");
     // The markers moved along the path: the pursuer is elsewhere after playing and after seeking.
     let pos = |r: &serde_json::Value| (r[0]["pursuer"][0].as_f64().unwrap(), r[0]["pursuer"][1].as_f64().unwrap());
     assert!(pos(&probe["played"]) != pos(&probe["loaded"]) && pos(&probe["seeked"]) != pos(&probe["played"]));

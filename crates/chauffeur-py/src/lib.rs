@@ -117,7 +117,7 @@ impl PyScenario {
     fn from_json(text: &str, schedule_csv: Option<&str>) -> PyResult<Self> {
         let tree: serde_json::Value =
             serde_json::from_str(text).map_err(|e| scenario_error(e.to_string(), None, None, None))?;
-        let mut s = chauffeur::study::scenario_from_tree(tree).map_err(from_parse_error)?;
+        let mut s = chauffeur::scenario::from_tree(tree).map_err(from_parse_error)?;
         attach_schedule(&mut s, schedule_csv)?;
         s.validate().map_err(from_scenario_error)?;
         Ok(Self { inner: s })

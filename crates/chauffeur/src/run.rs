@@ -561,7 +561,8 @@ pub fn record(scenario: Scenario, value: Option<Arc<ValueFunction>>) -> Result<R
 /// [`record`] for runs of any length in bounded memory: every row goes to `sink` (the program
 /// streams them into `trajectory.csv`), and the run keeps at most about `keep` of them
 /// ([`crate::trajectory::Thinned`]: the details are exact; figures see a thinned trajectory).
-/// With `keep` at least the run's rows, `samples` are all the rows, as [`record`] gives.
+/// With `keep` at least the run's rows, `samples` are all the rows, as [`record`] gives
+/// (`usize::MAX`: never thinned).
 pub fn record_streaming(
     scenario: Scenario,
     value: Option<Arc<ValueFunction>>,
@@ -572,22 +573,9 @@ pub fn record_streaming(
         (true, None) => Some(solve_game(&scenario)?),
         (_, v) => v,
     };
-    let (summary, samples) = if keep == usize::MAX {
-        struct Both<'a>(&'a mut dyn RowRecorder, Vec<TrajectoryRow>);
-        impl RowRecorder for Both<'_> {
-            fn record(&mut self, row: &TrajectoryRow) {
-                self.0.record(row);
-                self.1.push(*row);
-            }
-        }
-        let mut both = Both(sink, Vec::new());
-        let summary = run_scenario(&scenario, value.clone(), &mut both)?;
-        (summary, both.1)
-    } else {
-        let mut thinned = crate::trajectory::Thinned::new(sink, keep);
-        let summary = run_scenario(&scenario, value.clone(), &mut thinned)?;
-        (summary, thinned.into_rows())
-    };
+    let mut thinned = crate::trajectory::Thinned::new(sink, keep);
+    let summary = run_scenario(&scenario, value.clone(), &mut thinned)?;
+    let samples = thinned.into_rows();
     let start = value.as_ref().and_then(|v| game_value_at_start(&scenario, v));
     let details = RunDetails::of(&samples, &summary, start);
     Ok(RecordedRun { scenario, samples, summary, details, value })
@@ -606,13 +594,12 @@ pub fn counterpart(run: &RecordedRun, kind: PursuerKind) -> Result<Option<Record
         s.evader.game = crate::scenario::EvaderGame::Faced;
     }
     let value = check_game(&s, &value).is_ok().then_some(value);
-    // A comparison for figures: as many rows as the run it compares with keeps, at most.
-    let keep = if run.samples.len() >= COUNTERPART_ROWS { COUNTERPART_ROWS } else { usize::MAX };
-    record_streaming(s, value, &mut (), keep).map(Some)
+    // A comparison for figures: a short run keeps every row, a long one a bounded set.
+    record_streaming(s, value, &mut (), FIGURE_ROWS).map(Some)
 }
 
-/// The most rows a counterpart of a thinned run keeps.
-const COUNTERPART_ROWS: usize = 50_000;
+/// The most rows a run kept for figures holds ([`record_streaming`]; its file has them all).
+pub const FIGURE_ROWS: usize = 50_000;
 
 /// The runs a run's figures compare with: Stage 1 for a slipping pursuer's paths, Stage 2 for
 /// Stage 3's traction and slip figures. Computed once by whoever orchestrates.

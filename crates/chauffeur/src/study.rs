@@ -263,12 +263,6 @@ fn set_key(root: &mut Value, key: &str, value: Value) -> Result<(), String> {
     Err(format!("key `{key}` is empty"))
 }
 
-/// A scenario from a tree (JSON-like values, as any serde front end gives), its errors naming the
-/// dotted key.
-pub fn scenario_from_tree(tree: Value) -> Result<Scenario, String> {
-    crate::scenario::from_tree(tree)
-}
-
 /// One run of a study: its index, the varied values (in study order) and the scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Job {
@@ -350,7 +344,7 @@ impl Study {
             for (v, val) in self.vary.iter().zip(&values) {
                 set_key(&mut tree, &v.key, val.clone()).map_err(|reason| StudyError::Run { index, reason })?;
             }
-            let scenario = scenario_from_tree(tree).map_err(|reason| StudyError::Run { index, reason })?;
+            let scenario = crate::scenario::from_tree(tree).map_err(|reason| StudyError::Run { index, reason })?;
             scenario.validate().map_err(|e| StudyError::Run { index, reason: e.to_string() })?;
             jobs.push(Job { index, values, scenario });
         }

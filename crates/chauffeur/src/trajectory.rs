@@ -145,27 +145,33 @@ impl RowRecorder for () {
 /// length, in bounded memory), every row also passed on to a sink (the program's CSV writer).
 ///
 /// It keeps every `stride`-th row, doubling the stride whenever more than `capacity` are kept,
-/// and always the first row, the last, and every row where the segment changes, so that the
+/// and always the first row, the last, and the rows where the segment changes, so that the
 /// phases, the curve window and the turn direction ([`crate::run::RunDetails`]) read off the
-/// kept rows are those of all rows. A run shorter than `capacity` rows keeps them all.
+/// kept rows are those of all rows. A run shorter than `capacity` rows keeps them all. Segment
+/// changes are kept whole up to half the capacity; a run that switches more often than that (a
+/// chattering controller) has its later changes thinned like any row, so memory stays bounded
+/// and only such a run's phases are approximate.
 pub struct Thinned<'a> {
     sink: &'a mut dyn RowRecorder,
     capacity: usize,
     stride: usize,
     seen: usize,
+    changes: usize,
+    /// The kept rows: index, whether it is a kept segment change, the row.
     kept: Vec<(usize, bool, TrajectoryRow)>,
     last: Option<TrajectoryRow>,
 }
 
 impl<'a> Thinned<'a> {
-    /// Keeps at most about `capacity` rows (at least 2), passing every row to `sink`.
+    /// Keeps at most about `capacity` rows (at least 4), passing every row to `sink`.
     pub fn new(sink: &'a mut dyn RowRecorder, capacity: usize) -> Self {
-        Self { sink, capacity: capacity.max(2), stride: 1, seen: 0, kept: Vec::new(), last: None }
+        let capacity = capacity.max(4);
+        Self { sink, capacity, stride: 1, seen: 0, changes: 0, kept: Vec::new(), last: None }
     }
 
     /// The kept rows in time order, the last row included.
     pub fn into_rows(self) -> Vec<TrajectoryRow> {
-        let kept_last = self.kept.last().map(|k| k.0 + 1 == self.seen).unwrap_or(false);
+        let kept_last = self.kept.last().is_some_and(|k| k.0 + 1 == self.seen);
         let mut rows: Vec<TrajectoryRow> = self.kept.into_iter().map(|k| k.2).collect();
         if let (false, Some(last)) = (kept_last, self.last) {
             rows.push(last);
@@ -177,12 +183,16 @@ impl<'a> Thinned<'a> {
 impl RowRecorder for Thinned<'_> {
     fn record(&mut self, row: &TrajectoryRow) {
         self.sink.record(row);
-        let change = self.last.is_none_or(|l| l.segment != row.segment);
         let i = self.seen;
+        let change = self.last.is_none_or(|l| l.segment != row.segment) && self.changes < self.capacity / 2;
+        if change {
+            self.changes += 1;
+        }
         if change || i % self.stride == 0 {
             self.kept.push((i, change, *row));
         }
-        if self.kept.len() > self.capacity {
+        // At most half the capacity is kept changes, so halving the others always makes room.
+        while self.kept.len() > self.capacity {
             self.stride *= 2;
             let stride = self.stride;
             self.kept.retain(|k| k.1 || k.0 % stride == 0);
@@ -322,6 +332,15 @@ mod tests {
         assert!(kept.windows(2).all(|w| w[0].t < w[1].t), "in time order");
         // The phases read off the kept rows are those of all rows.
         assert_eq!(crate::run::phases(&kept, 100.0), crate::run::phases(&rows, 100.0));
+        // A segment changing at every row (a chattering controller) stays bounded too.
+        let mut sink = ();
+        let mut t = Thinned::new(&mut sink, 1000);
+        for (i, r) in rows.iter().enumerate() {
+            let seg = if i % 2 == 0 { Segment::Straight } else { Segment::Curve };
+            t.record(&TrajectoryRow { segment: Some(seg), ..*r });
+        }
+        let n = t.into_rows().len();
+        assert!(n <= 1000 + 1, "{n} rows kept of a chattering run");
         // Fewer rows than the capacity: all kept.
         let mut sink = ();
         let mut t = Thinned::new(&mut sink, 1000);

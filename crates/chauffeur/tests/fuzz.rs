@@ -117,7 +117,10 @@ fn case(preset: &str, key: &str, m: &Mutation) -> Result<&'static str, TestCaseE
     // The key itself, or (for a key set inside a table the preset did not have, which then
     // lacks its other required fields) that table: `key `pursuer.schedule`: missing field `t``.
     let parent = key.rsplit_once('.').map(|p| p.0).unwrap_or(key);
-    let names_key = |msg: &str| msg.contains(key) || msg.contains(last) || msg.contains(&format!("`{parent}`"));
+    // A bare last part (`B`, `t`) would match almost any text, so it counts only as a quoted
+    // field name (serde's `missing field `B``).
+    let names_key =
+        |msg: &str| msg.contains(key) || msg.contains(&format!("`{last}`")) || msg.contains(&format!("`{parent}`"));
     let s: Scenario = match scenario::from_toml(&text) {
         Ok(s) => s,
         Err(e) => {

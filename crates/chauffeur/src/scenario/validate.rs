@@ -224,7 +224,7 @@ impl Scenario {
             "numerics.control_period",
             self.numerics.control_period,
             &format!(
-                "a period the plant can be integrated over in at most {MAX_SUBSTEPS_PER_PERIOD} substeps: this robot and surface have a stiffness of {lambda:.3e} s⁻¹ at standstill (set by robot.mass, robot.yaw_inertia, robot.wheel_inertia, robot.wheel_radius, robot.half_track, robot.axle_offset, robot.gravity, surface.mu and the Magic-Formula B and C of surface.lateral and surface.longitudinal), which needs {needed:.3e}; shorten the control period or change those values"
+                "a period the plant can be integrated over in at most {MAX_SUBSTEPS_PER_PERIOD} substeps: this robot and surface have a stiffness of {lambda:.3e} s⁻¹ at standstill (set by robot.mass, robot.yaw_inertia, robot.wheel_inertia, robot.wheel_radius, robot.half_track, robot.axle_offset, robot.gravity, surface.mu, surface.lateral.B, surface.lateral.C, surface.longitudinal.B and surface.longitudinal.C), which needs {needed:.3e}; shorten the control period or change those values"
             ),
         ))
     }
