@@ -96,11 +96,9 @@ fn read_results(path: &Path, tolerate_cut_tail: bool) -> Result<(Vec<String>, Ro
 
 /// What a results file was made from, kept beside it (`results.study.json`): `--resume` and
 /// `merge` check it, so that rows of another study are never kept or joined.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-struct Provenance {
-    /// Who made the file and when (written, not compared).
-    #[serde(default, skip_serializing, rename = "provenance")]
-    made_by: Option<serde_json::Value>,
+/// (Its `provenance`, who made it and when, is written beside these fields and not read.)
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct MadeFrom {
     /// The study, as read.
     study: Study,
     /// The base scenario, resolved.
@@ -109,7 +107,7 @@ struct Provenance {
     runs: usize,
 }
 
-impl Provenance {
+impl MadeFrom {
     fn same_study(&self, other: &Self) -> bool {
         (&self.study, &self.base, self.runs) == (&other.study, &other.base, other.runs)
     }
@@ -119,14 +117,14 @@ fn side_file(results: &Path) -> PathBuf {
     results.with_extension("study.json")
 }
 
-fn read_provenance(results: &Path) -> Result<Provenance, String> {
+fn read_made_from(results: &Path) -> Result<MadeFrom, String> {
     let side = side_file(results);
     let text = std::fs::read_to_string(&side)
         .map_err(|e| format!("{}: {e} (it records which study {} was made from)", side.display(), results.display()))?;
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", side.display()))
 }
 
-fn write_provenance(results: &Path, p: &Provenance) -> Result<(), String> {
+fn write_made_from(results: &Path, p: &MadeFrom) -> Result<(), String> {
     let side = side_file(results);
     let dir = side.parent().unwrap_or(Path::new("."));
     let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| e.to_string())?;
@@ -185,7 +183,7 @@ pub struct SweepArgs {
 /// `chauffeur sweep`.
 pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     let (study, base, jobs) = plan(&a.study).map_err(Failure::Input)?;
-    let provenance = Provenance { made_by: None, study: study.clone(), base, runs: jobs.len() };
+    let made_from_now = MadeFrom { study: study.clone(), base, runs: jobs.len() };
     let jobs: Vec<Job> = match a.shard {
         Some((k, n)) => jobs.into_iter().filter(|j| j.index % n == k - 1).collect(),
         None => jobs,
@@ -195,8 +193,8 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     let mut done: BTreeMap<usize, Vec<String>> = BTreeMap::new();
     if path.exists() {
         if a.resume {
-            let made_from = read_provenance(&path).map_err(|e| Failure::Input(format!("cannot resume: {e}")))?;
-            if !made_from.same_study(&provenance) {
+            let made_from = read_made_from(&path).map_err(|e| Failure::Input(format!("cannot resume: {e}")))?;
+            if !made_from.same_study(&made_from_now) {
                 return Err(Failure::Input(format!(
                     "{}: it was made from another study or base scenario than {} (see {}); cannot resume: pass --overwrite to start afresh, or another --out",
                     path.display(),
@@ -241,7 +239,7 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     }
     pool.install(|| games.solve_missing(pending.iter().copied())).map_err(|e| Failure::Input(e.to_string()))?;
     std::fs::create_dir_all(&a.out).map_err(|e| runtime(format!("{}: {e}", a.out.display())))?;
-    write_provenance(&path, &provenance).map_err(runtime)?;
+    write_made_from(&path, &made_from_now).map_err(runtime)?;
     // Start the file afresh with the rows kept, so appends follow a complete header and rows.
     write_sorted(&path, &header, &done).map_err(runtime)?;
     let bar = ProgressBar::new(pending.len() as u64);
@@ -297,10 +295,10 @@ pub struct MergeArgs {
 /// `chauffeur merge`.
 pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
     let mut header: Option<Vec<String>> = None;
-    let mut made_from: Option<Provenance> = None;
+    let mut made_from: Option<MadeFrom> = None;
     let mut rows = BTreeMap::new();
     for p in &a.parts {
-        let prov = read_provenance(p).map_err(Failure::Input)?;
+        let prov = read_made_from(p).map_err(Failure::Input)?;
         match &made_from {
             Some(first) if !first.same_study(&prov) => {
                 return Err(Failure::Input(format!(
@@ -346,7 +344,7 @@ pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
     if let Some(parent) = a.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| runtime(e.to_string()))?;
     }
-    write_provenance(&a.out, &prov).map_err(runtime)?;
+    write_made_from(&a.out, &prov).map_err(runtime)?;
     write_sorted(&a.out, &header, &rows).map_err(runtime)?;
     println!("merged {} runs from {} files into {}", rows.len(), a.parts.len(), a.out.display());
     Ok(())

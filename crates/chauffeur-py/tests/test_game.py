@@ -93,3 +93,9 @@ def test_games_and_scenarios_pickle(coarse_game, tmp_path):
     for s in (pursuit.Scenario.preset("near-optimal"), pursuit.Scenario.from_file(tmp_path / "s.toml")):
         assert pickle.loads(pickle.dumps(s)) == s
         assert s.replace(name="x").name == "x"
+
+
+def test_value_at_start_is_the_run_s_and_none_off_the_grid(game):
+    s = pursuit.Scenario.preset("near-optimal")
+    assert s.value_at_start(game) == pursuit.run(s, game).game_value_at_start
+    assert s.replace({"start.evader": [0.0, -10.0]}).value_at_start(game) is None

@@ -230,6 +230,11 @@ class Scenario:
         """Whether its run needs the classical game solved."""
         return self._native.needs_game()
 
+    def value_at_start(self, game: "Game") -> Optional[float]:
+        """The classical game's value ``T`` at this scenario's start, s (``game`` must be its
+        game); ``None`` where the start lies outside the game's grid."""
+        return self._native.value_at_start(game._native)
+
     def __reduce__(self):
         return (Scenario._from_json_text, (self._native.to_json(),))
 
