@@ -76,35 +76,78 @@ fn it_captures_sooner_than_the_papers_stage_3_within_the_torque_bound() {
     }
 }
 
-#[test]
-fn the_climb_to_the_peak_is_faster_than_stage_3s_and_the_same_in_both_turn_directions() {
-    // Evader ahead-right and its mirror image: a right and a left first turn.
-    let mut right = traction_aware(0.3);
-    right.start.evader = [1.5, 3.0];
-    let mut left = right.clone();
-    left.start.evader = [-1.5, 3.0];
-    let game = solve_game(&right).unwrap();
-    let climb = |s: &Scenario| {
-        let mut rows = Vec::new();
-        run_scenario(s, Some(game.clone()), &mut rows).unwrap();
-        (climb_time(s, &rows), rows)
-    };
-    let ((tr, rows_r), (tl, rows_l)) = (climb(&right), climb(&left));
-    let (tr, tl) = (tr.expect("right turn reaches the peak"), tl.expect("left turn reaches the peak"));
-    // Mirror images: the same climb to the millisecond, and opposite turns.
-    assert!((tr - tl).abs() < 1.5e-3, "{tr} vs {tl}");
-    assert!(first_curve(&rows_r)[10].phidot * first_curve(&rows_l)[10].phidot < 0.0);
-    // Stage 3 from the same start, on its own guidance.
-    let mut stage3 = preset("near-optimal").unwrap();
-    stage3.start.evader = right.start.evader;
-    stage3.solver.nodes = 201;
+/// The longest stretch of the first curve on the falling branch of the lateral curve (slip angle
+/// beyond the plant's peak slip) with |F3| more than 2 % under the peak, s.
+fn longest_fall(s: &Scenario, rows: &[TrajectoryRow]) -> f64 {
+    let robot = chauffeur::robot::SlipRobot::new(s.robot, s.surface);
+    let (peak, peak_slip) = (robot.lateral_peak(), s.surface.lateral.peak_slip());
+    let (mut longest, mut since) = (0.0_f64, None);
+    for r in first_curve(rows) {
+        let fallen = r.sa.unwrap().abs() > peak_slip && r.f3.unwrap().abs() < 0.98 * peak;
+        match (fallen, since) {
+            (true, None) => since = Some(r.t),
+            (true, Some(t0)) => longest = longest.max(r.t - t0),
+            (false, _) => since = None,
+        }
+    }
+    longest
+}
+
+/// The fastest climb the torque bound allows from the same speed: the open-loop turn at full
+/// differential torque `(−τmax, +τmax)` from the start (the largest yaw moment, held), s until
+/// |F3| is within 5 % of the peak.
+fn bang_bang_climb(s: &Scenario) -> f64 {
+    let mut open = s.clone();
+    open.pursuer.kind = chauffeur::scenario::PursuerKind::OpenLoop;
+    let limit = s.pursuer.torque_limit;
+    open.pursuer.schedule = Some(chauffeur::control::TorqueTable {
+        t: vec![0.0, 2.0],
+        tau1: vec![-limit, -limit],
+        tau2: vec![limit, limit],
+    });
+    open.evader.policy = chauffeur::scenario::EvaderPolicyKind::Fixed;
+    open.start.evader = [40.0, 40.0];
+    open.game.time_limit = 2.0;
     let mut rows = Vec::new();
-    run_scenario(&stage3, Some(solve_game(&stage3).unwrap()), &mut rows).unwrap();
-    let t3 = climb_time(&stage3, &rows).expect("Stage 3 reaches the peak");
-    // From the paper's start on μ = 0.3 the climb takes 0.37 s against Stage 3's 1.1 s (the
-    // issue's target, 0.3 s, is not met: the torque bound's yaw acceleration limits the entry);
-    // this start (ahead-right) asks for at least a halving.
-    assert!(tr < 0.5 * t3, "climb {tr} s against Stage 3's {t3} s");
+    run_scenario(&open, None, &mut rows).unwrap();
+    let peak = chauffeur::robot::SlipRobot::new(s.robot, s.surface).lateral_peak();
+    let first = rows.iter().find(|r| r.f3.unwrap().abs() >= 0.95 * peak).expect("the open-loop turn reaches the peak");
+    first.t
+}
+
+#[test]
+fn the_climb_to_the_peak_is_as_fast_as_the_torque_bound_allows_in_both_turn_directions() {
+    for mu in [0.3, 0.7] {
+        // Evader ahead-right and its mirror image: a right and a left first turn, long enough
+        // on both surfaces to reach the peak.
+        let mut right = traction_aware(mu);
+        right.start.evader = [1.0, -2.0];
+        let mut left = right.clone();
+        left.start.evader = [-1.0, -2.0];
+        let game = solve_game(&right).unwrap();
+        let climb = |s: &Scenario| {
+            let mut rows = Vec::new();
+            run_scenario(s, Some(game.clone()), &mut rows).unwrap();
+            (climb_time(s, &rows), longest_fall(s, &rows), rows)
+        };
+        let ((tr, fr, rows_r), (tl, fl, rows_l)) = (climb(&right), climb(&left));
+        let (tr, tl) = (tr.expect("right turn reaches the peak"), tl.expect("left turn reaches the peak"));
+        let bound = bang_bang_climb(&right);
+        // Mirror images: the same climb to the millisecond, and opposite turns.
+        assert!((tr - tl).abs() < 1.5e-3, "{tr} vs {tl}");
+        assert!(first_curve(&rows_r)[10].phidot * first_curve(&rows_l)[10].phidot < 0.0);
+        // The entry law puts the whole yaw moment the bound allows into the turn, so it climbs
+        // as fast as the open-loop turn at full differential torque, to within two control
+        // periods: 0.24 s on μ = 0.3 (the target, 0.3 s, met; Stage 3 takes 1.1 s) and
+        // 0.74 s on μ = 0.7, where the bound itself is slower than 0.3 s (F3·d = 5.5 N·m of the
+        // 6.3 N·m the wheels give is needed to hold the peak, leaving little to build it).
+        assert!(tr <= bound + 2e-3, "μ = {mu}: climb {tr} s against the bound's {bound} s");
+        if mu == 0.3 {
+            assert!(tr < 0.3, "μ = 0.3: climb {tr} s");
+        }
+        // No stretch longer than 50 ms on the falling branch more than 2 % under the peak.
+        assert!(fr <= 0.05 && fl <= 0.05, "μ = {mu}: {fr} / {fl} s on the falling branch");
+    }
 }
 
 #[test]

@@ -364,6 +364,15 @@ impl NearOptimalPursuer {
     }
 }
 
+impl NearOptimalPursuer {
+    /// The measured slip angle into a turn, rad (regularised eq. 2, as the plant's).
+    fn entry_slip(&self, model: &SlipRobot, m: &Measurement, turn: crate::frame::Turn) -> f64 {
+        let p = &model.params;
+        let eta_dot = m.lateral_speed - p.axle_offset * m.yaw_rate;
+        -turn.sign() * (eta_dot / crate::robot::slip_divisor(m.forward_speed, p.slip_speed_epsilon)).atan()
+    }
+}
+
 impl GuidedPursuer<Torques> for NearOptimalPursuer {
     fn guidance(&self) -> &Guidance {
         &self.guidance
@@ -389,7 +398,13 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
             (Segment::Curve, Some(turn)) => {
                 let into_turn = f3_hat * turn.sign();
                 // Start (or restart, if the turn has gone the wrong way) on the yaw-rate law.
-                let ready = into_turn >= self.gains.handover_force(&model, self.speed_ref, r);
+                // With the entry law, also once the slip angle its feed-forward aims at (the
+                // model's peak slip angle) is reached: on a surface that gives less than the
+                // model believes, `F̂3` never reaches the hand-over force, and the seeking must
+                // still take over to find the true peak.
+                let ready = into_turn >= self.gains.handover_force(&model, self.speed_ref, r)
+                    || (self.gains.entry_pole.is_some()
+                        && self.entry_slip(&model, m, turn) >= model.surface.lateral.peak_slip());
                 let go = if self.seeking { into_turn > 0.0 } else { ready };
                 if go && !self.seeking {
                     self.esc.reset();

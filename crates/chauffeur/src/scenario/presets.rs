@@ -112,8 +112,15 @@ fn traction_aware() -> Scenario {
     s.description = describe("traction-aware");
     s.pursuer.guidance = GuidanceGame::Matched;
     // The fast climb: the curve's entry on a 40 rad/s yaw-rate law with the yaw moment first at
-    // the torque bound and the model's peak slip angle fed forward, handing over at 90 %.
+    // the torque bound and the model's peak slip angle fed forward; the seeking takes over at
+    // 98 % of the model's peak, or at its peak slip angle if the surface gives less, and
+    // corrects the model from there (0.9 climbed to 95 % in 0.37 s on μ = 0.3; 0.98 in 0.24 s, the
+    // bound's own climb; 0.99 reversed a turn inside a curve on μ = 0.7).
     s.pursuer.near_optimal.entry_pole = Some(40.0);
-    s.pursuer.near_optimal.handover = 0.9;
+    s.pursuer.near_optimal.handover = 0.98;
+    // Straights after a hard turn: the heading law's triple pole at 8 rad/s instead of 5 unwinds
+    // the turn's yaw rate with less overshoot past the line of sight (on μ = 0.5 an overshoot
+    // of 0.28 rad made the guidance call for a reversed curve).
+    s.pursuer.gains.heading_pole = 8.0;
     s
 }

@@ -293,7 +293,7 @@ impl Scenario {
         if let Some(p) = g.entry_pole {
             in_range("pursuer.near_optimal.entry_pole", p, 0.0, 200.0, true, "a number in (0, 200] rad/s")?;
         }
-        in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.95, false, "a number in [0, 0.95]")?;
+        in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.99, false, "a number in [0, 0.99]")?;
         in_range(
             "pursuer.near_optimal.entry_slip_gain",
             g.entry_slip_gain,
