@@ -142,6 +142,17 @@ pub trait Vehicle {
     fn exponential_step(&self, _state: &Self::State, _input: &Self::Input, _h: f64) -> Option<Self::State> {
         None
     }
+    /// [`Vehicle::exponential_step`] and the [`Vehicle::record`] at `state` together: a vehicle
+    /// whose step's first stage evaluates the contact the record reports overrides it, so that a
+    /// run that records its body does not evaluate the tyre model twice at each sample.
+    fn exponential_step_recorded(
+        &self,
+        state: &Self::State,
+        input: &Self::Input,
+        h: f64,
+    ) -> Option<(Self::State, Self::Record)> {
+        self.exponential_step(state, input, h).map(|next| (next, self.record(state, input)))
+    }
     /// The stiffness bound of what an exponential step treats explicitly, s⁻¹.
     fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
         self.stiffness_bound(state)
@@ -174,6 +185,14 @@ impl<V: Vehicle + ?Sized> Vehicle for &V {
     }
     fn exponential_step(&self, state: &Self::State, input: &Self::Input, h: f64) -> Option<Self::State> {
         (**self).exponential_step(state, input, h)
+    }
+    fn exponential_step_recorded(
+        &self,
+        state: &Self::State,
+        input: &Self::Input,
+        h: f64,
+    ) -> Option<(Self::State, Self::Record)> {
+        (**self).exponential_step_recorded(state, input, h)
     }
     fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
         (**self).explicit_stiffness_bound(state)
@@ -661,13 +680,6 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
             body: V::Record::default(),
         };
         let sampled = self.state;
-        if recorder.needs_body_record() {
-            recorder.record(&Sample { body: self.vehicle.record(&sampled, &input), ..row });
-        } else {
-            recorder.record(&row);
-        }
-        self.last = Some(LastSample { row, state: sampled, input });
-
         let vehicle = &self.vehicle;
         let exponential = settings.integrator == Integrator::Etdrk4;
         let lambda =
@@ -680,14 +692,34 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
             self.base_substeps
         };
         let h = dt / n as f64;
+        // The body's record at the sample; an exponential step's first stage evaluates the same
+        // contact, so the first substep is taken here with it (the same bits either way).
+        let mut first_substep = None;
+        if recorder.needs_body_record() {
+            let body = match exponential.then(|| vehicle.exponential_step_recorded(&sampled, &input, h)).flatten() {
+                Some((next, body)) => {
+                    first_substep = Some(next);
+                    body
+                }
+                None => vehicle.record(&sampled, &input),
+            };
+            recorder.record(&Sample { body, ..row });
+        } else {
+            recorder.record(&row);
+        }
+        self.last = Some(LastSample { row, state: sampled, input });
+
         let mut rhs = |_t: f64, y: &V::State| vehicle.derivative(y, &input);
         let mut state = sampled;
         let mut dist = self.dist;
         for j in 0..n {
             let tj = t + j as f64 * h;
-            state = match exponential.then(|| vehicle.exponential_step(&state, &input, h)).flatten() {
+            state = match first_substep.take() {
                 Some(next) => next,
-                None => RK4.step(&mut rhs, tj, &state, h),
+                None => match exponential.then(|| vehicle.exponential_step(&state, &input, h)).flatten() {
+                    Some(next) => next,
+                    None => RK4.step(&mut rhs, tj, &state, h),
+                },
             };
             // Evader: simple motion, exact over the substep from its position at the period start.
             let travelled = settings.evader_speed * (j + 1) as f64 * h;

@@ -109,6 +109,56 @@ impl Vehicle for SlipPlant {
     }
 
     fn exponential_step(&self, state: &[f64; 8], input: &Torques, h: f64) -> Option<[f64; 8]> {
+        Some(self.exponential_step_with_contact(state, input, h).0)
+    }
+
+    fn exponential_step_recorded(&self, state: &[f64; 8], input: &Torques, h: f64) -> Option<([f64; 8], SlipRecord)> {
+        let (next, contact) = self.exponential_step_with_contact(state, input, h);
+        Some((next, record_of(&RobotState::from_array(state), input, &contact)))
+    }
+
+    fn explicit_stiffness_bound(&self, state: &[f64; 8]) -> f64 {
+        self.model.explicit_stiffness_bound(&RobotState::from_array(state))
+    }
+
+    type Record = SlipRecord;
+
+    fn record(&self, state: &[f64; 8], input: &Torques) -> SlipRecord {
+        let s = RobotState::from_array(state);
+        record_of(&s, input, &self.model.contact(&s))
+    }
+}
+
+/// The record of a sample from the contact at its state.
+fn record_of(s: &RobotState, input: &Torques, c: &crate::robot::Contact) -> SlipRecord {
+    SlipRecord {
+        vx: s.vx,
+        vy: s.vy,
+        phidot: s.phidot,
+        omega1: s.omega1,
+        omega2: s.omega2,
+        tau1: input.tau1,
+        tau2: input.tau2,
+        f1: c.forces.f1,
+        f2: c.forces.f2,
+        f3: c.forces.f3,
+        sr1: c.slip.sr1,
+        sr2: c.slip.sr2,
+        sa: c.slip.sa,
+        v: c.kinematics.v,
+        eta_dot: c.kinematics.eta_dot,
+    }
+}
+
+impl SlipPlant {
+    /// One ETDRK4 step and the contact at its start (the first stage's, which is what
+    /// [`SlipPlant::record`] reports: the same `sin_cos` of the heading, the same bits).
+    fn exponential_step_with_contact(
+        &self,
+        state: &[f64; 8],
+        input: &Torques,
+        h: f64,
+    ) -> ([f64; 8], crate::robot::Contact) {
         // The first stage's evaluation also gives the slips for the rates.
         let phi0 = state[2];
         let (s0, c0) = phi0.sin_cos();
@@ -127,35 +177,7 @@ impl Vehicle for SlipPlant {
         let mut diag = [0.0; 8];
         diag[6] = rates[0];
         diag[7] = rates[1];
-        Some(super::ode::etdrk4_step(&mut f, state, h, &diag))
-    }
-
-    fn explicit_stiffness_bound(&self, state: &[f64; 8]) -> f64 {
-        self.model.explicit_stiffness_bound(&RobotState::from_array(state))
-    }
-
-    type Record = SlipRecord;
-
-    fn record(&self, state: &[f64; 8], input: &Torques) -> SlipRecord {
-        let s = RobotState::from_array(state);
-        let c = self.model.contact(&s);
-        SlipRecord {
-            vx: s.vx,
-            vy: s.vy,
-            phidot: s.phidot,
-            omega1: s.omega1,
-            omega2: s.omega2,
-            tau1: input.tau1,
-            tau2: input.tau2,
-            f1: c.forces.f1,
-            f2: c.forces.f2,
-            f3: c.forces.f3,
-            sr1: c.slip.sr1,
-            sr2: c.slip.sr2,
-            sa: c.slip.sa,
-            v: c.kinematics.v,
-            eta_dot: c.kinematics.eta_dot,
-        }
+        (super::ode::etdrk4_step(&mut f, state, h, &diag), contact)
     }
 }
 
