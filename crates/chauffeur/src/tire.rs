@@ -108,15 +108,43 @@ impl MagicFormula {
         self.b * (1.0 - self.e + self.e / (1.0 + bs * bs))
     }
 
+    /// `(sin(C·atan z), cos(C·atan z))`: the shape of the curve and of its slope.
+    ///
+    /// For `C = 3/2` (the default longitudinal shape) this is computed exactly by identities,
+    /// with two square roots and a division instead of an arctangent and a `sin_cos` (which are
+    /// most of a run's cost, issue 16): with `θ = atan z ∈ (−π/2, π/2)`, `cos θ = 1/√(1 + z²)`,
+    /// `sin θ = z·cos θ`; the half angle lies in `(−π/4, π/4)`, so `cos(θ/2) = √((1 + cos θ)/2)`
+    /// and `sin(θ/2) = sin θ/(2·cos(θ/2))` (no cancellation at small `z`); then
+    /// `sin(3θ/2) = sin θ·cos(θ/2) + cos θ·sin(θ/2)` and
+    /// `cos(3θ/2) = cos θ·cos(θ/2) − sin θ·sin(θ/2)`. The two forms agree to a few ulps (test).
+    #[inline]
+    fn shape(&self, z: f64) -> (f64, f64) {
+        if self.c != 1.5 {
+            return (self.c * z.atan()).sin_cos();
+        }
+        // cos θ and sin θ without overflowing z² for large |z|.
+        let (cos, sin) = if z.abs() <= 1.0 {
+            let cos = 1.0 / (1.0 + z * z).sqrt();
+            (cos, z * cos)
+        } else {
+            let q = 1.0 / z.abs();
+            let root = (1.0 + q * q).sqrt();
+            (q / root, (1.0 / root).copysign(z))
+        };
+        let ch = (0.5 * (1.0 + cos)).sqrt();
+        let sh = sin / (2.0 * ch);
+        (sin * ch + cos * sh, cos * ch - sin * sh)
+    }
+
     /// The traction force `F(S)`, N, for peak factor `d` (N).
     pub fn force(&self, s: f64, d: f64) -> f64 {
-        d * (self.c * self.z(s).atan()).sin() + self.sv
+        d * self.shape(self.z(s)).0 + self.sv
     }
 
     /// The slope `dF/dS`, N per unit slip, for peak factor `d`.
     pub fn slope(&self, s: f64, d: f64) -> f64 {
         let z = self.z(s);
-        d * (self.c * z.atan()).cos() * self.c / (1.0 + z * z) * self.dz(s)
+        d * self.shape(z).1 * self.c / (1.0 + z * z) * self.dz(s)
     }
 
     /// The force and its slope together (one arctangent and one `sin_cos` fewer than calling
@@ -124,7 +152,7 @@ impl MagicFormula {
     #[inline]
     pub fn force_and_slope(&self, s: f64, d: f64) -> (f64, f64) {
         let z = self.z(s);
-        let (sn, cs) = (self.c * z.atan()).sin_cos();
+        let (sn, cs) = self.shape(z);
         (d * sn + self.sv, d * cs * self.c / (1.0 + z * z) * self.dz(s))
     }
 
@@ -192,6 +220,32 @@ mod tests {
     const D: f64 = 0.3 * 17.0 * 9.81;
 
     #[test]
+    fn the_shape_for_c_three_halves_is_the_trigonometric_one_to_a_few_ulps() {
+        let mf = MagicFormula::LONGITUDINAL;
+        assert_eq!(mf.c, 1.5);
+        let mut worst = 0.0_f64;
+        for k in -4000..=4000 {
+            // z from −10⁶ to 10⁶, densest near 0 (where the slips of a run are).
+            let z = (k as f64 / 4000.0).powi(3) * 1e6 * if k % 7 == 0 { 1e-6 } else { 1.0 };
+            let (s, c) = mf.shape(z);
+            let (s0, c0) = (1.5 * z.atan()).sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+        }
+        // The values are in [−1, 1]: an absolute bound of 8 ulps of 1.
+        assert!(worst <= 8.0 * f64::EPSILON, "{worst:e}");
+        // Far out and at infinity: the asymptote sin(3π/4), cos(3π/4), never NaN.
+        for z in [1e300, f64::MAX, f64::INFINITY] {
+            let (s, c) = mf.shape(z);
+            assert!(
+                (s - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15
+                    && (c + std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15
+            );
+            let (s, _) = mf.shape(-z);
+            assert!((s + std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15);
+        }
+    }
+
+    #[test]
     fn peak_is_d_at_the_peak_slip_and_the_slope_vanishes_there() {
         for mf in [MagicFormula::LATERAL, MagicFormula::LONGITUDINAL] {
             let sp = mf.peak_slip();
@@ -231,11 +285,15 @@ mod tests {
     fn inverse_on_stable_branch_round_trips() {
         for mf in [MagicFormula::LATERAL, MagicFormula::LONGITUDINAL] {
             let sp = mf.peak_slip();
-            for k in -10..=10 {
+            for k in -10_i32..=10 {
                 let s = sp * k as f64 / 10.0;
                 let f = mf.force(s, D);
                 let back = mf.inverse_stable(f, D).unwrap();
-                assert!((back - s).abs() < 1e-9, "{s} -> {back}");
+                // The force always comes back to round-off; the slip too, except at the peak
+                // itself (|k| = 10), where F' = 0 leaves it determined only to about √ε.
+                assert!((mf.force(back, D) - f).abs() <= 8.0 * f64::EPSILON * D, "{s} -> {back}");
+                let tol = if k.abs() == 10 { 1e-7 } else { 1e-9 };
+                assert!((back - s).abs() < tol, "{s} -> {back}");
             }
             assert!(mf.inverse_stable(1.01 * D, D).is_none());
         }
