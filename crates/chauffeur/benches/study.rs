@@ -6,6 +6,7 @@
 //! Criterion times the whole set; the simulated play it covers is printed once, so that the
 //! figure in BENCHMARKS.md is wall time per 10 s of play.
 
+use chauffeur::run::run_scenario;
 use chauffeur::scenario::{parse_toml, preset};
 use chauffeur::study::{Games, Job, Study, run_job};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -50,6 +51,18 @@ fn study(c: &mut Criterion) {
         eprintln!("study/stage3_60_starts_mu_{mu}: {play:.3} s of play per iteration");
         g.bench_function(format!("stage3_60_starts_mu_{mu}"), |b| {
             b.iter(|| jobs.iter().map(|j| run_job(j, &games).capture_time.unwrap_or(0.0)).sum::<f64>())
+        });
+        // The same runs through `run_scenario` with a discarding recorder: what the sweep's own
+        // path (statistics, results) costs beyond the physics.
+        g.bench_function(format!("stage3_60_starts_mu_{mu}_bare_runs"), |b| {
+            b.iter(|| {
+                jobs.iter()
+                    .map(|j| {
+                        let r = run_scenario(&j.scenario, games.get(&j.scenario), &mut ()).unwrap();
+                        r.capture_time.unwrap_or(0.0)
+                    })
+                    .sum::<f64>()
+            })
         });
     }
     g.finish();
