@@ -2,6 +2,7 @@
 
 use chauffeur::control::TorqueTable;
 use chauffeur::game::solver::ValueFunction;
+use chauffeur::game::traction::TractionValue;
 use chauffeur::scenario::{self, Scenario};
 use std::path::Path;
 use std::sync::Arc;
@@ -62,13 +63,40 @@ pub fn read_torque_csv(path: &Path) -> Result<TorqueTable, String> {
 /// The largest saved game read, bytes (an 801² game with its snapshots is about 100 MB).
 const MAX_GAME_FILE: u64 = 4 << 30;
 
-/// Reads a saved game (`chauffeur value` writes `game.npz`).
+/// Reads a saved classical game (`chauffeur value` writes `game.npz`).
 pub fn load_game(path: &Path) -> Result<Arc<ValueFunction>, String> {
+    let bytes = read_game_file(path)?;
+    ValueFunction::from_npz(&bytes).map(Arc::new).map_err(|e| format!("--game {}: {e}", path.display()))
+}
+
+/// A saved game of either kind.
+pub enum SavedGame {
+    /// The classical game (`chauffeur value`).
+    Classical(Arc<ValueFunction>),
+    /// The game under the traction limit (`chauffeur value --game traction`).
+    Traction(Arc<TractionValue>),
+}
+
+/// Reads a saved game of either kind: the classical game, or the game under the traction limit
+/// (for the traction-optimal pursuer).
+pub fn load_any_game(path: &Path) -> Result<SavedGame, String> {
+    let bytes = read_game_file(path)?;
+    match ValueFunction::from_npz(&bytes) {
+        Ok(v) => Ok(SavedGame::Classical(Arc::new(v))),
+        Err(classical) => TractionValue::from_npz(&bytes).map(|v| SavedGame::Traction(Arc::new(v))).map_err(|traction| {
+            format!(
+                "--game {}: neither a classical game ({classical}) nor a game under the traction limit ({traction})",
+                path.display()
+            )
+        }),
+    }
+}
+
+fn read_game_file(path: &Path) -> Result<Vec<u8>, String> {
     let what = |e: &dyn std::fmt::Display| format!("--game {}: {e}", path.display());
     let meta = std::fs::metadata(path).map_err(|e| what(&e))?;
     if !meta.is_file() || meta.len() > MAX_GAME_FILE {
         return Err(what(&format!("not a file of at most {MAX_GAME_FILE} bytes")));
     }
-    let bytes = std::fs::read(path).map_err(|e| what(&e))?;
-    ValueFunction::from_npz(&bytes).map(Arc::new).map_err(|e| what(&e))
+    std::fs::read(path).map_err(|e| what(&e))
 }

@@ -53,8 +53,10 @@ enum Command {
         /// Output folder (created, or replaced whole).
         #[arg(long, default_value = "out/run")]
         out: PathBuf,
-        /// A saved classical game (`chauffeur value` writes game.npz) instead of solving it; it
-        /// must match the scenario's game and solver keys.
+        /// A saved game instead of solving it: the classical game (`chauffeur value` writes
+        /// game.npz), which must match the scenario's game and solver keys, or for the
+        /// traction-optimal pursuer the game under the traction limit (`chauffeur value --game
+        /// traction` writes game.npz), which must be variant A for its robot, surface and game.
         #[arg(long)]
         game: Option<PathBuf>,
     },

@@ -2,7 +2,7 @@
 
 use crate::Failure;
 use crate::commands::runtime;
-use crate::input::{load_game, load_scenario};
+use crate::input::{SavedGame, load_any_game, load_scenario};
 use crate::output::{OutputDir, TrajectoryCsv, write_summary, write_trajectory};
 use crate::run_figures::paths_figure;
 use chauffeur::game::solver::ValueFunction;
@@ -78,13 +78,30 @@ pub fn write_run_files(dir: &Path, run: &RecordedRun, refs: &Counterparts) -> Re
 /// `chauffeur run`.
 pub fn run(spec: &str, out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let scenario = load_scenario(spec).map_err(Failure::Input)?;
-    let saved = game.map(load_game).transpose().map_err(Failure::Input)?;
+    let saved = game.map(load_any_game).transpose().map_err(Failure::Input)?;
+    let (saved, traction) = match saved {
+        Some(SavedGame::Classical(v)) => (Some(v), None),
+        Some(SavedGame::Traction(v)) => {
+            chauffeur::run::check_traction_game(&scenario, &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
+            (None, Some(v))
+        }
+        None => (None, None),
+    };
     // The output folder first: a folder that would be refused is refused before the run.
     let dir = OutputDir::new(out).map_err(runtime)?;
     if scenario.needs_game() && saved.is_none() {
         eprintln!("solving the classical game ({} nodes a side)…", scenario.solver.nodes);
     }
-    let run = execute(scenario, saved, dir.path())?;
+    let run = match traction {
+        Some(game) => {
+            let mut csv = TrajectoryCsv::create(&dir.path().join("trajectory.csv")).map_err(runtime)?;
+            let run = chauffeur::run::record_traction_streaming(scenario, game, &mut csv, FIGURE_ROWS)
+                .map_err(|e| Failure::Input(e.to_string()))?;
+            csv.finish().map_err(runtime)?;
+            run
+        }
+        None => execute(scenario, saved, dir.path())?,
+    };
     let refs = Counterparts::of(&run).map_err(|e| Failure::Input(e.to_string()))?;
     write_run_files(dir.path(), &run, &refs)?;
     let target = dir.commit().map_err(runtime)?;

@@ -171,8 +171,10 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores), 1 to 1024.
     #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,
-    /// A saved classical game (`chauffeur value` writes game.npz): runs whose game and solver
-    /// keys match it use it instead of solving; other games are solved as usual.
+    /// A saved game (`chauffeur value` writes game.npz): runs whose game it is use it instead
+    /// of solving (the classical game: matching game and solver keys; the game under the
+    /// traction limit, `value --game traction`: traction-optimal runs with its limits); other
+    /// games are solved as usual.
     #[arg(long)]
     pub game: Option<PathBuf>,
     /// Stop after this many new runs (to test resuming; the file stays resumable).
@@ -230,8 +232,10 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     // before any file is written: a study whose game cannot be solved leaves nothing.
     let mut games = Games::default();
     if let Some(path) = a.game.as_deref() {
-        let saved = crate::input::load_game(path).map_err(Failure::Input)?;
-        games.offer(&saved, pending.iter().copied());
+        match crate::input::load_any_game(path).map_err(Failure::Input)? {
+            crate::input::SavedGame::Classical(saved) => games.offer(&saved, pending.iter().copied()),
+            crate::input::SavedGame::Traction(saved) => games.offer_traction(&saved, pending.iter().copied()),
+        };
     }
     let missing = games.missing(pending.iter().copied()).len();
     if missing > 0 {

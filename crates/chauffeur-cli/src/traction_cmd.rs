@@ -112,6 +112,9 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         slice_map(&v, s, &play).save(dir.path(), &format!("slice_v{s:.2}")).map_err(runtime)?;
     }
     write_play(&dir.path().join("play.csv"), &play).map_err(runtime)?;
+    // The solved game, for `run --game` and `sweep --game` of the traction-optimal pursuer.
+    let npz = v.to_npz().map_err(|e| runtime(e.to_string()))?;
+    std::fs::write(dir.path().join("game.npz"), npz).map_err(|e| runtime(e.to_string()))?;
     speed_chart(&v, &play).save(dir.path(), "speed_profile").map_err(runtime)?;
     let summary = TractionSummary {
         variant,

@@ -222,6 +222,57 @@ fn traction_value_writes_the_optimum_its_slices_and_its_play() {
 }
 
 #[test]
+fn a_saved_traction_game_gives_the_solved_run_and_is_refused_where_it_does_not_fit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = |name: &str| tmp.path().join(name).to_str().unwrap().to_string();
+    // The grid the traction-optimal run solves (135² × 33 speeds over ±8 m, the coarse preset).
+    let o = chauffeur(&[
+        "value",
+        "--game",
+        "traction",
+        "--scenario",
+        "traction-optimal",
+        "--accuracy",
+        "coarse",
+        "--nodes",
+        "135",
+        "--extent",
+        "8",
+        "--out",
+        &p("game"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let npz = p("game") + "/game.npz";
+    let o = chauffeur(&["run", "traction-optimal", "--game", &npz, "--out", &p("saved")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = chauffeur(&["run", "traction-optimal", "--out", &p("solved")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The same game bit for bit, so the same run, row for row.
+    let read = |dir: &str| std::fs::read_to_string(format!("{dir}/trajectory.csv")).unwrap();
+    assert_eq!(read(&p("saved")), read(&p("solved")));
+    // A sweep shares it: two starts, no solve.
+    std::fs::write(
+        tmp.path().join("study.toml"),
+        "base = \"traction-optimal\"\n[[vary]]\nkey = \"start.evader\"\nvalues = [[0.0, 0.0], [1.0, 2.0]]\n",
+    )
+    .unwrap();
+    let o = chauffeur(&["sweep", &p("study.toml"), "--game", &npz, "--out", &p("sweep")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = std::fs::read_to_string(p("sweep") + "/results.csv").unwrap();
+    assert_eq!(rows.lines().count(), 3, "{rows}");
+    // Another surface's robot, or a pursuer that does not play it: refused, naming the key.
+    let mu = tmp.path().join("wet.toml");
+    let text = String::from_utf8(chauffeur(&["scenario", "traction-optimal"]).stdout).unwrap();
+    std::fs::write(&mu, text.replace("mu = 0.3", "mu = 0.5")).unwrap();
+    for (scenario, key) in [(mu.to_str().unwrap(), "surface.mu"), ("near-optimal", "pursuer.kind")] {
+        let o = chauffeur(&["run", scenario, "--game", &npz, "--out", &p("bad")]);
+        assert_eq!(o.status.code(), Some(2), "{scenario}: {}", stderr(&o));
+        assert!(stderr(&o).contains(key), "{scenario}: {}", stderr(&o));
+        assert!(!tmp.path().join("bad").exists());
+    }
+}
+
+#[test]
 fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("paper");

@@ -221,6 +221,71 @@ pub fn solve_traction_game(s: &Scenario) -> Result<Arc<crate::game::traction::Tr
     Ok(Arc::new(TractionValue::solve(Variant::InstantTurn, &limits, &traction_settings())?))
 }
 
+/// Checks that a saved game under the traction limit is the one a scenario's traction-optimal
+/// pursuer plays: variant A, for the limits its controller's model gives
+/// ([`crate::game::traction::TractionLimits::from_scenario`]); the grid may be any. The error
+/// names the scenario key behind the first limit that differs.
+pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionValue) -> Result<(), ScenarioError> {
+    use crate::game::traction::{TractionLimits, Variant};
+    if s.pursuer.kind != PursuerKind::TractionOptimal {
+        return Err(ScenarioError {
+            key: "pursuer.kind".into(),
+            value: serde_json::to_string(&s.pursuer.kind).unwrap_or_default(),
+            allowed: "\"traction-optimal\" for a saved game under the traction limit".into(),
+        });
+    }
+    if game.variant != Variant::InstantTurn {
+        return Err(ScenarioError {
+            key: "pursuer.kind".into(),
+            value: "\"traction-optimal\"".into(),
+            allowed: "a saved game of variant instant-turn (the pursuer plays variant A)".into(),
+        });
+    }
+    let want = TractionLimits::from_scenario(s, Variant::InstantTurn);
+    let g = game.limits;
+    // Each limit and the scenario keys it comes from.
+    let checks: [(f64, f64, &str); 10] = [
+        (g.top_speed, want.top_speed, "game.pursuer_speed"),
+        (g.min_speed, want.min_speed, "game.pursuer_speed"),
+        (g.evader_speed, want.evader_speed, "evader.speed"),
+        (g.capture_radius, want.capture_radius, "game.capture_radius"),
+        (g.traction_accel, want.traction_accel, "surface.mu"),
+        (g.wheel_force, want.wheel_force, "pursuer.torque_limit"),
+        (g.max_yaw_rate, want.max_yaw_rate, "surface.mu"),
+        (g.mass, want.mass, "robot.mass"),
+        (g.yaw_inertia, want.yaw_inertia, "robot.yaw_inertia"),
+        (g.half_track, want.half_track, "robot.half_track"),
+    ];
+    match checks.iter().find(|(a, b, _)| a.to_bits() != b.to_bits()) {
+        None => Ok(()),
+        Some((saved, wanted, key)) => Err(ScenarioError {
+            key: (*key).into(),
+            value: format!("a limit of {wanted} from the scenario (its controller's model)"),
+            allowed: format!(
+                "the saved game's {saved}: a game solved for this scenario's robot, surface and game keys"
+            ),
+        }),
+    }
+}
+
+/// [`record_streaming`] of a traction-optimal scenario with its game under the traction limit
+/// given (a saved one: [`crate::game::traction::TractionValue::from_npz`]), checked by
+/// [`check_traction_game`], instead of solved.
+pub fn record_traction_streaming(
+    scenario: Scenario,
+    game: Arc<crate::game::traction::TractionValue>,
+    sink: &mut dyn RowRecorder,
+    keep: usize,
+) -> Result<RecordedRun, ScenarioError> {
+    scenario.validate()?;
+    check_traction_game(&scenario, &game)?;
+    let mut thinned = crate::trajectory::Thinned::new(sink, keep);
+    let summary = traction_optimal_simulation_with(&scenario, game)?.run(&mut thinned);
+    let samples = thinned.into_rows();
+    let details = RunDetails::of(&samples, &summary, None);
+    Ok(RecordedRun { scenario, samples, summary, details, value: None })
+}
+
 fn traction_optimal_simulation(s: &Scenario) -> Result<ScenarioSimulation, ScenarioError> {
     traction_optimal_simulation_with(s, solve_traction_game(s)?)
 }

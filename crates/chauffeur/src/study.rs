@@ -449,6 +449,21 @@ impl Games {
         n
     }
 
+    /// Adds a saved game under the traction limit for every traction-optimal run it fits
+    /// ([`crate::run::check_traction_game`]); returns how many runs use it.
+    pub fn offer_traction<'a>(&mut self, game: &Arc<TractionValue>, jobs: impl IntoIterator<Item = &'a Job>) -> usize {
+        let mut n = 0;
+        for j in jobs {
+            if let Some(k) = traction_key(&j.scenario)
+                && crate::run::check_traction_game(&j.scenario, game).is_ok()
+            {
+                self.1.entry(k).or_insert_with(|| game.clone());
+                n += 1;
+            }
+        }
+        n
+    }
+
     /// The game of a scenario's guidance, if here.
     pub fn get(&self, s: &Scenario) -> Option<Arc<ValueFunction>> {
         self.0.get(&game_key(s)).cloned()

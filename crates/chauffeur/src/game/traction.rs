@@ -762,18 +762,24 @@ impl TractionValue {
             }
         }
         let final_time = steps as f64 * h;
-        let capped = t.iter().map(|&v| if v.is_finite() { v } else { final_time + 10.0 }).collect();
-        Ok(Self {
-            variant,
-            limits: *limits,
-            settings: *settings,
-            grid,
-            capture_time: t,
-            capped,
-            time_step: h,
-            steps,
-            final_time,
-        })
+        Ok(Self::from_parts(variant, *limits, *settings, t, h, steps, final_time))
+    }
+
+    /// A value from its solved parts (the solver's result, or a saved game read back): the grid
+    /// is rebuilt from the limits and settings. `capture_time` must have [`TractionGrid::len`]
+    /// values (checked by the callers).
+    pub(crate) fn from_parts(
+        variant: Variant,
+        limits: TractionLimits,
+        settings: TractionSettings,
+        capture_time: Vec<f64>,
+        time_step: f64,
+        steps: usize,
+        final_time: f64,
+    ) -> Self {
+        let grid = TractionGrid::new(variant, &limits, &settings);
+        let capped = capture_time.iter().map(|&v| if v.is_finite() { v } else { final_time + 10.0 }).collect();
+        Self { variant, limits, settings, grid, capture_time, capped, time_step, steps, final_time }
     }
 
     /// `T*` at a state (evader at `z` in the pursuer's frame, pursuer speed `v` and yaw rate `w`;
