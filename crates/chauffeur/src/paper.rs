@@ -84,8 +84,10 @@ pub struct StepCheck {
 pub const BEYOND: &str = "traction-aware";
 
 /// Nodes a side of the matched games in the beyond-the-paper sensitivity row (one game per
-/// surface and per model belief; 201² keeps `reproduce` quick, at about 1 % in `T`).
-pub const BEYOND_SENSITIVITY_NODES: usize = 201;
+/// surface and per model belief): the presets' 401², because the pursuer's capture time depends
+/// on its guidance's grid (5.81 s with 201² on μ = 0.3 against 5.75 s with 401²), so that the
+/// row agrees with Table I's. It costs `reproduce` about 12 s.
+pub const BEYOND_SENSITIVITY_NODES: usize = 401;
 
 /// One run of the traction-aware pursuer with the value of its matched game.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
