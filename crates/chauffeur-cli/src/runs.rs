@@ -14,8 +14,16 @@ use std::sync::Arc;
 /// Runs a loaded scenario (solving its game if it needs one and none is given), streaming every
 /// row into `dir`'s trajectory.csv and keeping at most [`FIGURE_ROWS`] for the figures.
 pub fn execute(scenario: Scenario, value: Option<Arc<ValueFunction>>, dir: &Path) -> Result<RecordedRun, Failure> {
+    streamed(dir, |csv| record_streaming(scenario, value, csv, FIGURE_ROWS))
+}
+
+/// A run recorded by `record`, its rows streamed into `dir`'s trajectory.csv.
+fn streamed(
+    dir: &Path,
+    record: impl FnOnce(&mut TrajectoryCsv) -> Result<RecordedRun, chauffeur::scenario::ScenarioError>,
+) -> Result<RecordedRun, Failure> {
     let mut csv = TrajectoryCsv::create(&dir.join("trajectory.csv")).map_err(runtime)?;
-    let run = record_streaming(scenario, value, &mut csv, FIGURE_ROWS).map_err(|e| Failure::Input(e.to_string()))?;
+    let run = record(&mut csv).map_err(|e| Failure::Input(e.to_string()))?;
     csv.finish().map_err(runtime)?;
     Ok(run)
 }
@@ -94,11 +102,7 @@ pub fn run(spec: &str, out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     }
     let run = match traction {
         Some(game) => {
-            let mut csv = TrajectoryCsv::create(&dir.path().join("trajectory.csv")).map_err(runtime)?;
-            let run = chauffeur::run::record_traction_streaming(scenario, game, &mut csv, FIGURE_ROWS)
-                .map_err(|e| Failure::Input(e.to_string()))?;
-            csv.finish().map_err(runtime)?;
-            run
+            streamed(dir.path(), |csv| chauffeur::run::record_traction_streaming(scenario, game, csv, FIGURE_ROWS))?
         }
         None => execute(scenario, saved, dir.path())?,
     };

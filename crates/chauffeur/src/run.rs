@@ -246,7 +246,8 @@ pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionV
     // Each limit and the scenario keys it comes from.
     let checks: [(f64, f64, &str); 10] = [
         (g.top_speed, want.top_speed, "game.pursuer_speed"),
-        (g.min_speed, want.min_speed, "game.pursuer_speed"),
+        // Variant A's least speed is a constant of the game: only a file of another version differs.
+        (g.min_speed, want.min_speed, "pursuer.kind"),
         (g.evader_speed, want.evader_speed, "evader.speed"),
         (g.capture_radius, want.capture_radius, "game.capture_radius"),
         (g.traction_accel, want.traction_accel, "surface.mu"),
@@ -277,13 +278,26 @@ pub fn record_traction_streaming(
     sink: &mut dyn RowRecorder,
     keep: usize,
 ) -> Result<RecordedRun, ScenarioError> {
-    scenario.validate()?;
     check_traction_game(&scenario, &game)?;
+    let sim = traction_optimal_simulation_with(&scenario, game)?;
+    Ok(recorded(scenario, sim, None, sink, keep))
+}
+
+/// Runs a built simulation, streaming every row to `sink` and keeping about `keep` of them
+/// ([`record_streaming`]).
+fn recorded(
+    scenario: Scenario,
+    mut sim: ScenarioSimulation,
+    value: Option<Arc<ValueFunction>>,
+    sink: &mut dyn RowRecorder,
+    keep: usize,
+) -> RecordedRun {
     let mut thinned = crate::trajectory::Thinned::new(sink, keep);
-    let summary = traction_optimal_simulation_with(&scenario, game)?.run(&mut thinned);
+    let summary = sim.run(&mut thinned);
     let samples = thinned.into_rows();
-    let details = RunDetails::of(&samples, &summary, None);
-    Ok(RecordedRun { scenario, samples, summary, details, value: None })
+    let start = value.as_ref().and_then(|v| game_value_at_start(&scenario, v));
+    let details = RunDetails::of(&samples, &summary, start);
+    RecordedRun { scenario, samples, summary, details, value }
 }
 
 fn traction_optimal_simulation(s: &Scenario) -> Result<ScenarioSimulation, ScenarioError> {
@@ -638,12 +652,8 @@ pub fn record_streaming(
         (true, None) => Some(solve_game(&scenario)?),
         (_, v) => v,
     };
-    let mut thinned = crate::trajectory::Thinned::new(sink, keep);
-    let summary = run_scenario(&scenario, value.clone(), &mut thinned)?;
-    let samples = thinned.into_rows();
-    let start = value.as_ref().and_then(|v| game_value_at_start(&scenario, v));
-    let details = RunDetails::of(&samples, &summary, start);
-    Ok(RecordedRun { scenario, samples, summary, details, value })
+    let sim = build_simulation(&scenario, value.clone())?;
+    Ok(recorded(scenario, sim, value, sink, keep))
 }
 
 /// The same start and game with another pursuer, for comparison (the Stage 1 counterpart plays

@@ -362,14 +362,13 @@ impl NearOptimalPursuer {
             bias: WheelForceBias::default(),
         }
     }
-}
 
-impl NearOptimalPursuer {
-    /// The measured slip angle into a turn, rad (regularised eq. 2, as the plant's).
-    fn entry_slip(&self, model: &SlipRobot, m: &Measurement, turn: crate::frame::Turn) -> f64 {
-        let p = &model.params;
-        let eta_dot = m.lateral_speed - p.axle_offset * m.yaw_rate;
-        -turn.sign() * (eta_dot / crate::robot::slip_divisor(m.forward_speed, p.slip_speed_epsilon)).atan()
+    /// The measured slip angle into a turn, rad: the model's slip (regularised eq. 2) from the
+    /// measured velocities, without evaluating its forces.
+    fn entry_slip(model: &SlipRobot, m: &Measurement, turn: crate::frame::Turn) -> f64 {
+        let k = model.params.geometry().kinematics_body(m.forward_speed, m.lateral_speed, m.yaw_rate);
+        let [w1, w2] = m.wheel_spin.unwrap_or([0.0, 0.0]);
+        -turn.sign() * model.slip(&k, w1, w2).sa
     }
 }
 
@@ -404,7 +403,7 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
                 // still take over to find the true peak.
                 let ready = into_turn >= self.gains.handover_force(&model, self.speed_ref, r)
                     || (self.gains.entry_pole.is_some()
-                        && self.entry_slip(&model, m, turn) >= model.surface.lateral.peak_slip());
+                        && Self::entry_slip(&model, m, turn) >= model.surface.lateral.peak_slip());
                 let go = if self.seeking { into_turn > 0.0 } else { ready };
                 if go && !self.seeking {
                     self.esc.reset();

@@ -34,7 +34,7 @@
 
 use super::GameParams;
 use super::solver::{HalfGrid, SolverSettings, ValueFunction, validate};
-use super::traction::{TractionLimits, TractionSettings, TractionValue, Variant};
+use super::traction::{TractionGrid, TractionLimits, TractionSettings, TractionValue, Variant};
 use npyz::WriterBuilder;
 use serde::{Deserialize, Serialize};
 use std::io::{Cursor, Read, Write};
@@ -98,7 +98,9 @@ struct TractionHeader {
     nw: usize,
 }
 
-/// The members' bytes as a deflated zip (level 1, as for the classical game).
+/// The members' bytes as a deflated zip. Deflate level 1: the paper's 401² game (64 MB of
+/// arrays) becomes 40.8 MB in 0.84 s; the default level 6 gains 2.5 % of size for 3.3 times the
+/// time (BENCHMARKS.md).
 fn zip_members(members: &[(&str, Vec<u8>)]) -> Result<Vec<u8>, ArchiveError> {
     let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
     let options = zip::write::SimpleFileOptions::default()
@@ -179,8 +181,7 @@ impl TractionValue {
         }
         super::traction::validate(header.variant, &header.limits, &header.settings)
             .map_err(|e| content(e.to_string()))?;
-        let probe = TractionValue::from_parts(header.variant, header.limits, header.settings, Vec::new(), 1.0, 0, 0.0);
-        let g = &probe.grid;
+        let g = &TractionGrid::new(header.variant, &header.limits, &header.settings);
         let shape = [g.nw as u64, g.nv as u64, g.plane.ny as u64, g.plane.nx as u64];
         if [header.nw, header.nv, header.ny, header.nx].map(|n| n as u64) != shape {
             return Err(content(format!(
@@ -250,35 +251,15 @@ impl ValueFunction {
             ("phi_snapshots", npy(&[k as u64, g.ny as u64, g.nx as u64], &phi)?),
             ("snapshot_times", npy(&[k as u64], &times)?),
         ];
-        let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
-        // Deflate level 1: the paper's 401² game (64 MB of arrays) becomes 40.8 MB in 0.84 s; the
-        // default level 6 gains 2.5 % of size for 3.3 times the time (BENCHMARKS.md).
-        let options = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
-            .compression_level(Some(1))
-            .large_file(true);
-        for (name, bytes) in members {
-            zip.start_file(format!("{name}.npy"), options).map_err(container)?;
-            zip.write_all(&bytes).map_err(container)?;
-        }
-        Ok(zip.finish().map_err(container)?.into_inner())
+        zip_members(&members)
     }
 
     /// Reads a game written by [`ValueFunction::to_npz`]; refuses other formats and versions,
     /// inconsistent shapes and settings the solver would refuse.
     pub fn from_npz(bytes: &[u8]) -> Result<Self, ArchiveError> {
         let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).map_err(container)?;
-        // Every member's size is checked against the header before it is read, so a forged
-        // shape cannot make the reader allocate more than the archive holds.
-        let mut member = |name: &str, limit: u64| -> Result<npyz::NpyFile<Cursor<Vec<u8>>>, ArchiveError> {
-            let mut f = zip.by_name(&format!("{name}.npy")).map_err(|e| content(format!("member `{name}`: {e}")))?;
-            if f.size() > limit {
-                return Err(content(format!("member `{name}` is {} bytes, more than its shape allows", f.size())));
-            }
-            let mut buf = Vec::with_capacity(f.size() as usize);
-            f.read_to_end(&mut buf).map_err(container)?;
-            npyz::NpyFile::new(Cursor::new(buf)).map_err(|e| content(format!("member `{name}`: {e}")))
-        };
+        // Every member's size is checked against the header before it is read.
+        let mut member = |name: &str, limit: u64| read_member(&mut zip, name, limit);
         let header: Header = {
             let raw: Vec<u8> = member("header", 1 << 20)?.into_vec().map_err(container)?;
             serde_json::from_slice(&raw).map_err(|e| content(format!("header: {e}")))?
@@ -404,7 +385,7 @@ mod tests {
         let traction = small_traction(Variant::InstantTurn).to_npz().unwrap();
         let classical = small().to_npz().unwrap();
         let e = ValueFunction::from_npz(&traction).unwrap_err().to_string();
-        assert!(e.contains("member `phi_snapshots`") || e.contains("header"), "{e}");
+        assert!(e.contains("header"), "{e}");
         let e = TractionValue::from_npz(&classical).unwrap_err().to_string();
         assert!(e.contains("header"), "{e}");
         assert!(TractionValue::from_npz(b"not a zip").is_err());
@@ -414,6 +395,6 @@ mod tests {
         forged.settings.nodes = 33;
         let bytes = forged.to_npz().unwrap();
         let e = TractionValue::from_npz(&bytes).unwrap_err().to_string();
-        assert!(e.contains("does not match") || e.contains("shape"), "{e}");
+        assert!(e.contains("does not match the settings"), "{e}");
     }
 }

@@ -357,7 +357,8 @@ fn axis(u: f64, lo: f64, du: f64, n: usize) -> (usize, f64) {
 }
 
 impl TractionGrid {
-    fn new(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> Self {
+    /// The grid of a variant's game for its limits and settings.
+    pub(crate) fn new(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> Self {
         let nx = s.nodes;
         let plane = HalfGrid { nx, ny: (nx - 1) / 2 + 1, dx: s.spacing(), extent: s.extent };
         let nv = s.speed_nodes;
