@@ -31,6 +31,9 @@ fn main() {
         v.steps,
         v.final_time
     );
+    // A fingerprint of the whole solution (to compare builds bit for bit).
+    let bits = v.capture_time.iter().fold(0u64, |h, t| h.rotate_left(5) ^ t.to_bits());
+    println!("fingerprint {bits:016x}");
     if var("PLAY", "0") == "1" {
         for p in v.play_out([-1.0, 0.0], 2.0, 0.0, 10.0).iter().step_by(4) {
             println!(

@@ -1,4 +1,4 @@
-//! Runs the traction-optimal pursuer from the paper's start: `MU=0.3`.
+//! Runs the traction-optimal pursuer from the paper's start: `MU=0.3 VARIANT=a|b NODES=.. SPEEDS=.. YAWS=.. EXTENT=.. COURANT=..`.
 use chauffeur::control::feedback::IoController;
 use chauffeur::control::traction_optimal::TractionOptimalPlay;
 use chauffeur::frame::Point;
@@ -13,13 +13,16 @@ fn main() {
     let env = |k: &str, d: f64| std::env::var(k).map(|v| v.parse().expect(k)).unwrap_or(d);
     s.pursuer.gains.speed_pole = env("SPEED_POLE", s.pursuer.gains.speed_pole);
     s.pursuer.gains.yaw_rate_pole = env("YAW_POLE", s.pursuer.gains.yaw_rate_pole);
-    let limits = TractionLimits::from_scenario(&s, Variant::InstantTurn);
-    let v = TractionValue::solve(
-        Variant::InstantTurn,
-        &limits,
-        &TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse),
-    )
-    .expect("solve");
+    let variant =
+        if std::env::var("VARIANT").as_deref() == Ok("b") { Variant::WheelForces } else { Variant::InstantTurn };
+    let limits = TractionLimits::from_scenario(&s, variant);
+    let mut set = TractionSettings::preset(variant, TractionAccuracy::Coarse);
+    set.nodes = env("NODES", set.nodes as f64) as usize;
+    set.speed_nodes = env("SPEEDS", set.speed_nodes as f64) as usize;
+    set.yaw_nodes = env("YAWS", set.yaw_nodes as f64) as usize;
+    set.extent = env("EXTENT", set.extent);
+    set.sl_courant = env("COURANT", set.sl_courant);
+    let v = TractionValue::solve(variant, &limits, &set).expect("solve");
     let t_star = v.value(chauffeur::run::reduced_start(&s), 2.0, 0.0);
     let controller =
         IoController { model: s.controller_model(), gains: s.pursuer.gains, torque_limit: s.pursuer.torque_limit };

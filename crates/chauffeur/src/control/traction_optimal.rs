@@ -16,12 +16,21 @@
 //!
 //! Variant A turns instantly and has no slip-angle dynamics, so the plant lags it: its capture
 //! time is measured against `T*`, not equal to it.
+//!
+//! Given a variant-B game (from the library; the preset and the program play variant A), the
+//! pursuer reads its measured yaw rate into the game's state and tracks the play's yaw
+//! acceleration `α` with the yaw-rate law's reference `r + 2α/p` (the double pole then settles at
+//! `ṙ = α`), and the evader sees the same yaw rate. Measured on μ = 0.3 from the paper's start
+//! on an 85² × 17 × 17 game over ±5 m: capture at 3.69 s against that game's `T*` of 3.30 s
+//! (variant A's play: 3.56 s). The plant's lateral force builds up over about 0.3 s, which
+//! variant B (no slip-angle dynamics) does not see, and B's own value is still 10–15 % from
+//! converged on such grids (BENCHMARKS.md), so the preset keeps variant A.
 
 use super::feedback::{BIAS_TIME_CONSTANT, IoController, Reference};
 use super::io_linearization::WheelForceBias;
 use crate::frame::{Point, Pose};
 use crate::game::reduced;
-use crate::game::traction::TractionValue;
+use crate::game::traction::{TractionValue, Variant};
 use crate::robot::Torques;
 use crate::sim::{Action, EvaderPolicy, Measurement, Players, Segment};
 use std::sync::Arc;
@@ -34,13 +43,15 @@ pub const STRAIGHT_YAW_RATE: f64 = 0.05;
 pub struct TractionOptimalPlay {
     /// The tracking controller.
     pub controller: IoController,
-    /// The solved game (variant A).
+    /// The solved game (variant A, or B from the library).
     pub game: Arc<TractionValue>,
     /// The evader's policy when it does not play the game's optimal evasion.
     pub evader: Option<Box<dyn EvaderPolicy + Send>>,
     bias: WheelForceBias,
     /// The pursuer's last measured forward speed (the optimal evader sees it), m/s.
     speed: f64,
+    /// The pursuer's last measured yaw rate (variant B's evader sees it), rad/s.
+    yaw_rate: f64,
     start_speed: f64,
 }
 
@@ -52,7 +63,7 @@ impl TractionOptimalPlay {
         speed: f64,
         evader: Option<Box<dyn EvaderPolicy + Send>>,
     ) -> Self {
-        Self { controller, game, evader, bias: WheelForceBias::default(), speed, start_speed: speed }
+        Self { controller, game, evader, bias: WheelForceBias::default(), speed, yaw_rate: 0.0, start_speed: speed }
     }
 
     fn speed_in_game(&self, v: f64) -> f64 {
@@ -88,11 +99,19 @@ pub const FAR_TURN_GAIN: f64 = 4.0;
 impl Players<Torques> for TractionOptimalPlay {
     fn pursue(&mut self, m: &Measurement, evader: Point) -> Action<Torques> {
         self.speed = m.forward_speed;
+        self.yaw_rate = m.yaw_rate;
         let z = reduced(&m.pose, evader);
         let v = self.speed_in_game(m.forward_speed);
+        let wheel_forces = self.game.variant == Variant::WheelForces;
         let (accel, turn) = if self.on_grid(z) {
-            let play = self.game.play(z, v, 0.0);
-            (play.accel, play.turn)
+            let play = self.game.play(z, v, m.yaw_rate);
+            if wheel_forces {
+                // Variant B's control is the yaw acceleration α: the double-pole yaw-rate law
+                // settles at ṙ = p·(r_ref − r)/2, so r_ref = r + 2α/p.
+                (play.accel, m.yaw_rate + 2.0 * play.turn / self.controller.gains.yaw_rate_pole)
+            } else {
+                (play.accel, play.turn)
+            }
         } else {
             self.close_in(z, v)
         };
@@ -116,12 +135,13 @@ impl Players<Torques> for TractionOptimalPlay {
             // Off the game's plane: straight away from the pursuer.
             return pursuer.heading + z[1].atan2(z[0]);
         }
-        pursuer.heading + self.game.play(z, self.speed_in_game(self.speed), 0.0).evader_heading
+        pursuer.heading + self.game.play(z, self.speed_in_game(self.speed), self.yaw_rate).evader_heading
     }
 
     fn reset(&mut self) {
         self.bias = WheelForceBias::default();
         self.speed = self.start_speed;
+        self.yaw_rate = 0.0;
         if let Some(policy) = self.evader.as_mut() {
             policy.reset();
         }

@@ -53,7 +53,9 @@
 //! is not at corners in variant A: the Hamiltonian is linear in `(a_t, ω)`, so its minimum lies
 //! on the boundary of the convex set, sampled at [`TractionSettings::turn_samples`] angles plus
 //! the exact corners where the ellipse meets `|a_t| = a_τ`. In variant B the set is a polygon in
-//! `(F1 + F2, F1 − F2)` and its vertices (and the origin) are the controls. Speeds beyond
+//! `(F1 + F2, F1 − F2)`; its vertices, the midpoints of its edges and points between on five
+//! lines of constant `F1 + F2` are the controls (25: a control held over a step is not at a
+//! vertex of the one-step problem, and the edges' midpoints lower `T*` by 2–8 %). Speeds beyond
 //! `[v_min, v_max]` are excluded by clamping `a_t` within the step.
 //!
 //! Feedback for both players ([`TractionValue::play`]) comes from the arrival time `T` itself:
@@ -209,7 +211,14 @@ impl TractionSettings {
             Variant::InstantTurn => ([85, 169, 337][level], [33, 65, 129][level], 1),
             Variant::WheelForces => ([43, 85, 169][level], [9, 17, 33][level], [9, 17, 33][level]),
         };
-        Self { extent: 5.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant: 2.0, t_max: 20.0 }
+        // Variant B's horizon is 12 s, so that its fine grid's bound on node updates (every step
+        // to t_max, 25 controls) stays within MAX_NODE_UPDATES: every node of the ±5 m plane is
+        // reached well before (the front stops at 4.9 s on μ = 0.3, 5.5 s on 0.2, 7.6 s on 0.1).
+        let t_max = match variant {
+            Variant::InstantTurn => 20.0,
+            Variant::WheelForces => 12.0,
+        };
+        Self { extent: 5.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant: 2.0, t_max }
     }
 
     /// Plane spacing, m.
@@ -317,7 +326,7 @@ pub fn solve_cost(variant: Variant, g: &TractionLimits, s: &TractionSettings) ->
     let nodes = plane * s.speed_nodes as f64 * s.yaw_nodes as f64;
     let controls = match variant {
         Variant::InstantTurn => 2.0 * s.turn_samples as f64 + 4.0,
-        Variant::WheelForces => 15.0,
+        Variant::WheelForces => (5 * YAW_SAMPLES) as f64,
     };
     let h = s.sl_courant * s.spacing() / g.top_speed;
     (nodes, nodes * controls * (s.t_max / h).ceil())
@@ -409,52 +418,122 @@ impl TractionGrid {
     /// inverses (no division in the solver's inner loop).
     #[inline(always)]
     fn stencil(&self, z: [f64; 2], v: f64, w: f64) -> ([usize; 4], [f64; 4], [f64; 2], f64, usize) {
-        let mirror = z[1] < 0.0;
+        let (k, ab, mirror) = self.plane_cell(z);
+        let slabs = self.slab_stencil(v, if mirror { -w } else { w });
+        let o = slabs.offsets;
+        ([o[0] + k, o[1] + k, o[2] + k, o[3] + k], slabs.weights, ab, if mirror { -1.0 } else { 1.0 }, slabs.used)
+    }
+
+    /// The plane part of a stencil: the lower-left node's index in a slab, the offsets `(a, b)`
+    /// in its cell, and whether the point is mirrored from `y < 0`.
+    #[inline(always)]
+    fn plane_cell(&self, z: [f64; 2]) -> (usize, [f64; 2], bool) {
         let p = &self.plane;
         let fx = ((z[0] + p.extent) * self.inv_dx).clamp(0.0, (p.nx - 1) as f64);
         let fy = (z[1].abs() * self.inv_dx).clamp(0.0, (p.ny - 1) as f64);
         let (i, j) = ((fx as usize).min(p.nx - 2), (fy as usize).min(p.ny - 2));
-        let k = j * p.nx + i;
-        let (a, b) = (fx - i as f64, fy - j as f64);
+        (j * p.nx + i, [fx - i as f64, fy - j as f64], z[1] < 0.0)
+    }
+
+    /// The speed–yaw-rate part of a stencil at speed `v` and yaw rate `w` (already mirrored
+    /// where the point is): it does not depend on the plane, so the solver computes it once per
+    /// control and slab instead of once per node (two divisions fewer per interpolation).
+    #[inline(always)]
+    fn slab_stencil(&self, v: f64, w: f64) -> SlabStencil {
         let slab = self.slab();
         let fv = ((v - self.v_min) * self.inv_dv).clamp(0.0, (self.nv - 1) as f64);
         let m = (fv as usize).min(self.nv - 2);
         let c = fv - m as f64;
-        let base = |l: usize, m: usize| (l * self.nv + m) * slab + k;
+        let base = |l: usize, m: usize| (l * self.nv + m) * slab;
         if self.nw == 1 {
-            return (
-                [base(0, m), base(0, m + 1), 0, 0],
-                [1.0 - c, c, 0.0, 0.0],
-                [a, b],
-                if mirror { -1.0 } else { 1.0 },
-                2,
-            );
+            return SlabStencil {
+                offsets: [base(0, m), base(0, m + 1), 0, 0],
+                weights: [1.0 - c, c, 0.0, 0.0],
+                used: 2,
+            };
         }
         let vc = self.v_min + fv * self.dv;
-        let (l, d) = axis(if mirror { -w } else { w } / self.yaw_bound(vc), -1.0, self.dq, self.nw);
-        (
-            [base(l, m), base(l, m + 1), base(l + 1, m), base(l + 1, m + 1)],
-            [(1.0 - c) * (1.0 - d), c * (1.0 - d), (1.0 - c) * d, c * d],
-            [a, b],
-            if mirror { -1.0 } else { 1.0 },
-            4,
-        )
+        let (l, d) = axis(w / self.yaw_bound(vc), -1.0, self.dq, self.nw);
+        SlabStencil {
+            offsets: [base(l, m), base(l, m + 1), base(l + 1, m), base(l + 1, m + 1)],
+            weights: [(1.0 - c) * (1.0 - d), c * (1.0 - d), (1.0 - c) * d, c * d],
+            used: 4,
+        }
     }
 
     /// Value and plane gradient of the multilinear interpolant of `f` at a state.
     #[inline(always)]
     fn interp(&self, f: &[f64], z: [f64; 2], v: f64, w: f64) -> (f64, [f64; 2]) {
-        let (bases, weights, [a, b], mirror, used) = self.stencil(z, v, w);
+        let (k, ab, mirror) = self.plane_cell(z);
+        self.interp_cell(f, k, ab, mirror, &self.slab_stencil(v, if mirror { -w } else { w }))
+    }
+
+    /// The value alone of [`TractionGrid::interp`], with the slab stencils of the state's speed
+    /// and yaw rate given, unmirrored and mirrored (`[w, −w]`), and the plane cell: the same
+    /// arithmetic, so the same bits. The solver's inner loop: most controls are rejected on the
+    /// value, and only the best need the gradient ([`TractionGrid::gradient_cell`]).
+    #[inline(always)]
+    fn value_cell(&self, f: &[f64], (k, [a, b], mirror): (usize, [f64; 2], bool), slabs: &[SlabStencil; 2]) -> f64 {
+        let slabs = &slabs[usize::from(mirror)];
+        let nx = self.plane.nx;
+        let one = |o: usize, wt: f64| {
+            let k = o + k;
+            let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
+            wt * ((1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11))
+        };
+        let (o, w) = (&slabs.offsets, &slabs.weights);
+        // The slab count fixed in each arm, so that the sums unroll (the order of the terms is
+        // interp_cell's).
+        if slabs.used == 2 {
+            0.0 + one(o[0], w[0]) + one(o[1], w[1])
+        } else {
+            0.0 + one(o[0], w[0]) + one(o[1], w[1]) + one(o[2], w[2]) + one(o[3], w[3])
+        }
+    }
+
+    /// The plane gradient of [`TractionGrid::interp`] in the same way as
+    /// [`TractionGrid::value_cell`].
+    #[inline(always)]
+    fn gradient_cell(
+        &self,
+        f: &[f64],
+        (k, [a, b], mirror): (usize, [f64; 2], bool),
+        slabs: &[SlabStencil; 2],
+    ) -> [f64; 2] {
+        let slabs = &slabs[usize::from(mirror)];
+        let nx = self.plane.nx;
+        let (mut gx, mut gy) = (0.0, 0.0);
+        for (&o, &wt) in slabs.offsets[..slabs.used].iter().zip(&slabs.weights[..slabs.used]) {
+            let k = o + k;
+            let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
+            gx += wt * ((1.0 - b) * (f10 - f00) + b * (f11 - f01));
+            gy += wt * ((1.0 - a) * (f01 - f00) + a * (f11 - f10));
+        }
+        [gx * self.inv_dx, gy * self.inv_dx * if mirror { -1.0 } else { 1.0 }]
+    }
+
+    #[inline(always)]
+    fn interp_cell(&self, f: &[f64], k: usize, [a, b]: [f64; 2], mirror: bool, slabs: &SlabStencil) -> (f64, [f64; 2]) {
         let nx = self.plane.nx;
         let (mut val, mut gx, mut gy) = (0.0, 0.0, 0.0);
-        for (&k, &wt) in bases[..used].iter().zip(&weights[..used]) {
+        for (&o, &wt) in slabs.offsets[..slabs.used].iter().zip(&slabs.weights[..slabs.used]) {
+            let k = o + k;
             let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
             val += wt * ((1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11));
             gx += wt * ((1.0 - b) * (f10 - f00) + b * (f11 - f01));
             gy += wt * ((1.0 - a) * (f01 - f00) + a * (f11 - f10));
         }
-        (val, [gx * self.inv_dx, gy * self.inv_dx * mirror])
+        (val, [gx * self.inv_dx, gy * self.inv_dx * if mirror { -1.0 } else { 1.0 }])
     }
+}
+
+/// The speed–yaw-rate part of a multilinear stencil ([`TractionGrid::slab_stencil`]): each
+/// slab's first index and weight, and how many slabs are used (2 in variant A, 4 in B).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SlabStencil {
+    offsets: [usize; 4],
+    weights: [f64; 4],
+    used: usize,
 }
 
 /// One control held over a step, and what it does: the pursuer's displacement `(px, py)` and
@@ -579,12 +658,17 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
             let avail = (am * am - lat * lat).max(0.0).sqrt();
             let smax = (2.0 * f).min(g.mass * avail);
             let k_alpha = g.half_track / g.yaw_inertia;
-            // Controls (F1 + F2, F1 − F2) = (S, D) with S ∈ {0, ±S_max} (the polygon's vertices
-            // lie there) and, for each, D at the ends of its range |D| ≤ 2·F_w − |S| and in
-            // between, evenly in the yaw rate the step ends at (within the lateral limit). The
-            // Hamiltonian is linear, but a control held over a step whose α·h exceeds the small
-            // yaw rates of a tail chase could not follow a singular arc from the vertices alone.
-            for sum in [0.0, smax, -smax] {
+            // Controls (F1 + F2, F1 − F2) = (S, D) with S ∈ {0, ±S_max/2, ±S_max} (the
+            // polygon's vertices lie at S = 0 and S = ±S_max) and, for each, D at the ends of its
+            // range |D| ≤ 2·F_w − |S| and in between, evenly in the yaw rate the step ends at
+            // (within the lateral limit). The Hamiltonian is linear, but a control held over a
+            // step whose α·h exceeds the small yaw rates of a tail chase could not follow a
+            // singular arc from the vertices alone. The edges' midpoints (S = ±S_max/2: one
+            // wheel braking or driving while the other turns) matter most: without them T*(start)
+            // on μ = 0.3 is 8 % higher on the coarse preset's grid and 2.3 % on the standard one
+            // (4.026 against 3.713 s, 3.375 against 3.300 s); nine yaw samples instead of five
+            // lower the standard grid's by another 0.4 % only, at 1.8 times the cost.
+            for sum in [0.0, smax, -smax, 0.5 * smax, -0.5 * smax] {
                 let a = clamp_a(sum / g.mass);
                 let v1 = (v + a * h).clamp(g.min_speed, g.top_speed);
                 let bound = if v1 * g.max_yaw_rate > am { am / v1 } else { g.max_yaw_rate };
@@ -691,9 +775,15 @@ impl TractionValue {
         let slab_motions: Vec<Vec<Motion>> = (0..grid.nv * grid.nw)
             .map(|sl| motions(variant, limits, settings, h, grid.v(sl % grid.nv), grid.w(sl / grid.nv, sl % grid.nv)))
             .collect();
+        // Each control's slab stencils at the speed and yaw rate it ends at, unmirrored and
+        // mirrored: the same for every node of a slab.
+        let slab_stencils: Vec<Vec<[SlabStencil; 2]>> = slab_motions
+            .iter()
+            .map(|ms| ms.iter().map(|m| [grid.slab_stencil(m.v1, m.w1), grid.slab_stencil(m.v1, -m.w1)]).collect())
+            .collect();
         let mut next = phi.clone();
         // The index of each node's best control: at most 2·turn_samples + 4 ≤ 252 controls in
-        // variant A, 15 in B.
+        // variant A, 25 in B.
         let mut last_best = vec![0u8; grid.len()];
         let max_steps = (settings.t_max / h).ceil() as usize;
         let mut steps = 0usize;
@@ -709,7 +799,7 @@ impl TractionValue {
                     let sl = row / plane.ny;
                     let j = row % plane.ny;
                     let y = plane.y(j);
-                    let ms = &slab_motions[sl];
+                    let (ms, stencils) = (&slab_motions[sl], &slab_stencils[sl]);
                     let mut changed = false;
                     let mut unreached = 0usize;
                     for i in 0..nx {
@@ -724,15 +814,17 @@ impl TractionValue {
                             let m = &ms[n];
                             let (dx, dy) = (x - m.px, y - m.py);
                             let foot = [m.c * dx + m.s * dy, -m.s * dx + m.c * dy];
-                            let (val, g) = grid.interp(&phi, foot, m.v1, m.w1);
+                            let cell = grid.plane_cell(foot);
+                            let val = grid.value_cell(&phi, cell, &stencils[n]);
                             if val >= best {
                                 continue;
                             }
+                            let g = grid.gradient_cell(&phi, cell, &stencils[n]);
                             // No hypot: the norm needs no protection from overflow here.
                             let gn = (g[0] * g[0] + g[1] * g[1]).sqrt();
                             let cand = if gn > 0.0 {
                                 let q = [foot[0] + reach * g[0] / gn, foot[1] + reach * g[1] / gn];
-                                grid.interp(&phi, q, m.v1, m.w1).0.max(val)
+                                grid.value_cell(&phi, grid.plane_cell(q), &stencils[n]).max(val)
                             } else {
                                 val
                             };
@@ -987,8 +1079,8 @@ mod tests {
             TractionValue::solve(Variant::WheelForces, &lim, &settings(Variant::WheelForces, 43, 17, 17)).unwrap()
         };
         let (ta, tb1, tb10) = (a10.value(z, 2.0, 0.0), b(1.0).value(z, 2.0, 0.0), b(10.0).value(z, 2.0, 0.0));
-        // Measured on this 43² × 17 × 17 grid: A 2.258 s, B 3.925 s with the paper's torque
-        // bound, 2.369 s with ten times it. The gap to A shrinks fifteenfold; what is left is
+        // Measured on this 43² × 17 × 17 grid: A 2.258 s, B 3.550 s with the paper's torque
+        // bound, 2.368 s with ten times it. The gap to A shrinks elevenfold; what is left is
         // the yaw-rate axis's interpolation error (5 % on this grid).
         assert!(tb1 > tb10 && tb10 >= ta - 0.01, "A {ta}, B×1 {tb1}, B×10 {tb10}");
         assert!((tb10 - ta).abs() < 0.1 * (tb1 - ta), "A {ta}, B×1 {tb1}, B×10 {tb10}");
