@@ -1,4 +1,5 @@
-//! Runs the traction-optimal pursuer from the paper's start: `MU=0.3 VARIANT=a|b NODES=.. SPEEDS=.. YAWS=.. EXTENT=.. COURANT=..`.
+//! Runs the traction-optimal pursuer from the paper's start: `MU=0.3 VARIANT=a|b NODES=.. SPEEDS=.. YAWS=.. EXTENT=.. COURANT=..`, or
+//! `GAME=game.npz` (a saved game).
 use chauffeur::control::feedback::IoController;
 use chauffeur::control::traction_optimal::TractionOptimalPlay;
 use chauffeur::frame::Point;
@@ -22,7 +23,11 @@ fn main() {
     set.yaw_nodes = env("YAWS", set.yaw_nodes as f64) as usize;
     set.extent = env("EXTENT", set.extent);
     set.sl_courant = env("COURANT", set.sl_courant);
-    let v = TractionValue::solve(variant, &limits, &set).expect("solve");
+    // GAME=path.npz: a saved game (`chauffeur value --game traction`) instead of solving.
+    let v = match std::env::var("GAME") {
+        Ok(path) => TractionValue::from_npz(&std::fs::read(path).expect("GAME")).expect("a saved traction game"),
+        Err(_) => TractionValue::solve(variant, &limits, &set).expect("solve"),
+    };
     let t_star = v.value(chauffeur::run::reduced_start(&s), 2.0, 0.0);
     let controller =
         IoController { model: s.controller_model(), gains: s.pursuer.gains, torque_limit: s.pursuer.torque_limit };

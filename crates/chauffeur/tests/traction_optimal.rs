@@ -94,3 +94,28 @@ fn from_beyond_the_games_plane_it_closes_in_and_captures() {
     let gap = (6.0f64).hypot(9.0) - s.game.capture_radius;
     assert!(t > gap / 2.5 && t < 0.5 * s.game.time_limit, "{t}");
 }
+
+#[test]
+fn given_a_variant_b_game_it_plays_its_yaw_acceleration_and_captures() {
+    use chauffeur::game::traction::{TractionAccuracy, TractionSettings, TractionValue};
+    use chauffeur::run::{ScenarioSimulation, traction_optimal_simulation_with};
+    use std::sync::Arc;
+    // Variant B (yaw rate a state, built up by the wheels' differential force) on its coarse
+    // grid: the pursuer feeds its measured yaw rate into the game and tracks the play's yaw
+    // acceleration, the evader answers B's optimal evasion at that yaw rate.
+    let s = on("traction-optimal", 0.3);
+    let limits = TractionLimits::from_scenario(&s, Variant::WheelForces);
+    let settings = TractionSettings::preset(Variant::WheelForces, TractionAccuracy::Coarse);
+    let game = Arc::new(TractionValue::solve(Variant::WheelForces, &limits, &settings).unwrap());
+    let t_star = game.value(chauffeur::run::reduced_start(&s), s.start.speed, 0.0);
+    let ScenarioSimulation::Slip(mut sim) = traction_optimal_simulation_with(&s, game).unwrap() else {
+        panic!("the traction-optimal pursuer drives the slip plant")
+    };
+    let t = sim.run(&mut ()).capture_time().expect("captured");
+    // B is no strict lower bound for the plant (its friction ellipse is stricter than the paper's
+    // tyre, which gives up to 12.6 % more force at the limit), and the plant builds its lateral
+    // force over the slip-angle dynamics B leaves out, which costs time: measured 3.943 s against
+    // T*_B = 3.713 s on this grid (+6.2 %; on the fine 169² × 33 × 33 grid 3.568 s against
+    // 3.167 s, the same as variant A's play gives).
+    assert!(t >= 0.9 * t_star && t <= 1.25 * t_star, "{t} against T*_B = {t_star}");
+}
