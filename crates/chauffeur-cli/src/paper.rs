@@ -201,7 +201,7 @@ fn tables(r: &Reproduction) -> Tables {
         let _ = writeln!(steps, "| {} | {} | {} | {d} |", c.preset, fine(c.default_steps), fine(c.halved_steps));
     }
     let mut optimum = String::from(
-        "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A | traction-optimal (s) | traction-optimal above T*_A |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T*_B(start) (s) | error estimate (s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A | traction-optimal (s) | traction-optimal above T*_A | above T*_B |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for o in &r.optimum {
         let variant = Variant::Surface(o.mu);
@@ -211,13 +211,21 @@ fn tables(r: &Reproduction) -> Tables {
             c.filter(|_| t.is_finite()).map(|c| format!("{:+.0} %", (c - t) / t * 100.0)).unwrap_or_default()
         };
         let above = above_t(ta.and_then(|x| x.capture_time));
+        let tb = o.wheel_forces.values[2];
+        let above_b = o
+            .pursuer_capture
+            .filter(|_| tb.is_finite())
+            .map(|c| format!("{:+.0} %", (c - tb) / tb * 100.0))
+            .unwrap_or_default();
         let _ = writeln!(
             optimum,
-            "| {} | {} | ±{:.3} | {:.2} | {} | {} | {} | {} | {above} | {} | {} |",
+            "| {} | {} | ±{:.3} | {:.2} | {} | ±{:.3} | {} | {} | {} | {} | {above} | {} | {} | {above_b} |",
             o.mu,
             cell(Some(t).filter(|t| t.is_finite())),
             o.value.error,
             o.least_speed,
+            cell(Some(tb).filter(|t| t.is_finite())),
+            o.wheel_forces.error,
             ta.map(|x| format!("{:.3}", x.game_value)).unwrap_or_default(),
             cell(r.sensitivity("feedback", variant).and_then(|x| x.capture_time)),
             cell(r.sensitivity("near-optimal", variant).and_then(|x| x.capture_time)),
@@ -530,6 +538,7 @@ fn report(
         beyond => minijinja::Value::from_safe_string(md_to_html(&t.beyond)),
         optimum => minijinja::Value::from_safe_string(md_to_html(&t.optimum)),
         optimum_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| f(o.value.values[2], 2)).unwrap_or_else(|| "—".into()),
+        optimum_b_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| format!("{} ± {}", f(o.wheel_forces.values[2], 2), f(o.wheel_forces.error, 2))).unwrap_or_else(|| "—".into()),
         beyond_nodes => chauffeur::paper::BEYOND_SENSITIVITY_NODES,
         beyond_capture => r.beyond.run.summary.capture_time.map(|t| f(t, 3)).unwrap_or_else(|| "—".into()),
         beyond_radius => f(r.beyond.turn_radius, 2),

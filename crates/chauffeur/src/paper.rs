@@ -118,14 +118,17 @@ pub struct Beyond {
     pub sensitivity: Vec<BeyondRun>,
 }
 
-/// The optimum under the traction limit on one surface (issue 13): variant A's `T*` at the
-/// paper's start, at the start speed, with its three-grid estimate.
+/// The optimum under the traction limit on one surface (issue 13): variants A's and B's `T*` at
+/// the paper's start, at the start speed, with their three-grid estimates.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct OptimumRow {
     /// The surface's μ (plant and the controller's model).
     pub mu: f64,
     /// `T*` (variant A, [`OPTIMUM_ACCURACY`] grid and two coarser), s.
     pub value: RichardsonEstimate,
+    /// `T*` of variant B (the yaw rate a state, built up by the wheel forces;
+    /// [`OPTIMUM_B_ACCURACY`] grid and two coarser) at the start's speed and zero yaw rate, s.
+    pub wheel_forces: RichardsonEstimate,
     /// The least speed of the optimal play from the start, m/s (it brakes to turn).
     pub least_speed: f64,
     /// The `traction-optimal` pursuer's capture time on the slip plant from the same start, s.
@@ -135,6 +138,12 @@ pub struct OptimumRow {
 /// The grid of variant A in `reproduce` (85² × 33 speeds, about 3 s a surface; on μ = 0.3 its
 /// value is within 1.5 % of the standard grid's).
 pub const OPTIMUM_ACCURACY: crate::game::traction::TractionAccuracy = crate::game::traction::TractionAccuracy::Coarse;
+
+/// The grid of variant B in `reproduce` (the standard preset, 85² × 17 × 17, about 20 s a
+/// surface on 2 cores; on μ = 0.3 its value, 3.300 s, is 6 % above the fine grid's extrapolated
+/// 3.10 s, and its three-grid estimate says so).
+pub const OPTIMUM_B_ACCURACY: crate::game::traction::TractionAccuracy =
+    crate::game::traction::TractionAccuracy::Standard;
 
 /// Everything `chauffeur reproduce` reports.
 #[derive(Debug, Clone)]
@@ -314,8 +323,8 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
     Ok(out)
 }
 
-/// Variant A's optimum from Stage 3's start on each surface (the solver runs its rows in
-/// parallel; the surfaces one after another).
+/// Variants A's and B's optimum from Stage 3's start on each surface (the solver runs its rows
+/// in parallel; the surfaces one after another).
 fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
     use crate::game::traction::{TractionLimits, TractionSettings, TractionValue, Variant as Game};
     let z = crate::run::reduced_start(stage3);
@@ -336,7 +345,15 @@ fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
             pursuer.surface.mu = mu;
             let mut sim = crate::run::traction_optimal_simulation_with(&pursuer, Arc::new(v))?;
             let pursuer_capture = sim.run(&mut ()).capture_time;
-            Ok(OptimumRow { mu, value, least_speed, pursuer_capture })
+            let limits_b = TractionLimits::from_scenario(&s, Game::WheelForces);
+            let speed_b = s.start.speed.clamp(limits_b.min_speed, limits_b.top_speed);
+            let b = TractionValue::solve(
+                Game::WheelForces,
+                &limits_b,
+                &TractionSettings::preset(Game::WheelForces, OPTIMUM_B_ACCURACY),
+            )?;
+            let wheel_forces = b.richardson_at(z, speed_b, 0.0)?;
+            Ok(OptimumRow { mu, value, wheel_forces, least_speed, pursuer_capture })
         })
         .collect()
 }
