@@ -19,3 +19,9 @@ def test_reproduce_returns_table_one_and_the_sensitivity(game):
     mus = {s["variant"]["Surface"] for s in r["sensitivity"] if "Surface" in s["variant"]}
     assert {0.2, 0.3, 0.5, 0.7, 1.0} <= mus
     assert r["game_value"]["extrapolated"] > 0 and len(r["optimum"]) == 5
+    # Variant B (the yaw rate built up by the wheels within the torque bound) can only be slower
+    # than variant A (any yaw rate at once): the yaw inertia costs time on every surface, by far
+    # more than B's lower least speed (0 against 0.3 m/s) could give back (measured: 15 to 62 %).
+    for row in r["optimum"]:
+        a, b = row["value"]["values"][2], row["wheel_forces"]["values"][2]
+        assert b > a, row
