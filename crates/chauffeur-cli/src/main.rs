@@ -56,7 +56,8 @@ enum Command {
         /// A saved game instead of solving it: the classical game (`chauffeur value` writes
         /// game.npz), which must match the scenario's game and solver keys, or for the
         /// traction-optimal pursuer the game under the traction limit (`chauffeur value --game
-        /// traction` writes game.npz), which must be variant A for its robot, surface and game.
+        /// traction` writes game.npz) of either variant for its robot, surface and game (it plays
+        /// variant A's yaw rate or variant B's yaw acceleration).
         #[arg(long)]
         game: Option<PathBuf>,
     },

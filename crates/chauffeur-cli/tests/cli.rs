@@ -270,6 +270,34 @@ fn a_saved_traction_game_gives_the_solved_run_and_is_refused_where_it_does_not_f
         assert!(stderr(&o).contains(key), "{scenario}: {}", stderr(&o));
         assert!(!tmp.path().join("bad").exists());
     }
+    // A variant-B game (coarse preset) is taken too: the pursuer plays its yaw acceleration and
+    // captures (measured 3.94 s against its T*_B of 3.71 s at the scenario's start).
+    let o = chauffeur(&[
+        "value",
+        "--game",
+        "traction",
+        "--variant",
+        "wheel-forces",
+        "--scenario",
+        "traction-optimal",
+        "--accuracy",
+        "coarse",
+        "--out",
+        &p("game_b"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = chauffeur(&["run", "traction-optimal", "--game", &(p("game_b") + "/game.npz"), "--out", &p("run_b")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p("run_b") + "/summary.json").unwrap()).unwrap();
+    let t = summary["capture_time"].as_f64().expect("captured");
+    let value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p("game_b") + "/value.json").unwrap()).unwrap();
+    let t_star = value["value"]["values"][2].as_f64().unwrap();
+    // As in the library's test of this pursuer: B is no strict lower bound for the plant (the
+    // paper's tyre gives more force at the limit than B's friction ellipse), and the slip-angle
+    // dynamics B leaves out cost time.
+    assert!(t >= 0.9 * t_star && t <= 1.25 * t_star, "{t} against T*_B = {t_star}");
 }
 
 #[test]

@@ -221,12 +221,14 @@ pub fn solve_traction_game(s: &Scenario) -> Result<Arc<crate::game::traction::Tr
     Ok(Arc::new(TractionValue::solve(Variant::InstantTurn, &limits, &traction_settings())?))
 }
 
-/// Checks that a saved game under the traction limit is the one a scenario's traction-optimal
-/// pursuer plays: variant A, for the limits its controller's model gives
-/// ([`crate::game::traction::TractionLimits::from_scenario`]); the grid may be any. The error
-/// names the scenario key behind the first limit that differs.
+/// Checks that a saved game under the traction limit is one a scenario's traction-optimal
+/// pursuer can play: either variant, for the limits its controller's model gives
+/// ([`crate::game::traction::TractionLimits::from_scenario`]); the grid may be any. (The pursuer
+/// plays variant A's yaw rate or variant B's yaw acceleration,
+/// [`crate::control::traction_optimal`].) The error names the scenario key behind the first limit
+/// that differs.
 pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionValue) -> Result<(), ScenarioError> {
-    use crate::game::traction::{TractionLimits, Variant};
+    use crate::game::traction::TractionLimits;
     if s.pursuer.kind != PursuerKind::TractionOptimal {
         return Err(ScenarioError {
             key: "pursuer.kind".into(),
@@ -234,19 +236,13 @@ pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionV
             allowed: "\"traction-optimal\" for a saved game under the traction limit".into(),
         });
     }
-    if game.variant != Variant::InstantTurn {
-        return Err(ScenarioError {
-            key: "pursuer.kind".into(),
-            value: "\"traction-optimal\"".into(),
-            allowed: "a saved game of variant instant-turn (the pursuer plays variant A)".into(),
-        });
-    }
-    let want = TractionLimits::from_scenario(s, Variant::InstantTurn);
+    let want = TractionLimits::from_scenario(s, game.variant);
     let g = game.limits;
     // Each limit and the scenario keys it comes from.
     let checks: [(f64, f64, &str); 10] = [
         (g.top_speed, want.top_speed, "game.pursuer_speed"),
-        // Variant A's least speed is a constant of the game: only a file of another version differs.
+        // Each variant's least speed is a constant of the game: only a file of another version
+        // differs.
         (g.min_speed, want.min_speed, "pursuer.kind"),
         (g.evader_speed, want.evader_speed, "evader.speed"),
         (g.capture_radius, want.capture_radius, "game.capture_radius"),

@@ -108,6 +108,11 @@ fn given_a_variant_b_game_it_plays_its_yaw_acceleration_and_captures() {
     let settings = TractionSettings::preset(Variant::WheelForces, TractionAccuracy::Coarse);
     let game = Arc::new(TractionValue::solve(Variant::WheelForces, &limits, &settings).unwrap());
     let t_star = game.value(chauffeur::run::reduced_start(&s), s.start.speed, 0.0);
+    // A saved B game is the scenario's (run --game takes it), and another surface's is refused
+    // naming the key.
+    assert!(chauffeur::run::check_traction_game(&s, &game).is_ok());
+    let e = chauffeur::run::check_traction_game(&on("traction-optimal", 0.5), &game).unwrap_err();
+    assert_eq!(e.key, "surface.mu", "{e}");
     let ScenarioSimulation::Slip(mut sim) = traction_optimal_simulation_with(&s, game).unwrap() else {
         panic!("the traction-optimal pursuer drives the slip plant")
     };

@@ -17,14 +17,14 @@
 //! Variant A turns instantly and has no slip-angle dynamics, so the plant lags it: its capture
 //! time is measured against `T*`, not equal to it.
 //!
-//! Given a variant-B game (from the library; the preset and the program play variant A), the
-//! pursuer reads its measured yaw rate into the game's state and tracks the play's yaw
-//! acceleration `α` with the yaw-rate law's reference `r + 2α/p` (the double pole then settles at
-//! `ṙ = α`), and the evader sees the same yaw rate. Measured on μ = 0.3 from the paper's start
-//! on an 85² × 17 × 17 game over ±5 m: capture at 3.69 s against that game's `T*` of 3.30 s
-//! (variant A's play: 3.56 s). The plant's lateral force builds up over about 0.3 s, which
-//! variant B (no slip-angle dynamics) does not see, and B's own value is still 10–15 % from
-//! converged on such grids (BENCHMARKS.md), so the preset keeps variant A.
+//! Given a variant-B game (a saved one with `run --game`, or from the library; the preset solves
+//! variant A), the pursuer reads its measured yaw rate into the game's state and tracks the
+//! play's yaw acceleration `α` with the yaw-rate law's reference `r + 2α/p` (the double pole then
+//! settles at `ṙ = α`), and the evader sees the same yaw rate. Measured on μ = 0.3 from the
+//! paper's start: capture at 3.568 s on the fine 169² × 33 × 33 game (its `T*` 3.167 s), 3.69 s
+//! on the standard 85² × 17 × 17 one (3.300 s); variant A's play gives 3.563 s. The plant builds
+//! its lateral force up over about 0.3 s of slip-angle dynamics, which neither variant models,
+//! and B's solve costs minutes instead of seconds, so the preset keeps variant A.
 
 use super::feedback::{BIAS_TIME_CONSTANT, IoController, Reference};
 use super::io_linearization::WheelForceBias;
