@@ -82,7 +82,7 @@ def test_ctrl_c_stops_a_long_study():
     import signal
     import threading
 
-    # 400 runs of 20 s each: well over a minute on one thread; SIGINT after half a second.
+    # 400 runs (about 20 s on one thread, each until its capture); SIGINT after half a second.
     study = {
         "base": "near-optimal",
         "vary": [
@@ -92,6 +92,10 @@ def test_ctrl_c_stops_a_long_study():
     }
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     seen = []
+    # Python keeps SIGINT ignored when it starts with it ignored (a shell's background job without
+    # job control): install the handler an interactive session has, so that the signal is the
+    # Ctrl-C this test stands for.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer.start()
     try:
         # Without the interrupt the study would finish and return: raising is the check.
@@ -99,5 +103,6 @@ def test_ctrl_c_stops_a_long_study():
             pursuit.run_study(study, threads=1, progress=lambda done, total: seen.append(done))
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     # It stopped at the runs in flight: the last progress report is short of the 400.
     assert not seen or seen[-1] < 400
