@@ -207,16 +207,13 @@ fn tables(r: &Reproduction) -> Tables {
         let variant = Variant::Surface(o.mu);
         let ta = r.beyond.sensitivity.iter().find(|x| x.variant == variant);
         let t = o.value.values[2];
-        let above_t = |c: Option<f64>| {
-            c.filter(|_| t.is_finite()).map(|c| format!("{:+.0} %", (c - t) / t * 100.0)).unwrap_or_default()
-        };
-        let above = above_t(ta.and_then(|x| x.capture_time));
         let tb = o.wheel_forces.values[2];
-        let above_b = o
-            .pursuer_capture
-            .filter(|_| tb.is_finite())
-            .map(|c| format!("{:+.0} %", (c - tb) / tb * 100.0))
-            .unwrap_or_default();
+        // A capture time's excess over a value, where both are known.
+        let over = |c: Option<f64>, v: f64| {
+            c.filter(|_| v.is_finite()).map(|c| format!("{:+.0} %", (c - v) / v * 100.0)).unwrap_or_default()
+        };
+        let above = over(ta.and_then(|x| x.capture_time), t);
+        let above_b = over(o.pursuer_capture, tb);
         let _ = writeln!(
             optimum,
             "| {} | {} | ±{:.3} | {:.2} | {} | ±{:.3} | {} | {} | {} | {} | {above} | {} | {} | {above_b} |",
@@ -231,7 +228,7 @@ fn tables(r: &Reproduction) -> Tables {
             cell(r.sensitivity("near-optimal", variant).and_then(|x| x.capture_time)),
             cell(ta.and_then(|x| x.capture_time)),
             cell(o.pursuer_capture),
-            above_t(o.pursuer_capture),
+            over(o.pursuer_capture, t),
         );
     }
     Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond, optimum }

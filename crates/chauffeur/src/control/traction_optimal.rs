@@ -43,7 +43,7 @@ pub const STRAIGHT_YAW_RATE: f64 = 0.05;
 pub struct TractionOptimalPlay {
     /// The tracking controller.
     pub controller: IoController,
-    /// The solved game (variant A, or B from the library).
+    /// The solved game (variant A or B).
     pub game: Arc<TractionValue>,
     /// The evader's policy when it does not play the game's optimal evasion.
     pub evader: Option<Box<dyn EvaderPolicy + Send>>,

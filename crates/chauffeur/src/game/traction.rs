@@ -326,7 +326,7 @@ pub fn solve_cost(variant: Variant, g: &TractionLimits, s: &TractionSettings) ->
     let nodes = plane * s.speed_nodes as f64 * s.yaw_nodes as f64;
     let controls = match variant {
         Variant::InstantTurn => 2.0 * s.turn_samples as f64 + 4.0,
-        Variant::WheelForces => (5 * YAW_SAMPLES) as f64,
+        Variant::WheelForces => (FORCE_SUMS.len() * YAW_SAMPLES) as f64,
     };
     let h = s.sl_courant * s.spacing() / g.top_speed;
     (nodes, nodes * controls * (s.t_max / h).ceil())
@@ -464,17 +464,16 @@ impl TractionGrid {
     /// Value and plane gradient of the multilinear interpolant of `f` at a state.
     #[inline(always)]
     fn interp(&self, f: &[f64], z: [f64; 2], v: f64, w: f64) -> (f64, [f64; 2]) {
-        let (k, ab, mirror) = self.plane_cell(z);
-        self.interp_cell(f, k, ab, mirror, &self.slab_stencil(v, if mirror { -w } else { w }))
+        let cell = self.plane_cell(z);
+        let slabs = self.slab_stencil(v, if cell.2 { -w } else { w });
+        (self.value_cell(f, cell, &slabs), self.gradient_cell(f, cell, &slabs))
     }
 
-    /// The value alone of [`TractionGrid::interp`], with the slab stencils of the state's speed
-    /// and yaw rate given, unmirrored and mirrored (`[w, −w]`), and the plane cell: the same
-    /// arithmetic, so the same bits. The solver's inner loop: most controls are rejected on the
-    /// value, and only the best need the gradient ([`TractionGrid::gradient_cell`]).
+    /// The interpolant's value in a plane cell ([`TractionGrid::plane_cell`]) with the slab
+    /// stencil of the state's speed and yaw rate (mirrored where the cell is). Apart from the
+    /// gradient ([`TractionGrid::gradient_cell`]): the solver rejects most controls on the value.
     #[inline(always)]
-    fn value_cell(&self, f: &[f64], (k, [a, b], mirror): (usize, [f64; 2], bool), slabs: &[SlabStencil; 2]) -> f64 {
-        let slabs = &slabs[usize::from(mirror)];
+    fn value_cell(&self, f: &[f64], (k, [a, b], _): (usize, [f64; 2], bool), slabs: &SlabStencil) -> f64 {
         let nx = self.plane.nx;
         let one = |o: usize, wt: f64| {
             let k = o + k;
@@ -482,8 +481,7 @@ impl TractionGrid {
             wt * ((1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11))
         };
         let (o, w) = (&slabs.offsets, &slabs.weights);
-        // The slab count fixed in each arm, so that the sums unroll (the order of the terms is
-        // interp_cell's).
+        // The slab count fixed in each arm, so that the sum unrolls.
         if slabs.used == 2 {
             0.0 + one(o[0], w[0]) + one(o[1], w[1])
         } else {
@@ -491,16 +489,10 @@ impl TractionGrid {
         }
     }
 
-    /// The plane gradient of [`TractionGrid::interp`] in the same way as
-    /// [`TractionGrid::value_cell`].
+    /// The interpolant's plane gradient in a cell, as [`TractionGrid::value_cell`] (`∂/∂y`
+    /// negated where the cell is mirrored).
     #[inline(always)]
-    fn gradient_cell(
-        &self,
-        f: &[f64],
-        (k, [a, b], mirror): (usize, [f64; 2], bool),
-        slabs: &[SlabStencil; 2],
-    ) -> [f64; 2] {
-        let slabs = &slabs[usize::from(mirror)];
+    fn gradient_cell(&self, f: &[f64], (k, [a, b], mirror): (usize, [f64; 2], bool), slabs: &SlabStencil) -> [f64; 2] {
         let nx = self.plane.nx;
         let (mut gx, mut gy) = (0.0, 0.0);
         for (&o, &wt) in slabs.offsets[..slabs.used].iter().zip(&slabs.weights[..slabs.used]) {
@@ -510,20 +502,6 @@ impl TractionGrid {
             gy += wt * ((1.0 - a) * (f01 - f00) + a * (f11 - f10));
         }
         [gx * self.inv_dx, gy * self.inv_dx * if mirror { -1.0 } else { 1.0 }]
-    }
-
-    #[inline(always)]
-    fn interp_cell(&self, f: &[f64], k: usize, [a, b]: [f64; 2], mirror: bool, slabs: &SlabStencil) -> (f64, [f64; 2]) {
-        let nx = self.plane.nx;
-        let (mut val, mut gx, mut gy) = (0.0, 0.0, 0.0);
-        for (&o, &wt) in slabs.offsets[..slabs.used].iter().zip(&slabs.weights[..slabs.used]) {
-            let k = o + k;
-            let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
-            val += wt * ((1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11));
-            gx += wt * ((1.0 - b) * (f10 - f00) + b * (f11 - f01));
-            gy += wt * ((1.0 - a) * (f01 - f00) + a * (f11 - f10));
-        }
-        (val, [gx * self.inv_dx, gy * self.inv_dx * if mirror { -1.0 } else { 1.0 }])
     }
 }
 
@@ -556,6 +534,9 @@ struct Motion {
 /// Yaw rates sampled per tangential force in variant B (the ends of the reachable range and
 /// three between).
 const YAW_SAMPLES: usize = 5;
+
+/// Variant B's tangential forces `S = F1 + F2` as fractions of `S_max` ([`motions`]).
+const FORCE_SUMS: [f64; 5] = [0.0, 1.0, -1.0, 0.5, -0.5];
 
 /// The pursuer's motion over `h` from speed `v` and yaw rate `w` with tangential acceleration
 /// `a` and yaw acceleration `alpha` (both constant): the exact arc when both are 0, else
@@ -668,7 +649,7 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
             // on μ = 0.3 is 8 % higher on the coarse preset's grid and 2.3 % on the standard one
             // (4.026 against 3.713 s, 3.375 against 3.300 s); nine yaw samples instead of five
             // lower the standard grid's by another 0.4 % only, at 1.8 times the cost.
-            for sum in [0.0, smax, -smax, 0.5 * smax, -0.5 * smax] {
+            for sum in FORCE_SUMS.map(|q| q * smax) {
                 let a = clamp_a(sum / g.mass);
                 let v1 = (v + a * h).clamp(g.min_speed, g.top_speed);
                 let bound = if v1 * g.max_yaw_rate > am { am / v1 } else { g.max_yaw_rate };
@@ -815,16 +796,18 @@ impl TractionValue {
                             let (dx, dy) = (x - m.px, y - m.py);
                             let foot = [m.c * dx + m.s * dy, -m.s * dx + m.c * dy];
                             let cell = grid.plane_cell(foot);
-                            let val = grid.value_cell(&phi, cell, &stencils[n]);
+                            let slabs = &stencils[n][usize::from(cell.2)];
+                            let val = grid.value_cell(&phi, cell, slabs);
                             if val >= best {
                                 continue;
                             }
-                            let g = grid.gradient_cell(&phi, cell, &stencils[n]);
+                            let g = grid.gradient_cell(&phi, cell, slabs);
                             // No hypot: the norm needs no protection from overflow here.
                             let gn = (g[0] * g[0] + g[1] * g[1]).sqrt();
                             let cand = if gn > 0.0 {
                                 let q = [foot[0] + reach * g[0] / gn, foot[1] + reach * g[1] / gn];
-                                grid.value_cell(&phi, grid.plane_cell(q), &stencils[n]).max(val)
+                                let cell = grid.plane_cell(q);
+                                grid.value_cell(&phi, cell, &stencils[n][usize::from(cell.2)]).max(val)
                             } else {
                                 val
                             };
