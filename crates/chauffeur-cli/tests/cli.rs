@@ -271,7 +271,7 @@ fn a_saved_traction_game_gives_the_solved_run_and_is_refused_where_it_does_not_f
         assert!(!tmp.path().join("bad").exists());
     }
     // A variant-B game (coarse preset) is taken too: the pursuer plays its yaw acceleration and
-    // captures (measured 3.94 s against its T*_B of 3.71 s at the scenario's start).
+    // captures (measured 3.87 s against its T*_B of 3.93 s at the scenario's start).
     let o = chauffeur(&[
         "value",
         "--game",

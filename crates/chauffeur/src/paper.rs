@@ -140,8 +140,8 @@ pub struct OptimumRow {
 pub const OPTIMUM_ACCURACY: crate::game::traction::TractionAccuracy = crate::game::traction::TractionAccuracy::Coarse;
 
 /// The grid of variant B in `reproduce` (the standard preset, 85² × 17 × 17, about 20 s a
-/// surface on 2 cores; on μ = 0.3 its value, 3.300 s, is 6 % above the fine grid's extrapolated
-/// 3.10 s, and its three-grid estimate says so).
+/// surface on 2 cores; on μ = 0.3 its value, 3.637 s, is 7 % above the fine grid's extrapolated
+/// 3.41 s, and its three-grid estimate says so).
 pub const OPTIMUM_B_ACCURACY: crate::game::traction::TractionAccuracy =
     crate::game::traction::TractionAccuracy::Standard;
 

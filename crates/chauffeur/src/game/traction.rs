@@ -29,10 +29,14 @@
 //!
 //! * No slip-angle dynamics: the lateral force is there the moment it is needed, up to the peak
 //!   (the real robot needs the seeking's climb, about 0.3 s, issue 12). Optimistic.
-//! * The moment `F3·d` of the lateral force about the centre of mass is neglected (variant B's
-//!   `α` comes from the wheel forces only). With `d = 4.7 cm` and `F3` at the peak (50 N on
-//!   μ = 0.3) that moment (2.4 N·m) is comparable to the wheels' (6.3 N·m), and it opposes the
-//!   turn's onset: optimistic.
+//! * The moment `F3·d` of the lateral force about the centre of mass (eq. 1: `I·φ̈ =
+//!   b·(F1 − F2) − F3·d`) is kept in variant B with `F3 = M·v·ω`, the force the turn needs
+//!   ([`TractionLimits::axle_offset`]): `ω̇ = b·(F1 − F2)/I − (d·M·v/I)·ω`. With `d = 4.7 cm`
+//!   and `F3` at the peak (50 N on μ = 0.3, 117 N on 0.7) that moment (2.4 and 5.5 N·m) is
+//!   comparable to the most the wheels give (6.3 N·m): it slows the turn's onset and, on high μ,
+//!   leaves little moment to hold the peak. Neglecting it (`d = 0`, as before) lowered `T*(start)`
+//!   on μ = 0.3 by 9 % on the standard grid (3.300 against 3.637 s). Variant A, whose yaw rate is
+//!   chosen instantly, has no moment balance.
 //! * The friction ellipse couples the two directions; the paper's tyre (eq. 6) does not, and so
 //!   lets each wheel exceed `μ·F_z` by up to 13 % in a turn (issue 13): on the friction side the
 //!   game is *pessimistic* against the paper's plant.
@@ -114,6 +118,11 @@ pub struct TractionLimits {
     pub yaw_inertia: f64,
     /// Half-track `b`, m.
     pub half_track: f64,
+    /// Offset `d` of the axle ahead of the centre of mass, m: in variant B the lateral force the
+    /// turn needs, `F3 = M·v·ω`, acts there and its moment `−F3·d` opposes the yaw rate (eq. 1).
+    /// `0` neglects it. Files without the key (before issue 13's moment) read as `0`.
+    #[serde(default)]
+    pub axle_offset: f64,
 }
 
 /// The speed below which the default `ω_max` is the traction limit's turn rate, m/s.
@@ -142,6 +151,7 @@ impl TractionLimits {
             mass: p.mass,
             yaw_inertia: p.yaw_inertia,
             half_track: p.half_track,
+            axle_offset: p.axle_offset,
         }
     }
 
@@ -269,6 +279,12 @@ pub fn validate(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> R
     check(pos(g.mass), "traction.mass", g.mass, "a finite number > 0 kg")?;
     check(pos(g.yaw_inertia), "traction.yaw_inertia", g.yaw_inertia, "a finite number > 0 kg·m²")?;
     check(pos(g.half_track), "traction.half_track", g.half_track, "a finite number > 0 m")?;
+    check(
+        g.axle_offset.is_finite() && g.axle_offset.abs() <= 1e3,
+        "traction.axle_offset",
+        g.axle_offset,
+        "a finite number of metres, |d| ≤ 1000",
+    )?;
     check(
         pos(s.extent) && s.extent > g.capture_radius && s.extent <= 1e4,
         "solver.extent",
@@ -639,6 +655,13 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
             let avail = (am * am - lat * lat).max(0.0).sqrt();
             let smax = (2.0 * f).min(g.mass * avail);
             let k_alpha = g.half_track / g.yaw_inertia;
+            // The lateral force's moment: ω̇ = k_α·D − c·ω with c = d·M·v/I (F3 = M·v·ω, the
+            // force the turn needs, no slip-angle dynamics), solved exactly over the step at the
+            // step's starting speed: ω1 = ω·e^{−ch} + k_α·D·(1 − e^{−ch})/c.
+            let c = g.axle_offset * g.mass * v / g.yaw_inertia;
+            let decay = (-c * h).exp();
+            // (1 − e^{−ch})/c, → h as c → 0 (exp_m1 keeps it accurate there).
+            let gain = if (c * h).abs() > 1e-12 { -(-c * h).exp_m1() / c } else { h };
             // Controls (F1 + F2, F1 − F2) = (S, D) with S ∈ {0, ±S_max/2, ±S_max} (the
             // polygon's vertices lie at S = 0 and S = ±S_max) and, for each, D at the ends of its
             // range |D| ≤ 2·F_w − |S| and in between, evenly in the yaw rate the step ends at
@@ -653,8 +676,9 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
                 let a = clamp_a(sum / g.mass);
                 let v1 = (v + a * h).clamp(g.min_speed, g.top_speed);
                 let bound = if v1 * g.max_yaw_rate > am { am / v1 } else { g.max_yaw_rate };
-                let reach = k_alpha * (2.0 * f - sum.abs()) * h;
-                let (lo, hi) = ((w - reach).max(-bound), (w + reach).min(bound));
+                let reach = k_alpha * (2.0 * f - sum.abs()) * gain;
+                let centre = w * decay;
+                let (lo, hi) = ((centre - reach).max(-bound), (centre + reach).min(bound));
                 let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, hi) };
                 for n in 0..YAW_SAMPLES {
                     let w1 = lo + (hi - lo) * n as f64 / (YAW_SAMPLES - 1) as f64;
@@ -1005,6 +1029,7 @@ mod tests {
             mass: 17.0,
             yaw_inertia: 0.6,
             half_track: 0.24,
+            axle_offset: 0.047,
         }
     }
 
@@ -1062,12 +1087,46 @@ mod tests {
             TractionValue::solve(Variant::WheelForces, &lim, &settings(Variant::WheelForces, 43, 17, 17)).unwrap()
         };
         let (ta, tb1, tb10) = (a10.value(z, 2.0, 0.0), b(1.0).value(z, 2.0, 0.0), b(10.0).value(z, 2.0, 0.0));
-        // Measured on this 43² × 17 × 17 grid: A 2.258 s, B 3.550 s with the paper's torque
-        // bound, 2.368 s with ten times it. The gap to A shrinks elevenfold; what is left is
-        // the yaw-rate axis's interpolation error (5 % on this grid).
+        // Measured on this 43² × 17 × 17 grid: A 2.258 s, B 3.768 s with the paper's torque
+        // bound, 2.368 s with ten times it (the lateral force's moment then matters little). The
+        // gap to A shrinks fourteenfold; what is left is the yaw-rate axis's interpolation error
+        // (5 % on this grid).
         assert!(tb1 > tb10 && tb10 >= ta - 0.01, "A {ta}, B×1 {tb1}, B×10 {tb10}");
         assert!((tb10 - ta).abs() < 0.1 * (tb1 - ta), "A {ta}, B×1 {tb1}, B×10 {tb10}");
         assert!((tb10 - ta).abs() < 0.08 * ta, "A {ta}, B×10 {tb10}");
+    }
+
+    #[test]
+    fn variant_b_balances_the_wheels_moment_against_the_lateral_force() {
+        // Eq. (1) with F3 = M·v·ω: at constant speed and full differential force the yaw rate
+        // rises as ω* (1 − e^{−t/τ}), τ = I/(d·M·v), to ω* = 2·b·F_w/(d·M·v), where the wheels'
+        // moment holds the lateral force's. The friction limit is lifted so that it does not cut
+        // in first.
+        let lim = TractionLimits { traction_accel: 100.0, max_yaw_rate: 100.0, top_speed: 2.0, ..limits() };
+        let s = settings(Variant::WheelForces, 43, 9, 9);
+        let (h, v) = (0.05, 1.0);
+        let tau = lim.yaw_inertia / (lim.axle_offset * lim.mass * v);
+        let w_star = 2.0 * lim.half_track * lim.wheel_force / (lim.axle_offset * lim.mass * v);
+        let mut w = 0.0;
+        for n in 1..=200 {
+            // The control that turns hardest left: the whole force difference, no tangential force.
+            let m = motions(Variant::WheelForces, &lim, &s, h, v, w)
+                .into_iter()
+                .max_by(|a, b| a.w1.total_cmp(&b.w1))
+                .unwrap();
+            w = m.w1;
+            let exact = w_star * (1.0 - (-(n as f64) * h / tau).exp());
+            assert!((w - exact).abs() <= 1e-9 * w_star, "step {n}: {w} against {exact}");
+        }
+        // Neglecting the moment (d = 0) turns faster, so it lowers T*: the moment is a cost.
+        let t = |d: f64| {
+            let lim = TractionLimits { axle_offset: d, ..limits() };
+            TractionValue::solve(Variant::WheelForces, &lim, &s).unwrap().value([-1.0, 0.0], 2.0, 0.0)
+        };
+        // Measured on this 43² × 9 × 9 grid: 3.930 against 3.713 s (+5.8 %; +9 % on the
+        // standard grid).
+        let (with, without) = (t(limits().axle_offset), t(0.0));
+        assert!(with > 1.03 * without, "with the moment {with} s, without {without} s");
     }
 
     #[test]
