@@ -153,7 +153,7 @@ fn tables(r: &Reproduction) -> Tables {
     }
     sens.push('\n');
     let mut beyond = String::from(
-        "| surface / belief | matched R (m) | T_R(start) (s) | traction-aware capture (s) | above T_R | near-optimal capture (s) | peak ratio max F3 / (μ·M·g) |\n|---|---|---|---|---|---|---|\n",
+        "| surface / belief | matched R (m) | T_R(start) (s) | traction-aware capture (s) | above T_R | near-optimal capture (s) | peak ratio max F3 / (μ·M·g) | least speed (m/s) | at that speed or more: instant turn, T_A (s) | yaw rate built up, T_B (s) | T_B above T_A | capture above T_B |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for x in &r.beyond.sensitivity {
         let (label, stage3) = match x.variant {
@@ -165,16 +165,33 @@ fn tables(r: &Reproduction) -> Tables {
                 r.sensitivity("near-optimal", x.variant).and_then(|y| y.capture_time),
             ),
         };
-        let above =
-            x.capture_time.map(|t| format!("{:+.1} %", (t - x.game_value) / x.game_value * 100.0)).unwrap_or_default();
+        // A time's excess over a reference, where both are known.
+        let excess = |t: Option<f64>, over: f64| {
+            t.filter(|_| over.is_finite()).map(|t| format!("{:+.1} %", (t - over) / over * 100.0)).unwrap_or_default()
+        };
+        let est = |e: &chauffeur::game::solver::RichardsonEstimate| {
+            if e.values[2].is_finite() {
+                format!("{:.3} ± {:.3}", e.values[2], e.error)
+            } else {
+                "not captured".into()
+            }
+        };
+        let top = x.top_speed.as_ref();
+        let tb = top.map(|g| g.wheel_forces.values[2]);
         let _ = writeln!(
             beyond,
-            "| {label} | {:.2} | {:.3} | {} | {above} | {} | {:.2} |",
+            "| {label} | {:.2} | {:.3} | {} | {} | {} | {:.2} | {:.3} | {} | {} | {} | {} |",
             x.turn_radius,
             x.game_value,
             x.capture_time.map(|t| format!("{t:.3}")).unwrap_or_else(|| "not captured".into()),
+            excess(x.capture_time, x.game_value),
             cell(stage3),
-            x.peak_traction_ratio
+            x.peak_traction_ratio,
+            x.least_speed,
+            top.map(|g| est(&g.instant_turn)).unwrap_or_default(),
+            top.map(|g| est(&g.wheel_forces)).unwrap_or_default(),
+            top.map(|g| excess(tb, g.instant_turn.values[2])).unwrap_or_default(),
+            tb.map(|t| excess(x.capture_time, t)).unwrap_or_default(),
         );
     }
     let mut limits = String::from(
@@ -201,7 +218,7 @@ fn tables(r: &Reproduction) -> Tables {
         let _ = writeln!(steps, "| {} | {} | {} | {d} |", c.preset, fine(c.default_steps), fine(c.halved_steps));
     }
     let mut optimum = String::from(
-        "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T*_B(start) (s) | error estimate (s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A | traction-optimal (s) | traction-optimal above T*_A | above T*_B |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T*_B(start) (s) | error estimate (s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A | traction-optimal (s) | traction-optimal above T*_A | above T*_B | above T*_B extrapolated |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for o in &r.optimum {
         let variant = Variant::Surface(o.mu);
@@ -214,9 +231,10 @@ fn tables(r: &Reproduction) -> Tables {
         };
         let above = over(ta.and_then(|x| x.capture_time), t);
         let above_b = over(o.pursuer_capture, tb);
+        let above_b_extrapolated = over(o.pursuer_capture, o.wheel_forces.extrapolated);
         let _ = writeln!(
             optimum,
-            "| {} | {} | ±{:.3} | {:.2} | {} | ±{:.3} | {} | {} | {} | {} | {above} | {} | {} | {above_b} |",
+            "| {} | {} | ±{:.3} | {:.2} | {} | ±{:.3} | {} | {} | {} | {} | {above} | {} | {} | {above_b} | {above_b_extrapolated} |",
             o.mu,
             cell(Some(t).filter(|t| t.is_finite())),
             o.value.error,

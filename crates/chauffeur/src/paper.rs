@@ -102,6 +102,65 @@ pub struct BeyondRun {
     pub capture_time: Option<f64>,
     /// Largest `|F3|` over the plant's lateral peak.
     pub peak_traction_ratio: f64,
+    /// Least forward speed of the run, m/s.
+    pub least_speed: f64,
+    /// On [`SURFACES`] (not the model-belief rows): the games of a pursuer that keeps its speed
+    /// within the run's, [`top_speed_games`].
+    pub top_speed: Option<TopSpeedGames>,
+}
+
+/// The two games under the traction limit for a pursuer whose speed stays within
+/// `[least_speed, v_max]` ([`top_speed_games`]), each with its three-grid estimate at the start.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TopSpeedGames {
+    /// The speed band's lower end, m/s.
+    pub least_speed: f64,
+    /// Variant A on the band: the yaw rate chosen instantly (the matched game's pursuer, on this
+    /// grid), s.
+    pub instant_turn: RichardsonEstimate,
+    /// Variant B on the band: the yaw rate built up by the wheels against the lateral force's
+    /// moment, s.
+    pub wheel_forces: RichardsonEstimate,
+}
+
+/// Speed nodes of [`top_speed_games`] over their speed band: 5, so that the coarsest of the three
+/// Richardson grids keeps 2.
+pub const TOP_SPEED_NODES: usize = 5;
+
+/// Half-width of [`top_speed_games`]' plane, m: a pursuer that cannot slow down loops wide (on
+/// μ = 0.2 the ±5 m plane of the braking game leaves the start uncaptured within its horizon),
+/// so the classical game's ±8 m, with 135 nodes a side (the standard preset's spacing, 0.12 m).
+pub const TOP_SPEED_EXTENT: (f64, usize) = (8.0, 135);
+
+/// What the yaw-rate build-up under the torque bound costs a pursuer that, like the traction-aware
+/// one, holds its top speed: variants A and B of the game under the traction limit
+/// ([`crate::game::traction`]) for the scenario's robot, its controller's model of the surface
+/// and its torque bound, with the speed confined to `[least_speed, v_max]` (widened to
+/// `[0.99·v_max, v_max]` when the run never slows below that), on the same grid. A is the matched
+/// game's instant turn on that band; B builds the yaw rate up, but without slip-angle dynamics (its
+/// lateral force follows the turn at once), so it is the pursuer's reference, not a strict bound.
+pub fn top_speed_games(s: &Scenario, least_speed: f64) -> Result<TopSpeedGames, ScenarioError> {
+    use crate::game::traction::{TractionAccuracy, TractionLimits, TractionSettings, TractionValue, Variant as Game};
+    let z = crate::run::reduced_start(s);
+    let one = |game: Game| -> Result<RichardsonEstimate, ScenarioError> {
+        let mut limits = TractionLimits::from_scenario(s, game);
+        limits.min_speed = least_speed.clamp(0.0, 0.99 * limits.top_speed);
+        let (extent, nodes) = TOP_SPEED_EXTENT;
+        let settings = TractionSettings {
+            extent,
+            nodes,
+            speed_nodes: TOP_SPEED_NODES,
+            ..TractionSettings::preset(game, TractionAccuracy::Standard)
+        };
+        let v = TractionValue::solve(game, &limits, &settings)?;
+        let speed = s.start.speed.clamp(limits.min_speed, limits.top_speed);
+        Ok(v.richardson_at(z, speed, 0.0)?)
+    };
+    Ok(TopSpeedGames {
+        least_speed: least_speed.clamp(0.0, 0.99 * s.game.pursuer_speed),
+        instant_turn: one(Game::InstantTurn)?,
+        wheel_forces: one(Game::WheelForces)?,
+    })
 }
 
 /// The traction-aware pursuer ([`BEYOND`]): its run on the base surface (with every row, on the
@@ -388,7 +447,7 @@ fn beyond(stage3: &Scenario) -> Result<Beyond, ScenarioError> {
         .collect();
     let mut games = crate::study::Games::default();
     games.solve_missing(&study_jobs)?;
-    type Done = (Option<Variant>, Option<RecordedRun>, BeyondRun);
+    type Done = (Option<Variant>, Option<RecordedRun>, BeyondRun, Scenario);
     let done: Vec<Done> = jobs
         .into_par_iter()
         .map(|(variant, s)| {
@@ -412,20 +471,28 @@ fn beyond(stage3: &Scenario) -> Result<Beyond, ScenarioError> {
                 game_value,
                 capture_time,
                 peak_traction_ratio: stats.peak_traction_ratio,
+                least_speed: stats.least_speed,
+                top_speed: None,
             };
-            Ok((variant, recorded, row))
+            Ok((variant, recorded, row, s))
         })
         .collect::<Result<_, ScenarioError>>()?;
     let mut run = None;
     let mut sensitivity = Vec::new();
     let (mut turn_radius, mut game_value) = (f64::NAN, f64::NAN);
-    for (variant, recorded, row) in done {
+    for (variant, recorded, mut row, s) in done {
         match (variant, recorded) {
             (None, Some(r)) => {
                 (turn_radius, game_value) = (row.turn_radius, row.game_value);
                 run = Some(r);
             }
-            _ => sensitivity.push(row),
+            _ => {
+                // These solves run one after another (each is parallel inside).
+                if let Variant::Surface(_) = row.variant {
+                    row.top_speed = Some(top_speed_games(&s, row.least_speed)?);
+                }
+                sensitivity.push(row)
+            }
         }
     }
     Ok(Beyond { run: run.expect("the base run is the first job"), turn_radius, game_value, sensitivity })

@@ -512,6 +512,8 @@ pub struct RunStats {
     pub peak_traction_ratio: f64,
     /// Time with a torque at its bound, s.
     pub saturation_time: f64,
+    /// Least forward speed of the axle centre, m/s (`∞` for a run without rows).
+    pub least_speed: f64,
 }
 
 impl RunStats {
@@ -524,6 +526,7 @@ impl RunStats {
             period: s.numerics.control_period,
             peak_traction_ratio: 0.0,
             saturation_time: 0.0,
+            least_speed: f64::INFINITY,
         }
     }
 }
@@ -532,6 +535,9 @@ impl RowRecorder for RunStats {
     fn record(&mut self, s: &TrajectoryRow) {
         if let Some(f3) = s.f3 {
             self.peak_traction_ratio = self.peak_traction_ratio.max(f3.abs() / self.lateral_peak);
+        }
+        if let Some(v) = s.v {
+            self.least_speed = self.least_speed.min(v);
         }
         if let (Some(a), Some(b)) = (s.tau1, s.tau2)
             && a.abs().max(b.abs()) >= self.torque_limit * (1.0 - 1e-9)
