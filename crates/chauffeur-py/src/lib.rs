@@ -664,8 +664,10 @@ fn run_study(
 }
 
 /// The paper's reproduction (`chauffeur reproduce` without files): Table I, the game's value
-/// at the start, the sensitivity runs and the optimum under the traction limit, as JSON text.
-/// Solves the presets' game (401²) unless `game` gives it. Takes about half a minute.
+/// at the start, the sensitivity runs, the traction-aware pursuer's rows (`beyond`: its matched
+/// game's value and its top-speed games per surface) and the optimum under the traction limit, as
+/// JSON text. Solves the presets' game (401²) unless `game` gives it. Takes a few minutes on 2
+/// cores (the games under the traction limit).
 #[pyfunction]
 #[pyo3(signature = (game = None))]
 fn reproduce(py: Python<'_>, game: Option<&PyGame>) -> PyResult<String> {
@@ -685,6 +687,7 @@ fn reproduce(py: Python<'_>, game: Option<&PyGame>) -> PyResult<String> {
         "sensitivity": r.sensitivity,
         "base_mu": r.base_mu,
         "optimum": r.optimum,
+        "beyond": r.beyond.sensitivity,
     });
     serde_json::to_string(&out).map_err(json_error)
 }

@@ -25,3 +25,15 @@ def test_reproduce_returns_table_one_and_the_sensitivity(game):
     for row in r["optimum"]:
         a, b = row["value"]["values"][2], row["wheel_forces"]["values"][2]
         assert b > a, row
+    # The traction-aware pursuer's top-speed games, on its own speed band and one grid: where it
+    # turns at once (μ ≥ 0.5) building the yaw rate up under the torque bound costs well over 10 %
+    # against turning instantly (measured 15 % on μ = 0.5 to 86 % on μ = 1); on μ ≤ 0.3 it runs
+    # away first and the two are within 1 % (so not asserted there).
+    surfaces = [b for b in r["beyond"] if "Surface" in b["variant"]]
+    assert len(surfaces) == 5
+    for b in surfaces:
+        top = b["top_speed"]
+        assert top["least_speed"] <= b["least_speed"] + 1e-12 and top["least_speed"] < 2.0
+        if b["variant"]["Surface"] >= 0.5:
+            a, w = top["instant_turn"]["values"][2], top["wheel_forces"]["values"][2]
+            assert w > 1.1 * a, b

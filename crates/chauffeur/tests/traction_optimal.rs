@@ -113,6 +113,11 @@ fn given_a_variant_b_game_it_plays_its_yaw_acceleration_and_captures() {
     assert!(chauffeur::run::check_traction_game(&s, &game).is_ok());
     let e = chauffeur::run::check_traction_game(&on("traction-optimal", 0.5), &game).unwrap_err();
     assert_eq!(e.key, "surface.mu", "{e}");
+    // B's yaw rate depends on the lateral force's moment, so on the axle offset too.
+    let mut offset = s.clone();
+    offset.robot.axle_offset = 0.0;
+    let e = chauffeur::run::check_traction_game(&offset, &game).unwrap_err();
+    assert_eq!(e.key, "robot.axle_offset", "{e}");
     let ScenarioSimulation::Slip(mut sim) = traction_optimal_simulation_with(&s, game).unwrap() else {
         panic!("the traction-optimal pursuer drives the slip plant")
     };

@@ -589,6 +589,9 @@ def reproduce(game: Optional[Game] = None) -> Dict[str, Any]:
     """The paper's reproduction as data (``chauffeur reproduce`` without the files): ``table``
     (Table I: problem, preset, the paper's and our capture times, s), ``game_value`` (T at the
     paper's start on three grids, extrapolated), ``sensitivity`` (each stage over μ and with the
-    controller's model μ ±20 %), ``base_mu`` and ``optimum`` (the game under the traction limit on
-    each surface). Solves the presets' 401² game unless ``game`` gives it; about half a minute."""
+    controller's model μ ±20 %), ``base_mu``, ``optimum`` (the game under the traction limit on
+    each surface) and ``beyond`` (the traction-aware pursuer per surface and belief: its matched
+    game's value, its capture, its least speed and, per surface, ``top_speed``: variants A and B of
+    the game under the traction limit on its speed band). Solves the presets' 401² game unless
+    ``game`` gives it; a few minutes on 2 cores."""
     return json.loads(_native.reproduce(game._native if game is not None else None))
