@@ -71,6 +71,12 @@ struct Tables {
     optimum: String,
 }
 
+/// A time's excess over a reference as a signed percentage with `decimals` digits, where both are
+/// known (empty otherwise).
+fn excess(t: Option<f64>, over: f64, decimals: usize) -> String {
+    t.filter(|_| over.is_finite()).map(|t| format!("{:+.decimals$} %", (t - over) / over * 100.0)).unwrap_or_default()
+}
+
 fn tables(r: &Reproduction) -> Tables {
     let nodes = r.value.grid.nx;
     let mut csv =
@@ -165,10 +171,7 @@ fn tables(r: &Reproduction) -> Tables {
                 r.sensitivity("near-optimal", x.variant).and_then(|y| y.capture_time),
             ),
         };
-        // A time's excess over a reference, where both are known.
-        let excess = |t: Option<f64>, over: f64| {
-            t.filter(|_| over.is_finite()).map(|t| format!("{:+.1} %", (t - over) / over * 100.0)).unwrap_or_default()
-        };
+        let excess = |t: Option<f64>, over: f64| excess(t, over, 1);
         let est = |e: &chauffeur::game::solver::RichardsonEstimate| {
             if e.values[2].is_finite() {
                 format!("{:.3} ± {:.3}", e.values[2], e.error)
@@ -225,10 +228,7 @@ fn tables(r: &Reproduction) -> Tables {
         let ta = r.beyond.sensitivity.iter().find(|x| x.variant == variant);
         let t = o.value.values[2];
         let tb = o.wheel_forces.values[2];
-        // A capture time's excess over a value, where both are known.
-        let over = |c: Option<f64>, v: f64| {
-            c.filter(|_| v.is_finite()).map(|c| format!("{:+.0} %", (c - v) / v * 100.0)).unwrap_or_default()
-        };
+        let over = |c: Option<f64>, v: f64| excess(c, v, 0);
         let above = over(ta.and_then(|x| x.capture_time), t);
         let above_b = over(o.pursuer_capture, tb);
         let above_b_extrapolated = over(o.pursuer_capture, o.wheel_forces.extrapolated);

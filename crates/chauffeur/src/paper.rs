@@ -127,10 +127,11 @@ pub struct TopSpeedGames {
 /// Richardson grids keeps 2.
 pub const TOP_SPEED_NODES: usize = 5;
 
-/// Half-width of [`top_speed_games`]' plane, m: a pursuer that cannot slow down loops wide (on
-/// μ = 0.2 the ±5 m plane of the braking game leaves the start uncaptured within its horizon),
-/// so the classical game's ±8 m, with 135 nodes a side (the standard preset's spacing, 0.12 m).
-pub const TOP_SPEED_EXTENT: (f64, usize) = (8.0, 135);
+/// [`top_speed_games`]' plane: half-width (m) and nodes a side. A pursuer that cannot slow down
+/// loops wide (on μ = 0.2 the ±5 m plane of the braking game leaves the start uncaptured within
+/// its horizon), so the classical game's ±8 m, with 135 nodes (the standard preset's spacing,
+/// 0.12 m).
+pub const TOP_SPEED_PLANE: (f64, usize) = (8.0, 135);
 
 /// What the yaw-rate build-up under the torque bound costs a pursuer that, like the traction-aware
 /// one, holds its top speed: variants A and B of the game under the traction limit
@@ -142,10 +143,11 @@ pub const TOP_SPEED_EXTENT: (f64, usize) = (8.0, 135);
 pub fn top_speed_games(s: &Scenario, least_speed: f64) -> Result<TopSpeedGames, ScenarioError> {
     use crate::game::traction::{TractionAccuracy, TractionLimits, TractionSettings, TractionValue, Variant as Game};
     let z = crate::run::reduced_start(s);
+    let band_low = least_speed.clamp(0.0, 0.99 * s.game.pursuer_speed);
     let one = |game: Game| -> Result<RichardsonEstimate, ScenarioError> {
         let mut limits = TractionLimits::from_scenario(s, game);
-        limits.min_speed = least_speed.clamp(0.0, 0.99 * limits.top_speed);
-        let (extent, nodes) = TOP_SPEED_EXTENT;
+        limits.min_speed = band_low;
+        let (extent, nodes) = TOP_SPEED_PLANE;
         let settings = TractionSettings {
             extent,
             nodes,
@@ -157,7 +159,7 @@ pub fn top_speed_games(s: &Scenario, least_speed: f64) -> Result<TopSpeedGames, 
         Ok(v.richardson_at(z, speed, 0.0)?)
     };
     Ok(TopSpeedGames {
-        least_speed: least_speed.clamp(0.0, 0.99 * s.game.pursuer_speed),
+        least_speed: band_low,
         instant_turn: one(Game::InstantTurn)?,
         wheel_forces: one(Game::WheelForces)?,
     })

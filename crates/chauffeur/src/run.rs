@@ -239,12 +239,6 @@ pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionV
     let want = TractionLimits::from_scenario(s, game.variant);
     let g = game.limits;
     // Each limit and the scenario keys it comes from.
-    // Variant A's yaw rate is chosen at once: the lateral force's moment (variant B only) does not
-    // enter its game, so a variant-A file's axle offset is not compared.
-    let axle_offset = match game.variant {
-        crate::game::traction::Variant::InstantTurn => want.axle_offset,
-        crate::game::traction::Variant::WheelForces => g.axle_offset,
-    };
     let checks: [(f64, f64, &str); 11] = [
         (g.top_speed, want.top_speed, "game.pursuer_speed"),
         // Each variant's least speed is a constant of the game: only a file of another version
@@ -258,7 +252,7 @@ pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionV
         (g.mass, want.mass, "robot.mass"),
         (g.yaw_inertia, want.yaw_inertia, "robot.yaw_inertia"),
         (g.half_track, want.half_track, "robot.half_track"),
-        (axle_offset, want.axle_offset, "robot.axle_offset"),
+        (g.axle_offset, want.axle_offset, "robot.axle_offset"),
     ];
     match checks.iter().find(|(a, b, _)| a.to_bits() != b.to_bits()) {
         None => Ok(()),

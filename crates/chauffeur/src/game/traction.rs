@@ -120,7 +120,8 @@ pub struct TractionLimits {
     pub half_track: f64,
     /// Offset `d` of the axle ahead of the centre of mass, m: in variant B the lateral force the
     /// turn needs, `F3 = M·v·ω`, acts there and its moment `−F3·d` opposes the yaw rate (eq. 1).
-    /// `0` neglects it. Files without the key (before issue 13's moment) read as `0`.
+    /// `0` neglects it, and is variant A's (its yaw rate is chosen at once: no moment balance).
+    /// Files without the key (before issue 13's moment) read as `0`.
     #[serde(default)]
     pub axle_offset: f64,
 }
@@ -151,7 +152,10 @@ impl TractionLimits {
             mass: p.mass,
             yaw_inertia: p.yaw_inertia,
             half_track: p.half_track,
-            axle_offset: p.axle_offset,
+            axle_offset: match variant {
+                Variant::InstantTurn => 0.0,
+                Variant::WheelForces => p.axle_offset,
+            },
         }
     }
 
