@@ -21,13 +21,13 @@ def test_reproduce_returns_table_one_and_the_sensitivity(game):
     assert r["game_value"]["extrapolated"] > 0 and len(r["optimum"]) == 5
     # Variant B (the yaw rate built up by the wheels within the torque bound) can only be slower
     # than variant A (any yaw rate at once): the yaw inertia costs time on every surface, by far
-    # more than B's lower least speed (0 against 0.3 m/s) could give back (measured: 15 to 62 %).
+    # more than B's lower least speed (0 against 0.3 m/s) could give back (measured: 21 to 109 %).
     for row in r["optimum"]:
         a, b = row["value"]["values"][2], row["wheel_forces"]["values"][2]
         assert b > a, row
     # The traction-aware pursuer's top-speed games, on its own speed band and one grid: where it
     # turns at once (μ ≥ 0.5) building the yaw rate up under the torque bound costs well over 10 %
-    # against turning instantly (measured 15 % on μ = 0.5 to 86 % on μ = 1); on μ ≤ 0.3 it runs
+    # against turning instantly (measured 16 % on μ = 0.5 to 86 % on μ = 1); on μ ≤ 0.3 it runs
     # away first and the two are within 1 % (so not asserted there).
     surfaces = [b for b in r["beyond"] if "Surface" in b["variant"]]
     assert len(surfaces) == 5

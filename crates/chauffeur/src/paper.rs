@@ -200,9 +200,9 @@ pub struct OptimumRow {
 /// value is within 1.5 % of the standard grid's).
 pub const OPTIMUM_ACCURACY: crate::game::traction::TractionAccuracy = crate::game::traction::TractionAccuracy::Coarse;
 
-/// The grid of variant B in `reproduce` (the standard preset, 85² × 17 × 17, about 20 s a
-/// surface on 2 cores; on μ = 0.3 its value, 3.637 s, is 7 % above the fine grid's extrapolated
-/// 3.41 s, and its three-grid estimate says so).
+/// The grid of variant B in `reproduce` (the standard preset, 85² × 17 × 17 at Courant number 3,
+/// about 14 s a surface on 2 cores; on μ = 0.3 its value, 3.631 s, is 5 % above the fine grid's
+/// extrapolated 3.46 s, and its three-grid estimate, ±0.13 s, says so).
 pub const OPTIMUM_B_ACCURACY: crate::game::traction::TractionAccuracy =
     crate::game::traction::TractionAccuracy::Standard;
 

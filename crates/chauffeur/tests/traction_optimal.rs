@@ -124,8 +124,8 @@ fn given_a_variant_b_game_it_plays_its_yaw_acceleration_and_captures() {
     let t = sim.run(&mut ()).capture_time().expect("captured");
     // B is no strict lower bound for the plant (its friction ellipse is stricter than the paper's
     // tyre, which gives up to 12.6 % more force at the limit), and the plant builds its lateral
-    // force over the slip-angle dynamics B leaves out, which costs time: measured 3.873 s against
-    // T*_B = 3.930 s on this grid (whose value is 15 % above the converged 3.41 s; on the fine
-    // 169² × 33 × 33 grid 3.649 s against 3.507 s, +4.0 %).
+    // force over the slip-angle dynamics B leaves out, which costs time: measured 4.025 s against
+    // T*_B = 4.019 s on this grid (whose value is 16 % above the extrapolated 3.46 s; on the fine
+    // 169² × 33 × 33 grid 3.701 s against 3.512 s, +5.4 %).
     assert!(t >= 0.9 * t_star && t <= 1.25 * t_star, "{t} against T*_B = {t_star}");
 }

@@ -21,8 +21,8 @@
 //! variant A), the pursuer reads its measured yaw rate into the game's state and tracks the
 //! play's yaw acceleration `α` with the yaw-rate law's reference `r + 2α/p` (the double pole then
 //! settles at `ṙ = α`), and the evader sees the same yaw rate. Measured on μ = 0.3 from the
-//! paper's start: capture at 3.649 s on the fine 169² × 33 × 33 game (its `T*` 3.507 s), 3.752 s
-//! on the standard 85² × 17 × 17 one (3.637 s); variant A's play gives 3.563 s. The plant builds
+//! paper's start: capture at 3.710 s on the fine 169² × 33 × 33 game (its `T*` 3.512 s), 3.806 s
+//! on the standard 85² × 17 × 17 one (3.631 s); variant A's play gives 3.563 s. The plant builds
 //! its lateral force up over about 0.3 s of slip-angle dynamics, which neither variant models,
 //! and B's solve costs minutes instead of seconds, so the preset keeps variant A.
 

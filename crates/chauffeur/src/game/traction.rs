@@ -35,7 +35,7 @@
 //!   and `F3` at the peak (50 N on μ = 0.3, 117 N on 0.7) that moment (2.4 and 5.5 N·m) is
 //!   comparable to the most the wheels give (6.3 N·m): it slows the turn's onset and, on high μ,
 //!   leaves little moment to hold the peak. Neglecting it (`d = 0`, as before) lowered `T*(start)`
-//!   on μ = 0.3 by 9 % on the standard grid (3.300 against 3.637 s). Variant A, whose yaw rate is
+//!   on μ = 0.3 by 9 % on the standard grid (3.300 against 3.637 s, at Courant number 2). Variant A, whose yaw rate is
 //!   chosen instantly, has no moment balance.
 //! * The friction ellipse couples the two directions; the paper's tyre (eq. 6) does not, and so
 //!   lets each wheel exceed `μ·F_z` by up to 13 % in a turn (issue 13): on the friction side the
@@ -232,7 +232,15 @@ impl TractionSettings {
             Variant::InstantTurn => 20.0,
             Variant::WheelForces => 12.0,
         };
-        Self { extent: 5.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant: 2.0, t_max }
+        // Courant number: 2 for A; 3 for B, whose error is dominated by the speed and yaw-rate
+        // axes' interpolation (refining them on 85² × 17 × 17 lowers T* by 0.03–0.05 s, the
+        // step from Courant 3 to 2 by 0.006 s on μ = 0.3) and whose fine grid then solves in
+        // 54 steps instead of 80 (three-grid estimate 1.5 % instead of 2.9 %, order 1.71).
+        let sl_courant = match variant {
+            Variant::InstantTurn => 2.0,
+            Variant::WheelForces => 3.0,
+        };
+        Self { extent: 5.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant, t_max }
     }
 
     /// Plane spacing, m.
@@ -246,6 +254,10 @@ impl TractionSettings {
         Self { nodes: c(self.nodes), speed_nodes: c(self.speed_nodes), yaw_nodes: c(self.yaw_nodes), ..*self }
     }
 }
+
+/// The largest Courant number of a strategy's look-ahead step ([`TractionValue::play_step`]):
+/// variant A's presets' own.
+pub const PLAY_COURANT: f64 = 2.0;
 
 /// The most node updates (nodes × controls × steps) a solve may take: about 30 min on 2 cores
 /// at the 18 ns a node update measured (the bound counts every step to `t_max`; solves usually
@@ -909,12 +921,24 @@ impl TractionValue {
         if sum.is_finite() { sum } else { heaviest }
     }
 
+    /// The look-ahead step of [`TractionValue::play`] and [`TractionValue::play_out`], s: the
+    /// solver's step, but at most that of Courant number [`PLAY_COURANT`]. Variant B solves at
+    /// Courant 3 (its value converges as well, a third cheaper), but a strategy that commits to
+    /// a control for 0.18 s (the standard grid's step) turns late: on μ = 0.3 the slip plant
+    /// steered by the standard B game's play captured at 3.919 s with the solver's step and at
+    /// 3.806 s with this one. On the fine games of μ = 0.2, 0.3 and 0.5 the two are within 1 %
+    /// (4.221, 3.710, 3.059 s against 4.236, 3.700, 3.087 s); Courant 1 or 1.5 is no better.
+    /// For variant A's presets this is the solver's step, to the bit.
+    pub fn play_step(&self) -> f64 {
+        self.time_step.min(PLAY_COURANT * self.settings.spacing() / self.limits.top_speed)
+    }
+
     /// Both players' optimal choice at a state: the evader climbs `∇T*` in the plane, the
     /// pursuer takes the control whose image after one solver step and the evader's reply has
     /// the least `T*`.
     pub fn play(&self, z: [f64; 2], v: f64, w: f64) -> TractionPlay {
         let g = &self.grid;
-        let h = self.time_step;
+        let h = self.play_step();
         let (_, grad) = g.interp(&self.capped, z, v, w);
         let evader_heading = grad[1].atan2(grad[0]);
         let reach = h * self.limits.evader_speed;
@@ -939,7 +963,7 @@ impl TractionValue {
     /// The optimal play from a state on the game's own kinematic model, both players choosing
     /// every solver step ([`TractionValue::play`]), until capture or `t_limit` s.
     pub fn play_out(&self, z0: [f64; 2], v0: f64, w0: f64, t_limit: f64) -> Vec<TractionPlayPoint> {
-        let h = self.time_step;
+        let h = self.play_step();
         let (mut z, mut v, mut w) = (z0, v0, w0);
         let mut out = Vec::new();
         let steps = (t_limit.clamp(0.0, 1e4) / h).ceil() as usize;
@@ -1078,17 +1102,23 @@ mod tests {
 
     #[test]
     fn variant_b_approaches_variant_a_as_the_torque_bound_grows() {
-        // Same grid, same least speed: with 10 times the wheel force B's yaw rate comes within
-        // a few hundredths of a second to any value (α·h ≫ the lateral limit's ω), and the
-        // friction ellipse, not the force, bounds a_t in both: B's control set becomes A's.
+        // Same grid, same step, same least speed: with 10 times the wheel force B's yaw rate
+        // comes within a few hundredths of a second to any value (α·h ≫ the lateral limit's ω),
+        // and the friction ellipse, not the force, bounds a_t in both: B's control set becomes
+        // A's. (The presets' Courant numbers differ, 2 for A and 3 for B; here B takes A's, so
+        // that what is compared is the games, not the steps: at Courant 3 on this coarse plane the
+        // step is 0.36 s.)
         let z = [-1.0, 0.0];
+        let a_settings = settings(Variant::InstantTurn, 43, 17, 1);
         let a10 = {
             let lim = TractionLimits { wheel_force: 10.0 * limits().wheel_force, ..limits() };
-            TractionValue::solve(Variant::InstantTurn, &lim, &settings(Variant::InstantTurn, 43, 17, 1)).unwrap()
+            TractionValue::solve(Variant::InstantTurn, &lim, &a_settings).unwrap()
         };
         let b = |factor: f64| {
             let lim = TractionLimits { wheel_force: factor * limits().wheel_force, ..limits() };
-            TractionValue::solve(Variant::WheelForces, &lim, &settings(Variant::WheelForces, 43, 17, 17)).unwrap()
+            let s =
+                TractionSettings { sl_courant: a_settings.sl_courant, ..settings(Variant::WheelForces, 43, 17, 17) };
+            TractionValue::solve(Variant::WheelForces, &lim, &s).unwrap()
         };
         let (ta, tb1, tb10) = (a10.value(z, 2.0, 0.0), b(1.0).value(z, 2.0, 0.0), b(10.0).value(z, 2.0, 0.0));
         // Measured on this 43² × 17 × 17 grid: A 2.258 s, B 3.768 s with the paper's torque
@@ -1127,8 +1157,8 @@ mod tests {
             let lim = TractionLimits { axle_offset: d, ..limits() };
             TractionValue::solve(Variant::WheelForces, &lim, &s).unwrap().value([-1.0, 0.0], 2.0, 0.0)
         };
-        // Measured on this 43² × 9 × 9 grid: 3.930 against 3.713 s (+5.8 %; +9 % on the
-        // standard grid).
+        // Measured on this 43² × 9 × 9 grid (Courant 3): 4.060 against 3.818 s (+6.3 %; +10 %
+        // on the standard grid at Courant 2, 3.637 against 3.300 s).
         let (with, without) = (t(limits().axle_offset), t(0.0));
         assert!(with > 1.03 * without, "with the moment {with} s, without {without} s");
     }
