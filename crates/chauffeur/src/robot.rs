@@ -276,9 +276,7 @@ impl SlipRobot {
         let dw = self.wheel_peak();
         let lon = &self.surface.longitudinal;
         let fl = self.surface.lateral.force(slip.sa, self.lateral_peak());
-        let (f1, f2) = (lon.force(slip.sr1, dw), lon.force(slip.sr2, dw));
-        let [s1, s2, sl] = self.combined_scale(f1, f2, fl);
-        Forces { f1: s1 * f1, f2: s2 * f2, f3: -sl * fl }
+        self.combined(lon.force(slip.sr1, dw), lon.force(slip.sr2, dw), fl)
     }
 
     /// The factors by which [`CombinedSlip`] scales the two longitudinal forces and the lateral
@@ -366,6 +364,37 @@ impl SlipRobot {
         let kinematics = self.params.geometry().kinematics_body(u, w, s.phidot);
         let forces = self.forces(&self.slip(&kinematics, s.omega1, s.omega2));
         self.dynamics(s, tau, (sin, cos), &forces)
+    }
+
+    /// [`SlipRobot::derivative_at_trig`] with the lateral curve read from its [`ShapeTable`]
+    /// (the same function to `3·10⁻¹³` of the peak; issue 16): the integrator's later stages.
+    #[inline]
+    pub fn derivative_at_trig_tabled(
+        &self,
+        s: &RobotState,
+        tau: Torques,
+        (sin, cos): (f64, f64),
+        lateral: &crate::tire::ShapeTable,
+    ) -> RobotState {
+        let p = &self.params;
+        let eps = p.slip_speed_epsilon;
+        let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
+        let k = p.geometry().kinematics_body(u, w, s.phidot);
+        let r = p.wheel_radius;
+        let (sr1, sr2) =
+            ((r * s.omega1 - k.v1) / slip_divisor(k.v1, eps), (r * s.omega2 - k.v2) / slip_divisor(k.v2, eps));
+        let dw = self.wheel_peak();
+        let lon = &self.surface.longitudinal;
+        let fl = lateral.force(k.eta_dot / slip_divisor(k.v, eps), self.lateral_peak());
+        let forces = self.combined(lon.force(sr1, dw), lon.force(sr2, dw), fl);
+        self.dynamics(s, tau, (sin, cos), &forces)
+    }
+
+    /// The forces from the curves' values, with [`CombinedSlip`] applied.
+    #[inline]
+    fn combined(&self, f1: f64, f2: f64, fl: f64) -> Forces {
+        let [s1, s2, sl] = self.combined_scale(f1, f2, fl);
+        Forces { f1: s1 * f1, f2: s2 * f2, f3: -sl * fl }
     }
 
     /// Eqs. (1.1)–(1.2) given the forces.

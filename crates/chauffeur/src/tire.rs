@@ -199,6 +199,37 @@ impl MagicFormula {
         d + self.sv
     }
 
+    /// This curve's [`ShapeTable`], built on first use and kept for the process (a memo of at
+    /// most [`SHAPE_TABLES`] curves; `None` beyond, and the caller evaluates the formula).
+    pub fn shape_table(&self) -> Option<&'static ShapeTable> {
+        thread_local! {
+            static LAST: std::cell::Cell<Option<&'static ShapeTable>> = const { std::cell::Cell::new(None) };
+        }
+        if let Some(t) = LAST.with(|l| l.get()).filter(|t| t.curve.same_bits(self)) {
+            return Some(t);
+        }
+        let mut tables = TABLES.lock().unwrap_or_else(|e| e.into_inner());
+        let found = match tables.iter().find(|t| t.curve.same_bits(self)) {
+            Some(t) => Some(*t),
+            None if tables.len() < SHAPE_TABLES => {
+                let t: &'static ShapeTable = Box::leak(Box::new(ShapeTable::new(self)));
+                tables.push(t);
+                Some(t)
+            }
+            None => None,
+        };
+        drop(tables);
+        if found.is_some() {
+            LAST.with(|l| l.set(found));
+        }
+        found
+    }
+
+    /// The same coefficients to the bit (a NaN-free key: scenario validation admits finite ones).
+    fn same_bits(&self, o: &Self) -> bool {
+        [self.b, self.c, self.e, self.sv].map(f64::to_bits) == [o.b, o.c, o.e, o.sv].map(f64::to_bits)
+    }
+
     /// The inverse on the stable (rising) branch: the slip `S` in `[−S*, S*]` with
     /// `F(S) = f`. `None` if `|f − Sv|` exceeds the peak `d` (the force is unreachable).
     pub fn inverse_stable(&self, f: f64, d: f64) -> Option<f64> {
@@ -212,10 +243,134 @@ impl MagicFormula {
     }
 }
 
+/// The most curves whose [`ShapeTable`] the process keeps (128 KB each).
+pub const SHAPE_TABLES: usize = 64;
+
+/// The kept tables (leaked on purpose: a bounded memo that lives as long as the process).
+static TABLES: std::sync::Mutex<Vec<&'static ShapeTable>> = std::sync::Mutex::new(Vec::new());
+
+/// A lateral curve's shape `sin(C·atan z(atan q))` as a function of `q = tan(sa)`, the slip
+/// angle's tangent (what the plant computes first: `η̇/D(v)`), by piecewise cubic Hermite
+/// interpolation: the same function as [`MagicFormula::force`] of `atan q`, without its two
+/// arctangents and its sine (issue 16: three of a model evaluation's four transcendental calls).
+///
+/// The argument is mapped onto `s = κq/(1 + κ|q|) ∈ (−1, 1)` with `κ = B` (no transcendental
+/// call; the curve's bend, `q ≈ 1/B`, falls near `|s| = 1/2`; `q = ±∞` is `s = ±1`, the
+/// asymptote), cut into [`ShapeTable::INTERVALS`] equal intervals with a node at `s = 0` (where
+/// `q(s)` has a jump in its second derivative). On each interval the cubic matches the shape and
+/// its exact derivative `d/ds` at both ends, so its error is at most `Δs⁴/384·max|f⁗|`: for the
+/// default lateral curve (`B = 12`) under `3·10⁻¹³` of the peak over `q ∈ ℝ` (measured
+/// `1.9·10⁻¹³`), checked against the formula on a dense sweep (tests). Hand-written: an interpolation
+/// crate would add a dependency for twenty lines, and this one is tied to the curve's own
+/// derivative and map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeTable {
+    /// The curve it tabulates (`Sv` and the peak factor are applied by the caller).
+    pub curve: MagicFormula,
+    /// Per interval, the cubic's coefficients in the local `t ∈ [0, 1]`.
+    coefficients: Vec<[f64; 4]>,
+    /// The map's scale `κ`.
+    kappa: f64,
+}
+
+impl ShapeTable {
+    /// Intervals over `s ∈ [−1, 1]` (even, so that `s = 0` is a node).
+    pub const INTERVALS: usize = 4096;
+
+    /// The table of a curve (about 0.5 ms: three transcendental calls per node).
+    pub fn new(curve: &MagicFormula) -> Self {
+        let n = Self::INTERVALS;
+        let hs = 2.0 / n as f64;
+        let kappa = Self::scale(curve);
+        // The shape and its derivative in s at a node.
+        let node = |k: usize| -> (f64, f64) {
+            let s = -1.0 + k as f64 * hs;
+            let a = kappa * (1.0 - s.abs());
+            // sa = atan(s/(κ·(1 − |s|))) = atan2(s, κ·(1 − |s|)), exact at s = ±1 too.
+            let sa = s.atan2(a);
+            let z = curve.z(sa);
+            let (sn, cs) = curve.shape(z);
+            let dsa_ds = kappa / (a * a + s * s);
+            (sn, cs * curve.c / (1.0 + z * z) * curve.dz(sa) * dsa_ds)
+        };
+        let mut coefficients = Vec::with_capacity(n);
+        let mut left = node(0);
+        for k in 0..n {
+            let right = node(k + 1);
+            let (f0, d0, f1, d1) = (left.0, hs * left.1, right.0, hs * right.1);
+            coefficients.push([f0, d0, 3.0 * (f1 - f0) - 2.0 * d0 - d1, 2.0 * (f0 - f1) + d0 + d1]);
+            left = right;
+        }
+        Self { curve: *curve, coefficients, kappa }
+    }
+
+    /// The map's scale `κ`: `s = κ·q/(1 + κ·|q|)` puts the curve's bend (`q ≈ 1/B`) near `|s| = 1/2`.
+    fn scale(curve: &MagicFormula) -> f64 {
+        curve.b.max(1e-3)
+    }
+
+    /// `sin(C·atan z(atan q))`; NaN for a NaN `q`.
+    #[inline]
+    pub fn shape(&self, q: f64) -> f64 {
+        let kq = self.kappa * q;
+        let s = kq / (1.0 + kq.abs());
+        let s = if kq.is_infinite() { kq.signum() } else { s };
+        let x = (s + 1.0) * (0.5 * Self::INTERVALS as f64);
+        // A NaN x casts to 0 and stays NaN through t.
+        let k = (x as usize).min(Self::INTERVALS - 1);
+        let t = x - k as f64;
+        let [a, b, c, d] = self.coefficients[k];
+        a + t * (b + t * (c + t * d))
+    }
+
+    /// The lateral force `D·shape + Sv` at slip-angle tangent `q` for peak factor `d`, N.
+    #[inline]
+    pub fn force(&self, q: f64, d: f64) -> f64 {
+        d * self.shape(q) + self.curve.sv
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn the_shape_table_is_the_formula_to_a_few_ten_thousand_billionths_of_the_peak() {
+        for curve in [
+            MagicFormula::LATERAL,
+            MagicFormula { b: 20.0, c: 1.9, e: -2.0, sv: 0.0 },
+            MagicFormula { b: 5.0, c: 1.1, e: 0.9, sv: 3.0 },
+        ] {
+            let table = ShapeTable::new(&curve);
+            let mut worst: f64 = 0.0;
+            // Dense in the slip angle over (−π/2, π/2), where the curve bends, and out to
+            // tangents of 10¹²; every interval is visited many times.
+            for k in -400_000..=400_000 {
+                let sa = k as f64 / 400_000.0 * (0.9999 * FRAC_PI_2);
+                let q = sa.tan();
+                let exact = curve.force(sa, D) - curve.sv;
+                worst = worst.max((table.force(q, D) - curve.sv - exact).abs() / D);
+            }
+            for q in [1e3, 1e6, 1e12, f64::MAX, f64::INFINITY] {
+                for q in [q, -q] {
+                    let exact = curve.force(q.atan(), D) - curve.sv;
+                    worst = worst.max((table.force(q, D) - curve.sv - exact).abs() / D);
+                }
+            }
+            // The Hermite bound Δs⁴/384·max|f⁗| with Δs = 2/4096 is 1.5·10⁻¹⁶·max|f⁗| in the
+            // mapped variable (measured: 1.9·10⁻¹³ for the default curve, 1.3·10⁻¹² for the
+            // steepest here, 2·10⁻¹⁴ for the flattest; with κ = 1 instead of B the default
+            // curve's was 4·10⁻¹¹).
+            assert!(worst < 5e-12, "{curve:?}: {worst:e}");
+            if curve == MagicFormula::LATERAL {
+                assert!(worst < 3e-13, "the default lateral curve: {worst:e}");
+                assert!(std::ptr::eq(curve.shape_table().unwrap(), curve.shape_table().unwrap()), "built once");
+            }
+            assert!(table.shape(f64::NAN).is_nan());
+            assert_eq!(table.shape(0.0), 0.0);
+        }
+    }
 
     const D: f64 = 0.3 * 17.0 * 9.81;
 

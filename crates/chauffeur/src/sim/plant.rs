@@ -164,6 +164,9 @@ impl SlipPlant {
         let (s0, c0) = phi0.sin_cos();
         let (d0, contact) = self.model.derivative_with_trig(&RobotState::from_array(state), *input, (s0, c0));
         let rates = self.model.wheel_spin_rates_at(&contact);
+        // The later stages read the lateral curve from its table (three transcendental calls
+        // fewer each; the first stage, whose contact is recorded, evaluates the formula).
+        let table = self.model.surface.lateral.shape_table();
         let mut first = Some(d0.to_array());
         let mut f = |y: &[f64; 8]| match first.take() {
             Some(d) => d,
@@ -171,7 +174,12 @@ impl SlipPlant {
                 // The stage's heading is the step's plus a small turn δ: rotate (sin, cos) by δ.
                 let (sd, cd) = small_turn_sin_cos(y[2] - phi0);
                 let trig = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
-                self.model.derivative_at_trig(&RobotState::from_array(y), *input, trig).to_array()
+                let y = RobotState::from_array(y);
+                match table {
+                    Some(t) => self.model.derivative_at_trig_tabled(&y, *input, trig, t),
+                    None => self.model.derivative_at_trig(&y, *input, trig),
+                }
+                .to_array()
             }
         };
         let mut diag = [0.0; 8];
