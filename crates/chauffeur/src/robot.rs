@@ -366,7 +366,7 @@ impl SlipRobot {
         self.dynamics(s, tau, (sin, cos), &forces)
     }
 
-    /// [`SlipRobot::derivative_at_trig`] with the lateral curve read from its [`ShapeTable`]
+    /// [`SlipRobot::derivative_at_trig`] with the lateral curve read from its [`ShapeTable`](crate::tire::ShapeTable)
     /// (the same function to `3·10⁻¹³` of the peak; issue 16): the integrator's later stages.
     #[inline]
     pub fn derivative_at_trig_tabled(
