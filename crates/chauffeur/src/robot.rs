@@ -556,6 +556,35 @@ mod tests {
         }
 
         #[test]
+        fn the_tabled_derivative_is_the_formulas_to_round_off_of_the_peak_forces(
+            v in prop::array::uniform8(-30.0f64..30.0), combined in any::<bool>(), sv in -2.0f64..2.0,
+        ) {
+            // The integrator's later stages (issue 16): the same slips, the lateral curve from its
+            // table (within 3·10⁻¹³ of the peak, tire's test), with the vertical shift and the
+            // friction circle applied as in the formula's path.
+            let paper = robot();
+            let mut surface = paper.surface;
+            surface.lateral.sv = sv;
+            if combined {
+                surface.combined_slip = CombinedSlip::FrictionCircle;
+            }
+            let m = SlipRobot::new(paper.params, surface);
+            let s = RobotState::from_array(&v);
+            let trig = s.phi.sin_cos();
+            let tau = Torques { tau1: 0.7, tau2: -0.4 };
+            let table = crate::tire::ShapeTable::new(&m.surface.lateral);
+            let (a, b) = (m.derivative_at_trig(&s, tau, trig).to_array(), m.derivative_at_trig_tabled(&s, tau, trig, &table).to_array());
+            // A force error δF moves an acceleration by δF/M (δF·b/I for the yaw): scale each
+            // component by the largest it can take from a force of one lateral peak.
+            let p = &m.params;
+            let f = m.lateral_peak();
+            let scale = [1.0, 1.0, 1.0, f / p.mass, f / p.mass, f * p.half_track.max(p.axle_offset) / p.yaw_inertia, f * p.wheel_radius / p.wheel_inertia, f * p.wheel_radius / p.wheel_inertia];
+            for i in 0..8 {
+                prop_assert!((a[i] - b[i]).abs() <= 1e-11 * scale[i] + 1e-15 * a[i].abs(), "{i}: {} against {}", a[i], b[i]);
+            }
+        }
+
+        #[test]
         fn model_is_finite_for_any_finite_state(
             v in prop::array::uniform8(-1e6f64..1e6),
             t1 in -1e3f64..1e3, t2 in -1e3f64..1e3,
