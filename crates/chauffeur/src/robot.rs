@@ -260,14 +260,20 @@ impl SlipRobot {
 
     /// Slip quantities (regularised eq. 2) from the kinematics and wheel spin rates.
     pub fn slip(&self, k: &WheelKinematics, omega1: f64, omega2: f64) -> Slip {
+        let ([sr1, sr2], q) = self.slip_ratios_and_tangent(k, omega1, omega2);
+        Slip { sr1, sr2, sa: q.atan() }
+    }
+
+    /// The two slip ratios and the slip angle's tangent `η̇/D(v)` (regularised eq. 2).
+    #[inline]
+    fn slip_ratios_and_tangent(&self, k: &WheelKinematics, omega1: f64, omega2: f64) -> ([f64; 2], f64) {
         let p = &self.params;
         let eps = p.slip_speed_epsilon;
         let r = p.wheel_radius;
-        Slip {
-            sr1: (r * omega1 - k.v1) / slip_divisor(k.v1, eps),
-            sr2: (r * omega2 - k.v2) / slip_divisor(k.v2, eps),
-            sa: (k.eta_dot / slip_divisor(k.v, eps)).atan(),
-        }
+        (
+            [(r * omega1 - k.v1) / slip_divisor(k.v1, eps), (r * omega2 - k.v2) / slip_divisor(k.v2, eps)],
+            k.eta_dot / slip_divisor(k.v, eps),
+        )
     }
 
     /// Traction forces (eq. 6 with the physical sign of `F3`) from the slip quantities.
@@ -376,16 +382,12 @@ impl SlipRobot {
         (sin, cos): (f64, f64),
         lateral: &crate::tire::ShapeTable,
     ) -> RobotState {
-        let p = &self.params;
-        let eps = p.slip_speed_epsilon;
         let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
-        let k = p.geometry().kinematics_body(u, w, s.phidot);
-        let r = p.wheel_radius;
-        let (sr1, sr2) =
-            ((r * s.omega1 - k.v1) / slip_divisor(k.v1, eps), (r * s.omega2 - k.v2) / slip_divisor(k.v2, eps));
+        let k = self.params.geometry().kinematics_body(u, w, s.phidot);
+        let ([sr1, sr2], q) = self.slip_ratios_and_tangent(&k, s.omega1, s.omega2);
         let dw = self.wheel_peak();
         let lon = &self.surface.longitudinal;
-        let fl = lateral.force(k.eta_dot / slip_divisor(k.v, eps), self.lateral_peak());
+        let fl = lateral.force(q, self.lateral_peak());
         let forces = self.combined(lon.force(sr1, dw), lon.force(sr2, dw), fl);
         self.dynamics(s, tau, (sin, cos), &forces)
     }

@@ -35,8 +35,8 @@
 //!   and `F3` at the peak (50 N on μ = 0.3, 117 N on 0.7) that moment (2.4 and 5.5 N·m) is
 //!   comparable to the most the wheels give (6.3 N·m): it slows the turn's onset and, on high μ,
 //!   leaves little moment to hold the peak. Neglecting it (`d = 0`, as before) lowered `T*(start)`
-//!   on μ = 0.3 by 9 % on the standard grid (3.300 against 3.637 s, at Courant number 2). Variant A, whose yaw rate is
-//!   chosen instantly, has no moment balance.
+//!   on μ = 0.3 by 9 % on the standard grid (3.300 against 3.637 s, at Courant number 2).
+//!   Variant A, whose yaw rate is chosen instantly, has no moment balance.
 //! * The friction ellipse couples the two directions; the paper's tyre (eq. 6) does not, and so
 //!   lets each wheel exceed `μ·F_z` by up to 13 % in a turn (issue 13): on the friction side the
 //!   game is *pessimistic* against the paper's plant.
@@ -934,8 +934,8 @@ impl TractionValue {
     }
 
     /// Both players' optimal choice at a state: the evader climbs `∇T*` in the plane, the
-    /// pursuer takes the control whose image after one solver step and the evader's reply has
-    /// the least `T*`.
+    /// pursuer takes the control whose image after one look-ahead step
+    /// ([`TractionValue::play_step`]) and the evader's reply has the least `T*`.
     pub fn play(&self, z: [f64; 2], v: f64, w: f64) -> TractionPlay {
         let g = &self.grid;
         let h = self.play_step();
@@ -961,7 +961,7 @@ impl TractionValue {
     }
 
     /// The optimal play from a state on the game's own kinematic model, both players choosing
-    /// every solver step ([`TractionValue::play`]), until capture or `t_limit` s.
+    /// every look-ahead step ([`TractionValue::play`]), until capture or `t_limit` s.
     pub fn play_out(&self, z0: [f64; 2], v0: f64, w0: f64, t_limit: f64) -> Vec<TractionPlayPoint> {
         let h = self.play_step();
         let (mut z, mut v, mut w) = (z0, v0, w0);
