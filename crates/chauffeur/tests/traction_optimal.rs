@@ -23,7 +23,7 @@ fn it_brakes_to_turn_and_captures_sooner_than_every_pursuer_of_the_classical_gam
         let t = run_scenario(&s, None, &mut rows).unwrap().capture_time.expect("captured");
         // The game is a lower bound up to its own assumptions (instant turns, no slip-angle
         // dynamics; its friction ellipse is stricter than the plant's tyre, so not strictly):
-        // measured 22 % and 30 % above it on μ = 0.2 and 0.3.
+        // measured 21 % and 29 % above it on μ = 0.2 and 0.3.
         assert!(t >= 0.95 * t_star && t <= 1.5 * t_star, "μ = {mu}: {t} against T* = {t_star}");
         // It brakes well below the top speed, as the optimal play does.
         let slowest = rows.iter().map(|r| r.vx.hypot(r.vy)).fold(f64::INFINITY, f64::min);

@@ -5,10 +5,15 @@
 //! Each control period the pursuer reads its pose and forward speed, forms the reduced state
 //! (the evader in its frame), and asks the game for both players' choice
 //! ([`TractionValue::play`]): the tangential acceleration and the yaw rate it wants. The Stage 2
-//! controller ([`IoController`], input–output linearization with the per-wheel force bias, the
-//! torques within their bound) tracks them: the yaw rate directly, the acceleration as the speed
-//! target `v + 2·a_t/p` (the double-pole speed law with pole `p` then settles at `v̇ = a_t`). The
-//! controller sees measurements only, never the plant's forces.
+//! controller ([`IoController`], input–output linearization with the per-wheel force bias) tracks
+//! them: the yaw rate directly, the acceleration as the speed target `v + 2·a_t/p` (the
+//! double-pole speed law with pole `p` then settles at `v̇ = a_t`). The torques are fitted into
+//! their bound keeping their difference, the yaw moment, first
+//! ([`crate::control::near_optimal::allocate`], as Stage 3 does): braking into a turn, the
+//! lateral force's moment `F3·d` about the centre opposes the turn and takes part of the wheels'
+//! torque difference, which variant A does not model; clipping each wheel on its own would
+//! give up the turn, this gives up braking. The controller sees measurements only, never the
+//! plant's forces.
 //!
 //! Off the game's plane (the evader beyond 90 % of its half-width along either axis of the
 //! pursuer's frame, where the grid's values are clamped) both players fall back: the pursuer
@@ -20,11 +25,12 @@
 //! Given a variant-B game (a saved one with `run --game`, or from the library; the preset solves
 //! variant A), the pursuer reads its measured yaw rate into the game's state and tracks the
 //! play's yaw acceleration `α` with the yaw-rate law's reference `r + 2α/p` (the double pole then
-//! settles at `ṙ = α`), and the evader sees the same yaw rate. Measured on μ = 0.3 from the
-//! paper's start: capture at 3.710 s on the fine 169² × 33 × 33 game (its `T*` 3.512 s), 3.806 s
-//! on the standard 85² × 17 × 17 one (3.631 s); variant A's play gives 3.563 s. The plant builds
-//! its lateral force up over about 0.3 s of slip-angle dynamics, which neither variant models,
-//! and B's solve costs minutes instead of seconds, so the preset keeps variant A.
+//! settles at `ṙ = α`), and the evader sees the same yaw rate. Measured from the paper's start
+//! with the preset's poles: capture at 3.698 s on μ = 0.3 on the standard 85² × 17 × 17 game (its
+//! `T*` 3.631 s, itself 5 % above the extrapolated optimum) and 4.095 s on μ = 0.2 (`T*` 4.105 s);
+//! variant A's play gives 3.524 and 4.115 s. The plant builds its lateral force up over about
+//! 0.3 s of slip-angle dynamics, which neither variant models, and a B grid fine enough to play
+//! near its optimum costs minutes instead of seconds, so the preset keeps variant A.
 
 use super::feedback::{BIAS_TIME_CONSTANT, IoController, Reference};
 use super::io_linearization::WheelForceBias;
@@ -120,7 +126,9 @@ impl Players<Torques> for TractionOptimalPlay {
         let speed = m.forward_speed + 2.0 * accel / c.gains.speed_pole;
         let reference = Reference::YawRate { speed, yaw_rate: turn };
         let bias = self.bias.update(&c.model, m, m.period, BIAS_TIME_CONSTANT);
-        let (tau, predicted) = c.torques_with_bias(m, &reference, bias);
+        // The yaw moment first, as in Stage 3: at the torque bound the turn the game asks for is
+        // kept and the braking or drive gives way.
+        let (tau, predicted) = c.torques_allocated(m, &reference, bias, true);
         self.bias.record(m, tau, predicted);
         let segment = if turn.abs() > STRAIGHT_YAW_RATE { Segment::Curve } else { Segment::Straight };
         Action { input: tau, segment: Some(segment), diagnostics: Default::default() }

@@ -94,14 +94,18 @@ fn near_optimal() -> Scenario {
 }
 
 /// The `near-optimal` robot, surface and start, with the traction-optimal pursuer: Stage 2's
-/// controller with faster poles (speed 10 rad/s, yaw rate 40 rad/s: measured on μ = 0.3 from
-/// the paper's start, the default 5 and 10 rad/s capture 0.37 s later, 80 rad/s no sooner).
+/// controller with faster poles, 40 rad/s on both speed and yaw rate (the speed settles on the
+/// game's acceleration in `1/(2p)` = 12.5 ms). Measured from the paper's start (yaw moment
+/// first): a speed pole of 10 rad/s captures 0.037 s later on μ = 0.2 and up to 0.016 s later on
+/// 0.3–1.0, 60 rad/s gains under 0.01 s, and a yaw-rate pole of 60 rad/s is slower on μ ≥ 0.5.
+/// (With each wheel clipped on its own, the first form, the default 5 and 10 rad/s captured
+/// 0.37 s later on μ = 0.3.)
 fn traction_optimal() -> Scenario {
     let mut s = near_optimal();
     s.name = "traction-optimal".into();
     s.description = describe("traction-optimal");
     s.pursuer.kind = PursuerKind::TractionOptimal;
-    s.pursuer.gains.speed_pole = 10.0;
+    s.pursuer.gains.speed_pole = 40.0;
     s.pursuer.gains.yaw_rate_pole = 40.0;
     s
 }
