@@ -392,6 +392,54 @@ impl SlipRobot {
         self.dynamics(s, tau, (sin, cos), &forces)
     }
 
+    /// [`SlipRobot::derivative_with_trig`] with the lateral curve's value and slope read from its
+    /// [`ShapeTable`](crate::tire::ShapeTable) ([`SlipRobot::contact_body_tabled`]; issue 16):
+    /// the first stage of an exponential step, whose contact gives the wheel-spin rates and the
+    /// sample's record.
+    #[inline]
+    pub fn derivative_with_contact_tabled(
+        &self,
+        s: &RobotState,
+        tau: Torques,
+        (sin, cos): (f64, f64),
+        lateral: &crate::tire::ShapeTable,
+    ) -> (RobotState, Contact) {
+        let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
+        let contact = self.contact_body_tabled(u, w, s.phidot, s.omega1, s.omega2, lateral);
+        (self.dynamics(s, tau, (sin, cos), &contact.forces), contact)
+    }
+
+    /// [`SlipRobot::contact_body`] with the lateral curve's value and slope read from its
+    /// [`ShapeTable`](crate::tire::ShapeTable) (issue 16): the same kinematics and slips, the
+    /// forces to `3·10⁻¹³` of the peak and the lateral slope to `3·10⁻¹⁰` of the peak slope
+    /// (tests); the slip angle is `atan q` as there.
+    #[inline]
+    pub fn contact_body_tabled(
+        &self,
+        u: f64,
+        w: f64,
+        phidot: f64,
+        omega1: f64,
+        omega2: f64,
+        lateral: &crate::tire::ShapeTable,
+    ) -> Contact {
+        let kinematics = self.params.geometry().kinematics_body(u, w, phidot);
+        let ([sr1, sr2], q) = self.slip_ratios_and_tangent(&kinematics, omega1, omega2);
+        let dw = self.wheel_peak();
+        let lon = &self.surface.longitudinal;
+        let (f1, k1) = lon.force_and_slope(sr1, dw);
+        let (f2, k2) = lon.force_and_slope(sr2, dw);
+        let (fl, kl) = lateral.force_and_slope(q, self.lateral_peak());
+        // As in `forces_and_slopes`: the slopes scaled with the forces.
+        let [s1, s2, sl] = self.combined_scale(f1, f2, fl);
+        Contact {
+            kinematics,
+            slip: Slip { sr1, sr2, sa: q.atan() },
+            forces: Forces { f1: s1 * f1, f2: s2 * f2, f3: -sl * fl },
+            slopes: [s1 * k1, s2 * k2, sl * kl],
+        }
+    }
+
     /// The forces from the curves' values, with [`CombinedSlip`] applied.
     #[inline]
     fn combined(&self, f1: f64, f2: f64, fl: f64) -> Forces {
@@ -583,6 +631,23 @@ mod tests {
             let scale = [1.0, 1.0, 1.0, f / p.mass, f / p.mass, f * p.half_track.max(p.axle_offset) / p.yaw_inertia, f * p.wheel_radius / p.wheel_inertia, f * p.wheel_radius / p.wheel_inertia];
             for i in 0..8 {
                 prop_assert!((a[i] - b[i]).abs() <= 1e-11 * scale[i] + 1e-15 * a[i].abs(), "{i}: {} against {}", a[i], b[i]);
+            }
+            // The first stage's (its contact too): the same derivative as the later stages', the
+            // contact the formula's but for the lateral force (round-off of the peak) and its
+            // slope (3·10⁻¹⁰ of the peak slope, tire's test).
+            let (d, c) = m.derivative_with_contact_tabled(&s, tau, trig, &table);
+            prop_assert_eq!(d.to_array(), b);
+            let (_, c0) = m.derivative_with_trig(&s, tau, trig);
+            prop_assert_eq!((c.kinematics, c.slip), (c0.kinematics, c0.slip));
+            for (x, y) in [(c.forces.f1, c0.forces.f1), (c.forces.f2, c0.forces.f2), (c.forces.f3, c0.forces.f3)] {
+                prop_assert!((x - y).abs() <= 1e-11 * f, "{x} against {y}");
+            }
+            let peak_slope = m.surface.lateral.stiffness(f);
+            prop_assert!((c.slopes[2] - c0.slopes[2]).abs() <= 1e-9 * peak_slope, "{:?} against {:?}", c.slopes, c0.slopes);
+            // The longitudinal slopes are the formula's, scaled by the same friction circle
+            // factors (which the lateral force's round-off moves by as little).
+            for i in 0..2 {
+                prop_assert!((c.slopes[i] - c0.slopes[i]).abs() <= 1e-11 * c0.slopes[i].abs().max(1.0), "{i}: {:?} against {:?}", c.slopes, c0.slopes);
             }
         }
 

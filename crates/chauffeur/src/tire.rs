@@ -328,6 +328,32 @@ impl ShapeTable {
     pub fn force(&self, q: f64, d: f64) -> f64 {
         d * self.shape(q) + self.curve.sv
     }
+
+    /// The lateral force and its slope in the slip angle `dF/dsa` (N/rad, as
+    /// [`MagicFormula::force_and_slope`] of `atan q`) at slip-angle tangent `q`: the slope is the
+    /// cubic's own derivative, within `3·10⁻¹⁰` of the peak slope `B·C·D` on the default curve
+    /// (an interpolant's derivative is an order less accurate than its value; tests).
+    #[inline]
+    pub fn force_and_slope(&self, q: f64, d: f64) -> (f64, f64) {
+        let kq = self.kappa * q;
+        // `s` as `shape` computes it (the same bits); a² = ds/(κ·dq), a ≤ 1 for every q.
+        let s = kq / (1.0 + kq.abs());
+        let s = if kq.is_infinite() { kq.signum() } else { s };
+        let a = 1.0 / (1.0 + kq.abs());
+        let n = Self::INTERVALS as f64;
+        let x = (s + 1.0) * (0.5 * n);
+        let k = (x as usize).min(Self::INTERVALS - 1);
+        let t = x - k as f64;
+        let [c0, c1, c2, c3] = self.coefficients[k];
+        let value = c0 + t * (c1 + t * (c2 + t * c3));
+        let d_dt = c1 + t * (2.0 * c2 + 3.0 * t * c3);
+        // dF/dsa = D · (dshape/dt)·(dt/ds)·(ds/dq)·(dq/dsa), with dt/ds = n/2, ds/dq = κ·a² and
+        // dq/dsa = 1 + q²: the last two as κ·(a² + (q·a)²), whose terms stay below 1 and 1/κ².
+        let qa = q * a;
+        // (At |κq| = ∞, q·a is 0·∞'s limit 1/κ.)
+        let ds_dsa = if kq.is_infinite() { 1.0 / self.kappa } else { self.kappa * (a * a + qa * qa) };
+        (d * value + self.curve.sv, d * d_dt * (0.5 * n) * ds_dsa)
+    }
 }
 
 #[cfg(test)]
@@ -369,6 +395,47 @@ mod tests {
             }
             assert!(table.shape(f64::NAN).is_nan());
             assert_eq!(table.shape(0.0), 0.0);
+        }
+    }
+
+    #[test]
+    fn the_shape_tables_force_and_slope_are_the_formulas_in_the_slip_angle() {
+        for curve in [
+            MagicFormula::LATERAL,
+            MagicFormula { b: 20.0, c: 1.9, e: -2.0, sv: 0.0 },
+            MagicFormula { b: 5.0, c: 1.1, e: 0.9, sv: 3.0 },
+        ] {
+            let table = ShapeTable::new(&curve);
+            let peak_slope = curve.stiffness(D);
+            let (mut worst_force, mut worst_slope): (f64, f64) = (0.0, 0.0);
+            for k in -200_000..=200_000 {
+                let sa = k as f64 / 200_000.0 * (0.9999 * FRAC_PI_2);
+                let q = sa.tan();
+                let (f, dfd) = table.force_and_slope(q, D);
+                let (f0, dfd0) = curve.force_and_slope(sa, D);
+                assert_eq!(f, table.force(q, D), "the same value as `force`");
+                worst_force = worst_force.max((f - f0).abs() / D);
+                worst_slope = worst_slope.max((dfd - dfd0).abs() / peak_slope);
+            }
+            // Far out, to the extremes of f64 (where `1 + q²` overflows): finite, the formula's
+            // at `atan q`.
+            for q in [1e6, 1e12, 1e200, f64::MAX] {
+                for q in [q, -q] {
+                    let (f, dfd) = table.force_and_slope(q, D);
+                    let (f0, dfd0) = curve.force_and_slope(q.atan(), D);
+                    assert!(f.is_finite() && dfd.is_finite(), "{q:e}");
+                    worst_force = worst_force.max((f - f0).abs() / D);
+                    worst_slope = worst_slope.max((dfd - dfd0).abs() / peak_slope);
+                }
+            }
+            // The value is the table's `force` (tested above); the cubic's derivative loses one
+            // power of Δs (Δs³ instead of Δs⁴): measured 9.4·10⁻¹¹ of the peak slope on the
+            // default curve, 5.5·10⁻¹⁰ on the steepest here, 5.9·10⁻¹¹ on the flattest.
+            assert!(worst_force < 5e-12, "{curve:?}: {worst_force:e}");
+            assert!(worst_slope < 2e-9, "{curve:?}: slope {worst_slope:e}");
+            if curve == MagicFormula::LATERAL {
+                assert!(worst_slope < 3e-10, "the default lateral curve: slope {worst_slope:e}");
+            }
         }
     }
 

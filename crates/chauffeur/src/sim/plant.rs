@@ -151,22 +151,28 @@ fn record_of(s: &RobotState, input: &Torques, c: &crate::robot::Contact) -> Slip
 }
 
 impl SlipPlant {
-    /// One ETDRK4 step and the contact at its start (the first stage's, which is what
-    /// [`SlipPlant::record`] reports: the same `sin_cos` of the heading, the same bits).
+    /// One ETDRK4 step and the contact at its start (the first stage's: what
+    /// [`SlipPlant::record`] reports, with the lateral curve from its table, so within `3·10⁻¹³`
+    /// of the peak of the formula's; a recorded step and an unrecorded one are the same bits).
     fn exponential_step_with_contact(
         &self,
         state: &[f64; 8],
         input: &Torques,
         h: f64,
     ) -> ([f64; 8], crate::robot::Contact) {
-        // The first stage's evaluation also gives the slips for the rates.
+        // The first stage's evaluation also gives the slips for the rates. Every stage reads the
+        // lateral curve from its table (two arctangents and a `sin_cos` fewer each; the first
+        // stage keeps the slip angle's own arctangent for the record); without one (the memo
+        // full) they evaluate the formula.
         let phi0 = state[2];
         let (s0, c0) = phi0.sin_cos();
-        let (d0, contact) = self.model.derivative_with_trig(&RobotState::from_array(state), *input, (s0, c0));
-        let rates = self.model.wheel_spin_rates_at(&contact);
-        // The later stages read the lateral curve from its table (three transcendental calls
-        // fewer each; the first stage, whose contact is recorded, evaluates the formula).
         let table = self.model.surface.lateral.shape_table();
+        let y0 = RobotState::from_array(state);
+        let (d0, contact) = match table {
+            Some(t) => self.model.derivative_with_contact_tabled(&y0, *input, (s0, c0), t),
+            None => self.model.derivative_with_trig(&y0, *input, (s0, c0)),
+        };
+        let rates = self.model.wheel_spin_rates_at(&contact);
         let mut first = Some(d0.to_array());
         let mut f = |y: &[f64; 8]| match first.take() {
             Some(d) => d,
