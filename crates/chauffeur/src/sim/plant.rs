@@ -151,9 +151,10 @@ fn record_of(s: &RobotState, input: &Torques, c: &crate::robot::Contact) -> Slip
 }
 
 impl SlipPlant {
-    /// One ETDRK4 step and the contact at its start (the first stage's: what
-    /// [`SlipPlant::record`] reports, with the lateral curve from its table, so within `3·10⁻¹³`
-    /// of the peak of the formula's; a recorded step and an unrecorded one are the same bits).
+    /// One ETDRK4 step and the contact at its start: the first stage's, which a recorded step
+    /// reports (the lateral curve from its table, so within `3·10⁻¹³` of the peak of the
+    /// formula's that [`SlipPlant::record`] evaluates). A recorded step and an unrecorded one are
+    /// the same bits.
     fn exponential_step_with_contact(
         &self,
         state: &[f64; 8],
