@@ -70,7 +70,12 @@ pub fn lateral_unit(phi: f64) -> [f64; 2] {
 /// Body-frame components `(u, w)` of a world vector `(ax, ay)`: `u` along `e_long`, `w` along
 /// `e_lat`.
 pub fn to_body(phi: f64, ax: f64, ay: f64) -> (f64, f64) {
-    let (s, c) = phi.sin_cos();
+    to_body_trig(phi.sin_cos(), ax, ay)
+}
+
+/// [`to_body`] with `(sin φ, cos φ)` already at hand (an integrator's stages have it).
+#[inline]
+pub fn to_body_trig((s, c): (f64, f64), ax: f64, ay: f64) -> (f64, f64) {
     (ax * c + ay * s, -ax * s + ay * c)
 }
 

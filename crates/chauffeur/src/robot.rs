@@ -314,14 +314,26 @@ impl SlipRobot {
     pub fn forces_and_slopes(&self, slip: &Slip) -> (Forces, [f64; 3]) {
         let dw = self.wheel_peak();
         let lon = &self.surface.longitudinal;
-        let (f1, k1) = lon.force_and_slope(slip.sr1, dw);
-        let (f2, k2) = lon.force_and_slope(slip.sr2, dw);
-        let (fl, kl) = self.surface.lateral.force_and_slope(slip.sa, self.lateral_peak());
+        self.combined_with_slopes(
+            lon.force_and_slope(slip.sr1, dw),
+            lon.force_and_slope(slip.sr2, dw),
+            self.surface.lateral.force_and_slope(slip.sa, self.lateral_peak()),
+        )
+    }
+
+    /// The forces and slopes from the curves' `(value, slope)` pairs, with [`CombinedSlip`]
+    /// applied. The slopes are scaled with the forces (the scale's own derivative left out: the
+    /// exponential integrator uses them only as its linear part, the rest is its remainder).
+    #[inline]
+    fn combined_with_slopes(
+        &self,
+        (f1, k1): (f64, f64),
+        (f2, k2): (f64, f64),
+        (fl, kl): (f64, f64),
+    ) -> (Forces, [f64; 3]) {
         if self.surface.combined_slip == CombinedSlip::None {
             return (Forces { f1, f2, f3: -fl }, [k1, k2, kl]);
         }
-        // The slopes are scaled with the forces (the scale's own derivative left out: the
-        // exponential integrator uses them only as its linear part, the rest is its remainder).
         let [s1, s2, sl] = self.combined_scale(f1, f2, fl);
         (Forces { f1: s1 * f1, f2: s2 * f2, f3: -sl * fl }, [s1 * k1, s2 * k2, sl * kl])
     }
@@ -334,7 +346,7 @@ impl SlipRobot {
     /// [`SlipRobot::contact`] with `(sin φ, cos φ)` already at hand.
     #[inline]
     fn contact_with(&self, s: &RobotState, (sin, cos): (f64, f64)) -> Contact {
-        let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
+        let (u, w) = crate::frame::to_body_trig((sin, cos), s.vx, s.vy);
         self.contact_body(u, w, s.phidot, s.omega1, s.omega2)
     }
 
@@ -366,7 +378,7 @@ impl SlipRobot {
     /// integrator's later stages need no more).
     #[inline]
     pub fn derivative_at_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> RobotState {
-        let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
+        let (u, w) = crate::frame::to_body_trig((sin, cos), s.vx, s.vy);
         let kinematics = self.params.geometry().kinematics_body(u, w, s.phidot);
         let forces = self.forces(&self.slip(&kinematics, s.omega1, s.omega2));
         self.dynamics(s, tau, (sin, cos), &forces)
@@ -382,7 +394,7 @@ impl SlipRobot {
         (sin, cos): (f64, f64),
         lateral: &crate::tire::ShapeTable,
     ) -> RobotState {
-        let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
+        let (u, w) = crate::frame::to_body_trig((sin, cos), s.vx, s.vy);
         let k = self.params.geometry().kinematics_body(u, w, s.phidot);
         let ([sr1, sr2], q) = self.slip_ratios_and_tangent(&k, s.omega1, s.omega2);
         let dw = self.wheel_peak();
@@ -404,7 +416,7 @@ impl SlipRobot {
         (sin, cos): (f64, f64),
         lateral: &crate::tire::ShapeTable,
     ) -> (RobotState, Contact) {
-        let (u, w) = (s.vx * cos + s.vy * sin, -s.vx * sin + s.vy * cos);
+        let (u, w) = crate::frame::to_body_trig((sin, cos), s.vx, s.vy);
         let contact = self.contact_body_tabled(u, w, s.phidot, s.omega1, s.omega2, lateral);
         (self.dynamics(s, tau, (sin, cos), &contact.forces), contact)
     }
@@ -427,17 +439,12 @@ impl SlipRobot {
         let ([sr1, sr2], q) = self.slip_ratios_and_tangent(&kinematics, omega1, omega2);
         let dw = self.wheel_peak();
         let lon = &self.surface.longitudinal;
-        let (f1, k1) = lon.force_and_slope(sr1, dw);
-        let (f2, k2) = lon.force_and_slope(sr2, dw);
-        let (fl, kl) = lateral.force_and_slope(q, self.lateral_peak());
-        // As in `forces_and_slopes`: the slopes scaled with the forces.
-        let [s1, s2, sl] = self.combined_scale(f1, f2, fl);
-        Contact {
-            kinematics,
-            slip: Slip { sr1, sr2, sa: q.atan() },
-            forces: Forces { f1: s1 * f1, f2: s2 * f2, f3: -sl * fl },
-            slopes: [s1 * k1, s2 * k2, sl * kl],
-        }
+        let (forces, slopes) = self.combined_with_slopes(
+            lon.force_and_slope(sr1, dw),
+            lon.force_and_slope(sr2, dw),
+            lateral.force_and_slope(q, self.lateral_peak()),
+        );
+        Contact { kinematics, slip: Slip { sr1, sr2, sa: q.atan() }, forces, slopes }
     }
 
     /// The forces from the curves' values, with [`CombinedSlip`] applied.

@@ -312,15 +312,20 @@ impl ShapeTable {
     /// `sin(C·atan z(atan q))`; NaN for a NaN `q`.
     #[inline]
     pub fn shape(&self, q: f64) -> f64 {
+        let ([a, b, c, d], t, _) = self.locate(q);
+        a + t * (b + t * (c + t * d))
+    }
+
+    /// The cubic of the interval holding `q`, the local `t ∈ [0, 1]` there, and `κq`.
+    #[inline]
+    fn locate(&self, q: f64) -> ([f64; 4], f64, f64) {
         let kq = self.kappa * q;
         let s = kq / (1.0 + kq.abs());
         let s = if kq.is_infinite() { kq.signum() } else { s };
         let x = (s + 1.0) * (0.5 * Self::INTERVALS as f64);
         // A NaN x casts to 0 and stays NaN through t.
         let k = (x as usize).min(Self::INTERVALS - 1);
-        let t = x - k as f64;
-        let [a, b, c, d] = self.coefficients[k];
-        a + t * (b + t * (c + t * d))
+        (self.coefficients[k], x - k as f64, kq)
     }
 
     /// The lateral force `D·shape + Sv` at slip-angle tangent `q` for peak factor `d`, N.
@@ -335,16 +340,10 @@ impl ShapeTable {
     /// (an interpolant's derivative is an order less accurate than its value; tests).
     #[inline]
     pub fn force_and_slope(&self, q: f64, d: f64) -> (f64, f64) {
-        let kq = self.kappa * q;
-        // `s` as `shape` computes it (the same bits); a² = ds/(κ·dq), a ≤ 1 for every q.
-        let s = kq / (1.0 + kq.abs());
-        let s = if kq.is_infinite() { kq.signum() } else { s };
+        let ([c0, c1, c2, c3], t, kq) = self.locate(q);
+        // a² = ds/(κ·dq), a ≤ 1 for every q.
         let a = 1.0 / (1.0 + kq.abs());
         let n = Self::INTERVALS as f64;
-        let x = (s + 1.0) * (0.5 * n);
-        let k = (x as usize).min(Self::INTERVALS - 1);
-        let t = x - k as f64;
-        let [c0, c1, c2, c3] = self.coefficients[k];
         let value = c0 + t * (c1 + t * (c2 + t * c3));
         let d_dt = c1 + t * (2.0 * c2 + 3.0 * t * c3);
         // dF/dsa = D · (dshape/dt)·(dt/ds)·(ds/dq)·(dq/dsa), with dt/ds = n/2, ds/dq = κ·a² and
