@@ -288,7 +288,7 @@ impl PyGame {
         let settings = chauffeur::game::strategy::StrategySettings::default();
         let plays: Vec<_> = x.iter().zip(y).map(|(&a, &b)| self.inner.play([a, b], &settings)).collect();
         let turn = plays.iter().map(|p| p.turn).collect();
-        let heading = plays.iter().map(|p| p.evader_heading).collect();
+        let heading = plays.iter().map(|p| p.evader_heading()).collect();
         let segment = plays.iter().map(|p| p.segment.as_str()).collect();
         Ok((PyArray1::from_vec(py, turn), PyArray1::from_vec(py, heading), segment))
     }

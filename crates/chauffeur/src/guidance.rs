@@ -33,6 +33,9 @@ pub struct Advice {
     pub yaw_rate: f64,
     /// The reduced state `z` (evader in the pursuer's frame), m.
     pub reduced: [f64; 2],
+    /// `(sin ψ, cos ψ)` of the evader's optimal heading `ψ` in the world frame: the play's
+    /// direction turned by the pursuer's heading, whose `sin_cos` the reduced state needed.
+    pub evader_sin_cos: (f64, f64),
 }
 
 impl Guidance {
@@ -48,13 +51,23 @@ impl Guidance {
 
     /// The advice for a pursuer at `pose` against an evader at `evader`.
     pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
-        let z = crate::game::reduced(pose, evader);
+        let (s, c) = pose.heading.sin_cos();
+        let (x, y) = crate::frame::to_body_trig((s, c), evader.x - pose.position.x, evader.y - pose.position.y);
+        let z = [x, y];
         let play = self.value.play(z, &self.settings);
+        let [dx, dy] = play.evader_direction;
         let turn = match play.segment {
             Segment::Straight => None,
             Segment::Curve => Some(if play.turn > 0.0 { Turn::Left } else { Turn::Right }),
         };
-        Advice { play, segment: play.segment, turn, yaw_rate: self.game().max_turn_rate() * play.turn, reduced: z }
+        Advice {
+            play,
+            segment: play.segment,
+            turn,
+            yaw_rate: self.game().max_turn_rate() * play.turn,
+            reduced: z,
+            evader_sin_cos: (s * dx + c * dy, c * dx - s * dy),
+        }
     }
 }
 
@@ -65,7 +78,10 @@ pub struct OptimalEvasion(pub Guidance);
 impl EvaderPolicy for OptimalEvasion {
     fn heading(&mut self, _t: f64, evader: Point, pursuer: &Pose) -> f64 {
         let a = self.0.advise(pursuer, evader);
-        pursuer.heading + a.play.evader_heading
+        pursuer.heading + a.play.evader_heading()
+    }
+    fn heading_sin_cos(&mut self, _t: f64, evader: Point, pursuer: &Pose) -> (f64, f64) {
+        self.0.advise(pursuer, evader).evader_sin_cos
     }
 }
 
@@ -116,6 +132,22 @@ impl<P> OptimalPlay<P> {
     }
 }
 
+impl<P> OptimalPlay<P> {
+    /// The advice at the evader's question: the pursuer's answer when the question is the
+    /// same (the measured pose is the true one), else a fresh look-up.
+    fn evader_advice<I>(&mut self, evader: Point, pursuer: &Pose) -> Advice
+    where
+        P: GuidedPursuer<I>,
+    {
+        let key = question(pursuer, evader);
+        match self.last.take() {
+            // Compared word by word (`==` on the array is a `memcmp` call, 2 % of a Stage 3 run).
+            Some((k, a)) if k.iter().zip(&key).fold(0, |acc, (a, b)| acc | (a ^ b)) == 0 => a,
+            _ => self.pursuer.guidance().advise(pursuer, evader),
+        }
+    }
+}
+
 fn question(pose: &Pose, evader: Point) -> [u64; 5] {
     [pose.position.x, pose.position.y, pose.heading, evader.x, evader.y].map(f64::to_bits)
 }
@@ -128,13 +160,11 @@ impl<I, P: GuidedPursuer<I>> Players<I> for OptimalPlay<P> {
     }
 
     fn evade(&mut self, _t: f64, evader: Point, pursuer: &Pose) -> f64 {
-        let key = question(pursuer, evader);
-        let advice = match self.last.take() {
-            // Compared word by word (`==` on the array is a `memcmp` call, 2 % of a Stage 3 run).
-            Some((k, a)) if k.iter().zip(&key).fold(0, |acc, (a, b)| acc | (a ^ b)) == 0 => a,
-            _ => self.pursuer.guidance().advise(pursuer, evader),
-        };
-        pursuer.heading + advice.play.evader_heading
+        pursuer.heading + self.evader_advice::<I>(evader, pursuer).play.evader_heading()
+    }
+
+    fn evade_sin_cos(&mut self, _t: f64, evader: Point, pursuer: &Pose) -> (f64, f64) {
+        self.evader_advice::<I>(evader, pursuer).evader_sin_cos
     }
 
     fn reset(&mut self) {

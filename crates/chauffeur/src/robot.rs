@@ -481,16 +481,24 @@ impl SlipRobot {
     /// `λ ≈ B·C·D·(r²/Iw + 2/M)/D(vi)`, growing as `1/v` (≈ 1.9·10³ s⁻¹ at 2 m/s on μ = 0.3);
     /// the lateral mode adds `B·C·D_lat·(1/M + d²/I)/D(v)`.
     pub fn stiffness_bound(&self, s: &RobotState) -> f64 {
-        let (cx, wheel_divisor, lateral) = self.stiffness_parts(s);
+        let (u, _) = crate::frame::to_body(s.phi, s.vx, s.vy);
+        self.stiffness_bound_body(u, s.phidot)
+    }
+
+    /// [`SlipRobot::stiffness_bound`] from the forward speed `u` of `Pc` and the yaw rate (body
+    /// frame: what [`SlipRobot::stiffness_bound`] rotates the state's velocity into).
+    pub fn stiffness_bound_body(&self, u: f64, phidot: f64) -> f64 {
+        let (cx, wheel_divisor, lateral) = self.stiffness_parts(u, phidot);
         let p = &self.params;
         cx * (p.wheel_radius * p.wheel_radius / p.wheel_inertia + 2.0 / p.mass) / wheel_divisor + lateral
     }
 
     /// The parts shared by the stiffness bounds: the longitudinal cornering stiffness `B·C·D`, the
     /// smaller wheel's slip divisor `D(vi)`, and the lateral mode `B·C·D_lat·(1/M + d²/I)/D(v)`.
-    fn stiffness_parts(&self, s: &RobotState) -> (f64, f64, f64) {
+    fn stiffness_parts(&self, u: f64, phidot: f64) -> (f64, f64, f64) {
         let p = &self.params;
-        let k = p.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
+        // The lateral speed does not enter the bounds.
+        let k = p.geometry().kinematics_body(u, 0.0, phidot);
         let eps = p.slip_speed_epsilon;
         let cx = self.surface.longitudinal.stiffness(self.wheel_peak()).abs();
         let cy = self.surface.lateral.stiffness(self.lateral_peak()).abs();
@@ -512,7 +520,14 @@ impl SlipRobot {
     /// body's own traction modes `B·C·D·(2/M)/D(v)` and the lateral one, plus the wheel–body
     /// coupling, whose eigenvalues are `±B·C·D·rw·√(2/(Iw·M))/D(v)` (≈ 2·10² s⁻¹ at 2 m/s).
     pub fn explicit_stiffness_bound(&self, s: &RobotState) -> f64 {
-        let (cx, wheel_divisor, lateral) = self.stiffness_parts(s);
+        let (u, _) = crate::frame::to_body(s.phi, s.vx, s.vy);
+        self.explicit_stiffness_bound_body(u, s.phidot)
+    }
+
+    /// [`SlipRobot::explicit_stiffness_bound`] from the forward speed `u` of `Pc` and the yaw
+    /// rate.
+    pub fn explicit_stiffness_bound_body(&self, u: f64, phidot: f64) -> f64 {
+        let (cx, wheel_divisor, lateral) = self.stiffness_parts(u, phidot);
         let p = &self.params;
         let coupling = cx * p.wheel_radius * (2.0 / (p.wheel_inertia * p.mass)).sqrt();
         (cx * 2.0 / p.mass + coupling) / wheel_divisor + lateral

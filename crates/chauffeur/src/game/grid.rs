@@ -51,11 +51,12 @@ impl HalfGrid {
     }
 
     /// Whether `z`'s cell has a whole cell of nodes around it (the 4×4 patch of a centred
-    /// difference lies on the grid, unclamped).
+    /// difference lies on the grid, unclamped; on the first row, `|y| < dx`, the row below is
+    /// row 1 by the mirror symmetry).
     #[inline(always)]
     pub(crate) fn interior(&self, z: [f64; 2]) -> bool {
         let (fx, fy) = ((z[0] + self.extent) / self.dx, z[1].abs() / self.dx);
-        fx >= 1.0 && fx < (self.nx - 2) as f64 && fy >= 1.0 && fy < (self.ny - 2) as f64
+        fx >= 1.0 && fx < (self.nx - 2) as f64 && fy < (self.ny - 2) as f64
     }
 
     /// The bilinear stencil at `z`: the four node indices and weights.

@@ -316,9 +316,13 @@ impl ValueFunction {
             // values as below, to round-off).
             let s = &self.snapshots[k.min(self.snapshots.len() - 1)];
             let super::grid::Cell { k: c, a, b } = g.cell(z);
+            // The patch's rows j − 1 … j + 2 from column i − 1; on the first row (j = 0, near
+            // the axis: the tail chase ahead, the dispersal band behind) row −1 is row 1.
+            let below = if c < g.nx { c + g.nx } else { c - g.nx };
+            let rows = [below - 1, c - 1, c + g.nx - 1, c + 2 * g.nx - 1];
             let at = |di: usize, dj: usize| {
-                let n = c + dj * g.nx + di - g.nx - 1;
-                let (f00, f10, f01, f11) = (s[n] as f64, s[n + 1] as f64, s[n + g.nx] as f64, s[n + g.nx + 1] as f64);
+                let (n0, n1) = (rows[dj] + di, rows[dj + 1] + di);
+                let (f00, f10, f01, f11) = (s[n0] as f64, s[n0 + 1] as f64, s[n1] as f64, s[n1 + 1] as f64);
                 (1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11)
             };
             let gx = (at(2, 1) - at(0, 1)) / (2.0 * g.dx);
@@ -564,6 +568,19 @@ mod tests {
             let scale = slow[0].abs().max(slow[1].abs()).max(1.0);
             // The same bilinear values in another order: round-off of f32 data over 2·dx.
             assert!((fast[0] - slow[0]).abs() < 1e-9 * scale && (fast[1] - slow[1]).abs() < 1e-9 * scale, "{z:?}");
+        }
+        // The first row, |y| < dx, where the patch's row below is mirrored (the axis itself, both
+        // sides, and the row's upper edge).
+        let dx = v.grid.dx;
+        for n in 0..400 {
+            let x = -7.9 + 15.8 * n as f64 / 399.0;
+            for y in [0.0, -0.0, 1e-12, -1e-12, 0.3 * dx, -0.3 * dx, 0.999 * dx, -0.999 * dx] {
+                let z = [x, y];
+                assert!(v.grid.interior(z) || x.abs() > v.grid.extent - 2.0 * dx, "{z:?}");
+                let (fast, slow) = (v.snapshot_gradient(k, z), v.snapshot_gradient_by_points(k, z));
+                let scale = slow[0].abs().max(slow[1].abs()).max(1.0);
+                assert!((fast[0] - slow[0]).abs() < 1e-9 * scale && (fast[1] - slow[1]).abs() < 1e-9 * scale, "{z:?}");
+            }
         }
     }
 }

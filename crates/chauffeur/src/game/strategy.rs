@@ -15,7 +15,8 @@
 //! With `p = ∇φ(z, τk)` and the normalised switching function `σ̂ = (p_x y − p_y x)/(|p|·|z|)`
 //! (the sine of the angle from `z` to `p`):
 //!
-//! * evader: heading `ψ = atan2(p_y, p_x)` in the reduced frame (it climbs the gradient);
+//! * evader: heading `ψ = atan2(p_y, p_x)` in the reduced frame (it climbs the gradient; kept
+//!   as the unit vector `p/|p|`, [`Play::evader_direction`]);
 //! * pursuer: `u = −clamp(σ̂/ε, −1, 1)`, curvature `u/R`. Away from singular arcs `|σ̂|` is of
 //!   order 1 and `u = ∓1` (bang-bang, [`super`]); on the singular arcs — the straight run away
 //!   from an evader behind, and the universal line of the tail chase ahead — `σ̂ ≈ 0` and the
@@ -61,8 +62,11 @@ pub struct Play {
     pub value: f64,
     /// Pursuer's control `u ∈ [−1, 1]`: curvature `u/R`, `u > 0` turns left.
     pub turn: f64,
-    /// Evader's heading in the reduced frame, rad (0 = the pursuer's heading).
-    pub evader_heading: f64,
+    /// Evader's direction of motion in the reduced frame: the unit vector `(cos ψ, sin ψ)` of
+    /// its heading `ψ` there (`ψ = 0`: the pursuer's heading). Kept as a vector, not an angle,
+    /// because the engine moves the evader along it: the angle would cost an `atan2` here and a
+    /// `sin_cos` there at every sample (issue 16); [`Play::evader_heading`] gives the angle.
+    pub evader_direction: [f64; 2],
     /// Straight (`|u| < 1/2`) or curve.
     pub segment: Segment,
     /// On the tail chase near the universal line ahead: the bearing of the evader, rad, which the
@@ -70,6 +74,25 @@ pub struct Play {
     pub chase_bearing: Option<f64>,
     /// The gradient used, `∇φ(z, τk)`.
     pub gradient: [f64; 2],
+}
+
+impl Play {
+    /// The evader's heading in the reduced frame, rad in `(−π, π]` (0 = the pursuer's heading).
+    pub fn evader_heading(&self) -> f64 {
+        self.evader_direction[1].atan2(self.evader_direction[0])
+    }
+}
+
+/// The unit vector along `v`; along `fallback` (then `+x`) where `v` is zero.
+#[inline]
+fn unit_or(v: [f64; 2], fallback: [f64; 2]) -> [f64; 2] {
+    for w in [v, fallback] {
+        let n = (w[0] * w[0] + w[1] * w[1]).sqrt();
+        if n > 0.0 && n.is_finite() {
+            return [w[0] / n, w[1] / n];
+        }
+    }
+    [1.0, 0.0]
 }
 
 impl ValueFunction {
@@ -106,17 +129,16 @@ impl ValueFunction {
                 p = p_right;
             }
         }
-        let bearing = z[1].atan2(z[0]);
-        let chase = z[0] > l && bearing.abs() < s.chase_cone;
-        let turn = if chase {
+        // The bearing matters only ahead of the capture circle (the tail chase): no `atan2` behind.
+        let chase_bearing = (z[0] > l).then(|| z[1].atan2(z[0])).filter(|b| b.abs() < s.chase_cone);
+        let turn = match chase_bearing {
             // Universal line ahead: turn towards the evader, proportionally near the nose.
-            (bearing / s.chase_linear).clamp(-1.0, 1.0)
-        } else {
-            -(sig / s.boundary_layer).clamp(-1.0, 1.0)
+            Some(bearing) => (bearing / s.chase_linear).clamp(-1.0, 1.0),
+            None => -(sig / s.boundary_layer).clamp(-1.0, 1.0),
         };
-        let evader_heading = if p[0] == 0.0 && p[1] == 0.0 { z[1].atan2(z[0]) } else { p[1].atan2(p[0]) };
+        let evader_direction = unit_or(p, z);
         let segment = if turn.abs() < 0.5 { Segment::Straight } else { Segment::Curve };
-        Play { value, turn, evader_heading, segment, gradient: p, chase_bearing: chase.then_some(bearing) }
+        Play { value, turn, evader_direction, segment, gradient: p, chase_bearing }
     }
 
     /// The play beyond the solved grid, where the tube says nothing: far from the pursuer the
@@ -137,6 +159,13 @@ impl ValueFunction {
         let gradient =
             if distance > 0.0 { [z[0] / (distance * closing), z[1] / (distance * closing)] } else { [0.0; 2] };
         let segment = if turn.abs() < 0.5 { Segment::Straight } else { Segment::Curve };
-        Play { value, turn, evader_heading: bearing, segment, gradient, chase_bearing: chase.then_some(bearing) }
+        Play {
+            value,
+            turn,
+            evader_direction: unit_or(z, [1.0, 0.0]),
+            segment,
+            gradient,
+            chase_bearing: chase.then_some(bearing),
+        }
     }
 }

@@ -157,6 +157,14 @@ pub trait Vehicle {
     fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
         self.stiffness_bound(state)
     }
+    /// [`Vehicle::measure`] and the bound the period's substeps are chosen by
+    /// ([`Vehicle::explicit_stiffness_bound`] for `exponential`, else
+    /// [`Vehicle::stiffness_bound`]) at the same `state`, together: a vehicle whose two share
+    /// work (the heading's `sin_cos`) overrides it, with the same values.
+    fn measure_with_bound(&self, t: f64, state: &Self::State, exponential: bool) -> (Measurement, f64) {
+        let bound = if exponential { self.explicit_stiffness_bound(state) } else { self.stiffness_bound(state) };
+        (self.measure(t, state), bound)
+    }
     /// What the body records at a control sample beside the pose (velocities, forces, slips,
     /// the input applied): its own type, with field names that are its telemetry columns.
     type Record: Copy + Default + PartialEq + std::fmt::Debug + Serialize;
@@ -197,6 +205,9 @@ impl<V: Vehicle + ?Sized> Vehicle for &V {
     fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
         (**self).explicit_stiffness_bound(state)
     }
+    fn measure_with_bound(&self, t: f64, state: &Self::State, exponential: bool) -> (Measurement, f64) {
+        (**self).measure_with_bound(t, state, exponential)
+    }
     type Record = V::Record;
     fn record(&self, state: &Self::State, input: &Self::Input) -> Self::Record {
         (**self).record(state, input)
@@ -216,6 +227,13 @@ pub trait Pursuer<I> {
 pub trait EvaderPolicy {
     /// Heading of the evader's velocity, rad, for the period starting at `t`.
     fn heading(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64;
+    /// `(sin ψ, cos ψ)` of that heading `ψ`: what the engine moves the evader along. A policy
+    /// that has the direction as a vector overrides it and spares the angle's round trip (an
+    /// `atan2` and a `sin_cos` per sample); it must give the same direction as
+    /// [`EvaderPolicy::heading`].
+    fn heading_sin_cos(&mut self, t: f64, evader: Point, pursuer: &Pose) -> (f64, f64) {
+        self.heading(t, evader, pursuer).sin_cos()
+    }
     /// Forgets the state of a run, if the policy has any.
     fn reset(&mut self) {}
 }
@@ -242,6 +260,9 @@ impl<E: EvaderPolicy + ?Sized> EvaderPolicy for &mut E {
     fn heading(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
         (**self).heading(t, evader, pursuer)
     }
+    fn heading_sin_cos(&mut self, t: f64, evader: Point, pursuer: &Pose) -> (f64, f64) {
+        (**self).heading_sin_cos(t, evader, pursuer)
+    }
     fn reset(&mut self) {
         (**self).reset()
     }
@@ -250,6 +271,9 @@ impl<E: EvaderPolicy + ?Sized> EvaderPolicy for &mut E {
 impl<E: EvaderPolicy + ?Sized> EvaderPolicy for Box<E> {
     fn heading(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
         (**self).heading(t, evader, pursuer)
+    }
+    fn heading_sin_cos(&mut self, t: f64, evader: Point, pursuer: &Pose) -> (f64, f64) {
+        (**self).heading_sin_cos(t, evader, pursuer)
     }
     fn reset(&mut self) {
         (**self).reset()
@@ -265,6 +289,11 @@ pub trait Players<I> {
     /// The evader's heading, rad (world frame), for the period starting at `t`; `pursuer` is the
     /// pursuer's true pose.
     fn evade(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64;
+    /// `(sin ψ, cos ψ)` of [`Players::evade`]'s heading `ψ`, which the engine moves the evader
+    /// along (see [`EvaderPolicy::heading_sin_cos`]).
+    fn evade_sin_cos(&mut self, t: f64, evader: Point, pursuer: &Pose) -> (f64, f64) {
+        self.evade(t, evader, pursuer).sin_cos()
+    }
     /// Both players forget the state of a run.
     fn reset(&mut self);
 }
@@ -285,6 +314,9 @@ impl<I, P: Pursuer<I>, E: EvaderPolicy> Players<I> for Pair<P, E> {
     fn evade(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
         self.evader.heading(t, evader, pursuer)
     }
+    fn evade_sin_cos(&mut self, t: f64, evader: Point, pursuer: &Pose) -> (f64, f64) {
+        self.evader.heading_sin_cos(t, evader, pursuer)
+    }
     fn reset(&mut self) {
         self.pursuer.reset();
         self.evader.reset();
@@ -297,6 +329,9 @@ impl<I, P: Players<I> + ?Sized> Players<I> for Box<P> {
     }
     fn evade(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
         (**self).evade(t, evader, pursuer)
+    }
+    fn evade_sin_cos(&mut self, t: f64, evader: Point, pursuer: &Pose) -> (f64, f64) {
+        (**self).evade_sin_cos(t, evader, pursuer)
     }
     fn reset(&mut self) {
         (**self).reset()
@@ -655,7 +690,9 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
         let settings = self.settings;
         let (l, dt) = (settings.capture_radius, settings.control_period);
         let t = self.time();
-        let m = self.measurement();
+        let exponential = settings.integrator == Integrator::Etdrk4;
+        let (mut m, lambda) = self.vehicle.measure_with_bound(t, &self.state, exponential);
+        m.period = settings.control_period;
         let pose = m.pose;
         let evader = self.evader;
         let action = match control.pursuer {
@@ -663,11 +700,10 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
             None => self.players.pursue(&m, evader),
         };
         let input = self.vehicle.actuate(action.input);
-        let heading = match control.evader_heading {
-            Some(h) => h,
-            None => self.players.evade(t, evader, &pose),
+        let (hs, hc) = match control.evader_heading {
+            Some(h) => h.sin_cos(),
+            None => self.players.evade_sin_cos(t, evader, &pose),
         };
-        let (hs, hc) = heading.sin_cos();
         let row = Sample {
             t,
             px: pose.position.x,
@@ -681,9 +717,6 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
         };
         let sampled = self.state;
         let vehicle = &self.vehicle;
-        let exponential = settings.integrator == Integrator::Etdrk4;
-        let lambda =
-            if exponential { vehicle.explicit_stiffness_bound(&sampled) } else { vehicle.stiffness_bound(&sampled) };
         let budget = if exponential { EXPONENTIAL_ACCURACY_BUDGET } else { STABILITY_BUDGET };
         let stiff_substeps = (dt * lambda / budget).ceil();
         let n = if stiff_substeps.is_finite() {

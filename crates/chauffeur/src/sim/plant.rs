@@ -121,6 +121,19 @@ impl Vehicle for SlipPlant {
         self.model.explicit_stiffness_bound(&RobotState::from_array(state))
     }
 
+    /// One `sin_cos` of the heading for both: the bounds need only the body-frame forward speed
+    /// and the yaw rate, which the (ideal) sensors measure.
+    fn measure_with_bound(&self, t: f64, state: &[f64; 8], exponential: bool) -> (Measurement, f64) {
+        let m = self.measure(t, state);
+        let (u, r) = (m.forward_speed, m.yaw_rate);
+        let bound = if exponential {
+            self.model.explicit_stiffness_bound_body(u, r)
+        } else {
+            self.model.stiffness_bound_body(u, r)
+        };
+        (m, bound)
+    }
+
     type Record = SlipRecord;
 
     fn record(&self, state: &[f64; 8], input: &Torques) -> SlipRecord {
