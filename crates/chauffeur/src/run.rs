@@ -10,7 +10,8 @@ use crate::guidance::{Guidance, GuidedPursuer, OptimalEvasion, OptimalPlay};
 use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
 use crate::sim::{
-    EvaderPolicy, Outcome, Pair, Players, Pursuer, RunResult, Simulation, SimulationSettings, SlipPlant, Unicycle,
+    EvaderPolicy, Outcome, Pair, Players, Pursuer, Recorder, RunResult, Sample, Simulation, SimulationSettings,
+    SlipPlant, SlipRecord, Unicycle,
 };
 use crate::trajectory::{RowRecorder, Rows, TrajectoryRow};
 use std::sync::Arc;
@@ -343,6 +344,15 @@ impl ScenarioSimulation {
         }
     }
 
+    /// Steps until the end keeping only a sweep's figures (the same as [`ScenarioSimulation::run`]
+    /// with `stats` as its row recorder, without the rows).
+    pub fn run_stats(&mut self, stats: &mut RunStats) -> RunSummary {
+        match self {
+            Self::Slip(sim) => RunSummary::from(&sim.run(stats)),
+            Self::Kinematic(sim) => RunSummary::from(&sim.run(stats)),
+        }
+    }
+
     /// Back to the scenario's start; the players forget the run.
     pub fn reset(&mut self) {
         match self {
@@ -532,19 +542,42 @@ impl RunStats {
     }
 }
 
-impl RowRecorder for RunStats {
-    fn record(&mut self, s: &TrajectoryRow) {
-        if let Some(f3) = s.f3 {
+impl RunStats {
+    /// One sample's lateral force, axle speed and torques (each `None` where the body has none).
+    #[inline]
+    fn add(&mut self, f3: Option<f64>, v: Option<f64>, torques: Option<(f64, f64)>) {
+        if let Some(f3) = f3 {
             self.peak_traction_ratio = self.peak_traction_ratio.max(f3.abs() / self.lateral_peak);
         }
-        if let Some(v) = s.v {
+        if let Some(v) = v {
             self.least_speed = self.least_speed.min(v);
         }
-        if let (Some(a), Some(b)) = (s.tau1, s.tau2)
+        if let Some((a, b)) = torques
             && a.abs().max(b.abs()) >= self.torque_limit * (1.0 - 1e-9)
         {
             self.saturation_time += self.period;
         }
+    }
+}
+
+impl RowRecorder for RunStats {
+    fn record(&mut self, s: &TrajectoryRow) {
+        self.add(s.f3, s.v, s.tau1.zip(s.tau2));
+    }
+}
+
+// The same figures read straight off the engine's samples, without building a
+// [`TrajectoryRow`] per sample (2–3 % of a sweep's run, issue 16): what a sweep records by.
+impl Recorder<SlipRecord> for RunStats {
+    fn record(&mut self, s: &Sample<SlipRecord>) {
+        let b = &s.body;
+        self.add(Some(b.f3), Some(b.v), Some((b.tau1, b.tau2)));
+    }
+}
+
+impl Recorder<crate::sim::UnicycleRecord> for RunStats {
+    fn record(&mut self, s: &Sample<crate::sim::UnicycleRecord>) {
+        self.add(None, Some(s.body.v), None);
     }
 }
 

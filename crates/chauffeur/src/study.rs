@@ -531,8 +531,10 @@ pub fn run_job(job: &Job, games: &Games) -> StudyResult {
     let value = if s.needs_game() { games.get(s) } else { None };
     let mut stats = RunStats::for_scenario(s);
     let outcome = match games.get_traction(s) {
-        Some(game) => crate::run::traction_optimal_simulation_with(s, game).map(|mut sim| sim.run(&mut stats)),
-        None => crate::run::run_scenario_with(s, value, games.get_evader(s), &mut stats),
+        Some(game) => crate::run::traction_optimal_simulation_with(s, game).map(|mut sim| sim.run_stats(&mut stats)),
+        None => {
+            crate::run::build_simulation_with(s, value, games.get_evader(s)).map(|mut sim| sim.run_stats(&mut stats))
+        }
     };
     match outcome {
         Ok(r) => StudyResult {

@@ -6,7 +6,7 @@ use chauffeur::control::NearOptimalPursuer;
 use chauffeur::control::feedback::IoController;
 use chauffeur::frame::{Point, Pose};
 use chauffeur::guidance::Guidance;
-use chauffeur::run::{ScenarioSimulation, build_simulation, guidance, run_scenario, settings, slip_plant, solve_game};
+use chauffeur::run::{RunStats, ScenarioSimulation, build_simulation, guidance, run_scenario, settings, slip_plant, solve_game};
 use chauffeur::scenario::{Scenario, preset};
 use chauffeur::sim::{Control, EvaderPolicy, Sample, SlipRecord, simulate};
 use chauffeur::trajectory::TrajectoryRow;
@@ -93,6 +93,30 @@ fn reset_forgets_the_run_and_replays_it_exactly() {
     assert!(a.captured);
     assert_eq!(a, b);
     assert_eq!(first, second);
+}
+
+#[test]
+fn a_sweeps_figures_read_off_the_samples_are_those_read_off_the_rows() {
+    // On the paper's surface (μ = 0.3: the lateral force near its peak, torques at their bound
+    // on curves) and on the kinematic Stage 1, whose body has no forces or torques.
+    for kind in ["near-optimal", "classical"] {
+        let mut s = scenario();
+        s = Scenario { pursuer: preset(kind).unwrap().pursuer, ..s };
+        let mut sim = build_simulation(&s, None).unwrap();
+        let mut by_rows = RunStats::for_scenario(&s);
+        let a = sim.run(&mut by_rows);
+        sim.reset();
+        let mut by_samples = RunStats::for_scenario(&s);
+        let b = sim.run_stats(&mut by_samples);
+        assert!(a.captured, "{kind}");
+        assert_eq!(a, b, "{kind}");
+        assert_eq!(by_rows, by_samples, "{kind}");
+        if kind == "near-optimal" {
+            assert!(by_rows.peak_traction_ratio > 0.9 && by_rows.saturation_time > 0.0, "{by_rows:?}");
+        } else {
+            assert_eq!((by_rows.peak_traction_ratio, by_rows.saturation_time), (0.0, 0.0));
+        }
+    }
 }
 
 fn assert_send_sync<T: Send + Sync>() {}
