@@ -51,7 +51,7 @@ impl Guidance {
 
     /// The advice for a pursuer at `pose` against an evader at `evader`.
     pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
-        let (s, c) = pose.heading.sin_cos();
+        let (s, c) = crate::frame::heading_sin_cos(pose.heading);
         let (x, y) = crate::frame::to_body_trig((s, c), evader.x - pose.position.x, evader.y - pose.position.y);
         let z = [x, y];
         let play = self.value.play(z, &self.settings);

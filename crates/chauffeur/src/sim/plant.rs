@@ -179,7 +179,7 @@ impl SlipPlant {
         // stage keeps the slip angle's own arctangent for the record); without one (the memo
         // full) they evaluate the formula.
         let phi0 = state[2];
-        let (s0, c0) = phi0.sin_cos();
+        let (s0, c0) = crate::frame::heading_sin_cos(phi0);
         let table = self.model.surface.lateral.shape_table();
         let y0 = RobotState::from_array(state);
         let (d0, contact) = match table {
