@@ -87,6 +87,7 @@ use crate::frame::Point;
 use crate::guidance::{Advice, Guidance, GuidedPursuer, impl_pursuer_by_guidance};
 use crate::robot::{SlipRobot, Torques};
 use crate::sim::{Action, Diagnostics, F3_HAT, Measurement, Pursuer, Segment, TURN};
+use crate::tire::MagicFormula;
 use serde::{Deserialize, Serialize};
 
 /// Boundary layer of the speed loop's sign, m/s: `sgn(s)` is realised as `sat(s/φv)`, so the
@@ -343,6 +344,9 @@ pub struct NearOptimalPursuer {
     applied: Torques,
     seeking: bool,
     bias: WheelForceBias,
+    /// The model's peak slip angle and the lateral curve it was solved for (a Newton solve, 3 %
+    /// of a traction-aware run if done at every curve sample; re-solved if the model changes).
+    peak_slip: (MagicFormula, f64),
 }
 
 impl NearOptimalPursuer {
@@ -359,12 +363,22 @@ impl NearOptimalPursuer {
             hold: HeadingHold::default(),
             applied: Torques::default(),
             seeking: false,
+            peak_slip: (straight.model.surface.lateral, straight.model.surface.lateral.peak_slip()),
             bias: WheelForceBias::default(),
         }
     }
 
     /// The measured slip angle into a turn, rad: the model's slip (regularised eq. 2) from the
     /// measured velocities, without evaluating its forces.
+    /// The model's peak slip angle, rad (remembered).
+    fn model_peak_slip(&mut self) -> f64 {
+        let curve = self.straight.model.surface.lateral;
+        if self.peak_slip.0 != curve {
+            self.peak_slip = (curve, curve.peak_slip());
+        }
+        self.peak_slip.1
+    }
+
     fn entry_slip(model: &SlipRobot, m: &Measurement, turn: crate::frame::Turn) -> f64 {
         let k = model.params.geometry().kinematics_body(m.forward_speed, m.lateral_speed, m.yaw_rate);
         let [w1, w2] = m.wheel_spin.unwrap_or([0.0, 0.0]);
@@ -402,8 +416,7 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
                 // model believes, `F̂3` never reaches the hand-over force, and the seeking must
                 // still take over to find the true peak.
                 let ready = into_turn >= self.gains.handover_force(&model, self.speed_ref, r)
-                    || (self.gains.entry_pole.is_some()
-                        && Self::entry_slip(&model, m, turn) >= model.surface.lateral.peak_slip());
+                    || (self.gains.entry_pole.is_some() && Self::entry_slip(&model, m, turn) >= self.model_peak_slip());
                 let go = if self.seeking { into_turn > 0.0 } else { ready };
                 if go && !self.seeking {
                     self.esc.reset();
@@ -442,7 +455,7 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
                             // turn plus what builds the slip angle towards the peak's.
                             let od = OutputDynamics::measured(&model, m, self.straight.gains.gain_floor, bias);
                             let into_turn = -turn.sign() * od.contact.slip.sa;
-                            let target = model.surface.lateral.peak_slip();
+                            let target = self.model_peak_slip();
                             let extra = self.gains.entry_slip_gain * (target - into_turn);
                             Reference::YawRate { speed, yaw_rate: yaw_rate + turn.sign() * extra }
                         }
