@@ -216,3 +216,26 @@ fn stage_1_capture_time_equals_the_game_value_within_one_percent() {
     let segs: Vec<_> = rows.windows(2).filter(|w| w[0].segment != w[1].segment).map(|w| w[1].segment).collect();
     assert_eq!(segs.len(), 2, "straight → curve → straight, got {segs:?}");
 }
+
+#[test]
+fn the_optimal_evaders_direction_is_its_heading_on_and_off_the_grid() {
+    // The engine moves the evader along `heading_sin_cos`; it must be the heading's own
+    // direction (to round-off: one is turned from the play's unit vector, the other through the
+    // angle), for evaders ahead, behind, on the axis, at the pursuer and beyond the grid.
+    use chauffeur::frame::{Point, Pose};
+    use chauffeur::sim::EvaderPolicy;
+    let mut evader = chauffeur::guidance::OptimalEvasion(Guidance::new(paper().clone(), StrategySettings::default()));
+    let mut checked = 0;
+    for (k, heading) in [0.0, 1.1, -2.9, 40.0].into_iter().enumerate() {
+        let pursuer = Pose { position: Point::new(0.3 * k as f64, -0.7), heading };
+        for (x, y) in [(3.0, 0.4), (-2.5, 1.0), (-3.0, 0.0), (1.0, 0.0), (0.0, 0.0), (30.0, -20.0), (-0.2, -6.5)] {
+            let e = Point::new(pursuer.position.x + x, pursuer.position.y + y);
+            let (s, c) = evader.heading_sin_cos(0.0, e, &pursuer);
+            let (ws, wc) = evader.heading(0.0, e, &pursuer).sin_cos();
+            assert!((s - ws).abs() < 1e-13 && (c - wc).abs() < 1e-13, "{heading} {x} {y}: {s} {c} / {ws} {wc}");
+            assert!((s * s + c * c - 1.0).abs() < 1e-15);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 28);
+}
