@@ -171,6 +171,7 @@ impl Turn {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_relative_eq;
 
     #[test]
     fn the_remembered_heading_trig_is_the_librarys_to_the_bit() {
@@ -183,7 +184,6 @@ mod tests {
             assert_eq!((s.to_bits(), c.to_bits()), (ws.to_bits(), wc.to_bits()), "{phi}");
         }
     }
-    use approx::assert_relative_eq;
 
     #[test]
     fn body_frame_round_trip_and_orthonormal_axes() {

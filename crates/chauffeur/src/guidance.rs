@@ -52,8 +52,7 @@ impl Guidance {
     /// The advice for a pursuer at `pose` against an evader at `evader`.
     pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
         let (s, c) = crate::frame::heading_sin_cos(pose.heading);
-        let (x, y) = crate::frame::to_body_trig((s, c), evader.x - pose.position.x, evader.y - pose.position.y);
-        let z = [x, y];
+        let z = crate::game::reduced_trig(pose, (s, c), evader);
         let play = self.value.play(z, &self.settings);
         let [dx, dy] = play.evader_direction;
         let turn = match play.segment {
@@ -130,9 +129,7 @@ impl<P> OptimalPlay<P> {
     pub fn new(pursuer: P) -> Self {
         Self { pursuer, last: None }
     }
-}
 
-impl<P> OptimalPlay<P> {
     /// The advice at the evader's question: the pursuer's answer when the question is the
     /// same (the measured pose is the true one), else a fresh look-up.
     fn evader_advice<I>(&mut self, evader: Point, pursuer: &Pose) -> Advice

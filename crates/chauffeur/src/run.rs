@@ -11,7 +11,7 @@ use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
 use crate::sim::{
     EvaderPolicy, Outcome, Pair, Players, Pursuer, Recorder, RunResult, Sample, Simulation, SimulationSettings,
-    SlipPlant, SlipRecord, Unicycle,
+    SlipPlant, SlipRecord, Unicycle, UnicycleRecord,
 };
 use crate::trajectory::{RowRecorder, Rows, TrajectoryRow};
 use std::sync::Arc;
@@ -337,19 +337,20 @@ pub enum ScenarioSimulation {
 impl ScenarioSimulation {
     /// Steps until the end and returns the summary.
     pub fn run(&mut self, recorder: &mut dyn RowRecorder) -> RunSummary {
-        let mut rows = Rows(recorder);
-        match self {
-            Self::Slip(sim) => RunSummary::from(&sim.run(&mut rows)),
-            Self::Kinematic(sim) => RunSummary::from(&sim.run(&mut rows)),
-        }
+        self.run_recorded(&mut Rows(recorder))
     }
 
     /// Steps until the end keeping only a sweep's figures (the same as [`ScenarioSimulation::run`]
     /// with `stats` as its row recorder, without the rows).
     pub fn run_stats(&mut self, stats: &mut RunStats) -> RunSummary {
+        self.run_recorded(stats)
+    }
+
+    /// Steps until the end with a recorder of either body's samples.
+    fn run_recorded<R: Recorder<SlipRecord> + Recorder<UnicycleRecord>>(&mut self, recorder: &mut R) -> RunSummary {
         match self {
-            Self::Slip(sim) => RunSummary::from(&sim.run(stats)),
-            Self::Kinematic(sim) => RunSummary::from(&sim.run(stats)),
+            Self::Slip(sim) => RunSummary::from(&sim.run(recorder)),
+            Self::Kinematic(sim) => RunSummary::from(&sim.run(recorder)),
         }
     }
 
@@ -575,8 +576,8 @@ impl Recorder<SlipRecord> for RunStats {
     }
 }
 
-impl Recorder<crate::sim::UnicycleRecord> for RunStats {
-    fn record(&mut self, s: &Sample<crate::sim::UnicycleRecord>) {
+impl Recorder<UnicycleRecord> for RunStats {
+    fn record(&mut self, s: &Sample<UnicycleRecord>) {
         self.add(None, Some(s.body.v), None);
     }
 }

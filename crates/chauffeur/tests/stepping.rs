@@ -102,8 +102,7 @@ fn a_sweeps_figures_read_off_the_samples_are_those_read_off_the_rows() {
     // On the paper's surface (μ = 0.3: the lateral force near its peak, torques at their bound
     // on curves) and on the kinematic Stage 1, whose body has no forces or torques.
     for kind in ["near-optimal", "classical"] {
-        let mut s = scenario();
-        s = Scenario { pursuer: preset(kind).unwrap().pursuer, ..s };
+        let s = Scenario { pursuer: preset(kind).unwrap().pursuer, ..scenario() };
         let mut sim = build_simulation(&s, None).unwrap();
         let mut by_rows = RunStats::for_scenario(&s);
         let a = sim.run(&mut by_rows);

@@ -368,8 +368,6 @@ impl NearOptimalPursuer {
         }
     }
 
-    /// The measured slip angle into a turn, rad: the model's slip (regularised eq. 2) from the
-    /// measured velocities, without evaluating its forces.
     /// The model's peak slip angle, rad (remembered).
     fn model_peak_slip(&mut self) -> f64 {
         let curve = self.straight.model.surface.lateral;
@@ -379,6 +377,8 @@ impl NearOptimalPursuer {
         self.peak_slip.1
     }
 
+    /// The measured slip angle into a turn, rad: the model's slip (regularised eq. 2) from the
+    /// measured velocities, without evaluating its forces.
     fn entry_slip(model: &SlipRobot, m: &Measurement, turn: crate::frame::Turn) -> f64 {
         let k = model.params.geometry().kinematics_body(m.forward_speed, m.lateral_speed, m.yaw_rate);
         let [w1, w2] = m.wheel_spin.unwrap_or([0.0, 0.0]);

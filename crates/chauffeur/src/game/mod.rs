@@ -35,7 +35,7 @@ pub mod solver;
 pub mod strategy;
 pub mod traction;
 
-use crate::frame::{Point, Pose, to_body};
+use crate::frame::{Point, Pose};
 use serde::{Deserialize, Serialize};
 
 /// Which kind of segment of the nominal pursuit the pursuer is on.
@@ -106,7 +106,12 @@ impl GameParams {
 
 /// The evader's position in the pursuer's reduced frame.
 pub fn reduced(pursuer: &Pose, evader: Point) -> [f64; 2] {
-    let (x, y) = to_body(pursuer.heading, evader.x - pursuer.position.x, evader.y - pursuer.position.y);
+    reduced_trig(pursuer, crate::frame::heading_sin_cos(pursuer.heading), evader)
+}
+
+/// [`reduced`] with `(sin φ, cos φ)` of the pursuer's heading at hand.
+pub fn reduced_trig(pursuer: &Pose, trig: (f64, f64), evader: Point) -> [f64; 2] {
+    let (x, y) = crate::frame::to_body_trig(trig, evader.x - pursuer.position.x, evader.y - pursuer.position.y);
     [x, y]
 }
 
