@@ -230,3 +230,43 @@ fn with_the_friction_circle_no_wheel_exceeds_mu_fz_and_both_stage_3_pursuers_sti
         assert!(t > t0 && t < 1.1 * t0, "{name}: {t0} → {t}");
     }
 }
+
+#[test]
+fn braking_into_a_traction_limited_curve_brings_mu_0_5_within_10_percent_of_the_matched_game() {
+    use chauffeur::run::value_at_start;
+    // μ = 0.5: the target, within 10 % of the matched game's value T_R at the start.
+    // Measured on this 201² game: 2.994 s against T_R = 2.809 s (+6.6 %); holding the game's speed
+    // (the paper's Stage 3 speed loop) it was 3.172 s (+12.9 %).
+    let s = traction_aware(0.5);
+    let game = solve_game(&s).unwrap();
+    let t_r = value_at_start(&s, &game);
+    let mut rows = Vec::new();
+    let t = run_scenario(&s, Some(game.clone()), &mut rows).unwrap().capture_time.expect("captures");
+    let mut holding = s.clone();
+    holding.pursuer.near_optimal.curve_speed = None;
+    let t_hold = run_scenario(&holding, Some(game), &mut Vec::new()).unwrap().capture_time.expect("captures");
+    assert!(t <= 1.10 * t_r, "{t} s against T_R = {t_r} s");
+    assert!(t < t_hold, "{t} s against {t_hold} s at the game's speed");
+    // It slows only in curves, and not below the curve speed by more than the speed loop's
+    // boundary layer and a sample's deceleration (0.01 m/s + 1.5 m/s² × 1 ms, rounded up).
+    let v_c = s.pursuer.near_optimal.curve_speed.unwrap() * s.game.pursuer_speed;
+    assert!(rows.iter().all(|r| r.v.unwrap() >= v_c - 0.02), "below the curve speed");
+    let slowest = rows.iter().min_by(|a, b| a.v.unwrap().total_cmp(&b.v.unwrap())).unwrap();
+    assert!(slowest.v.unwrap() < s.game.pursuer_speed - 0.1, "it brakes: least speed {:?}", slowest.v);
+    assert_eq!(slowest.segment, Some(Segment::Curve));
+}
+
+#[test]
+fn where_the_torque_bound_leaves_no_yaw_moment_to_spare_it_keeps_the_games_speed() {
+    // μ = 0.7 and 1: the peak's moment F3·d takes 88 % and more of the yaw moment the bound gives,
+    // so the faster turn a lower speed allows cannot be built in time: the same run as without.
+    for mu in [0.7, 1.0] {
+        let s = traction_aware(mu);
+        let game = solve_game(&s).unwrap();
+        let mut holding = s.clone();
+        holding.pursuer.near_optimal.curve_speed = None;
+        let t = run_scenario(&s, Some(game.clone()), &mut Vec::new()).unwrap().capture_time;
+        let t_hold = run_scenario(&holding, Some(game), &mut Vec::new()).unwrap().capture_time;
+        assert_eq!(t, t_hold, "μ = {mu}");
+    }
+}

@@ -80,6 +80,29 @@
 //! the common part (speed) is reduced until both torques fit. Losing the yaw moment would lose the
 //! lateral peak and risk a spin-out in the turn, whose shortening is the whole point of Stage 3; a
 //! speed deficit only costs time and even tightens the friction-limited radius `v²/(μg)`.
+//!
+//! # Braking into a curve (beyond the paper)
+//!
+//! Stage 3 holds the game's speed `v` throughout. On the paper's tyre the lateral peak `μ̂·M·g` does
+//! not depend on the speed (nor on the longitudinal force), so a turn held at the peak has the yaw
+//! rate `ω = μ̂g/v`: a slower pursuer turns faster. With [`NearOptimalGains::curve_speed`] `= κ`,
+//! while the extremum seeking holds the peak the speed loop aims at `v_c = κ·v` (its gain `k` is
+//! then [`NearOptimalGains::curve_deceleration`]) whenever that pays on the turn still to make, by
+//! the controller's model alone ([`NearOptimalGains::curve_speed_target`]):
+//! * turning through the evader's bearing `ψ` (the angle from the heading to the line of sight) at
+//!   `v_c` instead of `v` saves `ψ·(v − v_c)/(μ̂g)`;
+//! * the extra yaw rate `Δω = μ̂g·(1/v_c − 1/v)` must be built with the yaw acceleration the torque
+//!   bound leaves while the peak's moment is held, `α = (2·τmax·b/rw − μ̂Mg·d)/I` (eq. 1, the
+//!   wheels' inertia neglected): `Δω/α`;
+//! * after the curve the speed comes back at the bound's acceleration `a = 2·τmax/(rw·M)`, which
+//!   loses the distance `(v − v_c)²/(2a)`: `(v − v_c)²/(2·a·v)`.
+//!
+//! It brakes when the two costs are below the saving. With `α ≤ 0` (the peak's moment needs the
+//! whole bound, μ = 1 on the presets' robot) it never does. On that robot (`α` = 6.5, 3.9 and
+//! 1.3 rad/s² on μ = 0.3, 0.5 and 0.7) with `κ = 0.85`, a half turn pays on μ ≤ 0.5 (μ = 0.5:
+//! 0.13 s of cost against 0.19 s saved) and not on μ = 0.7 (0.48 s against 0.14 s). The rule does
+//! not model the friction circle, where braking takes from the lateral force; measured there, the
+//! traction-aware pursuer on μ = 0.3 still captures sooner with it than without (README).
 
 use super::feedback::{HeadingHold, IoController, Reference, guided_reference};
 use super::io_linearization::{Hold, OutputDynamics, WheelForceBias};
@@ -150,6 +173,15 @@ pub struct NearOptimalGains {
     /// With `entry_pole`: the gain from the slip-angle shortfall (the model's peak slip angle
     /// minus the measured one) to extra yaw rate on a curve's entry, 1/s. Default 10.
     pub entry_slip_gain: f64,
+    /// Braking into a curve (beyond the paper, module docs): the speed aimed at while the
+    /// extremum seeking holds the peak, as a fraction `κ` of the game's speed in (0, 1], where
+    /// [`NearOptimalGains::curve_speed_target`] finds that slowing pays. `None` (the paper's
+    /// Stage 3): the game's speed throughout.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curve_speed: Option<f64>,
+    /// With `curve_speed`: the speed loop's `k` while it brakes to the curve speed, m/s².
+    /// Default 1.5 (the torque bound's 1.5 m/s² of deceleration on the presets' robot).
+    pub curve_deceleration: f64,
 }
 
 impl Default for NearOptimalGains {
@@ -167,6 +199,8 @@ impl Default for NearOptimalGains {
             handover: 0.8,
             entry_pole: None,
             entry_slip_gain: 10.0,
+            curve_speed: None,
+            curve_deceleration: 1.5,
         }
     }
 }
@@ -186,6 +220,29 @@ impl NearOptimalGains {
     pub fn handover_force(&self, model: &SlipRobot, speed: f64, turn_radius: f64) -> f64 {
         let nominal = model.params.mass * speed * speed / turn_radius;
         self.handover * self.f3_bound_for(model).min(nominal)
+    }
+
+    /// The speed to aim at in a curve while the extremum seeking holds the peak, m/s:
+    /// `curve_speed × speed` when slowing pays on the turn still to make (`remaining_turn`, the
+    /// evader's bearing from the heading, rad), by the controller's `model` and the torque bound
+    /// (module docs, "Braking into a curve"); otherwise `speed`.
+    pub fn curve_speed_target(&self, model: &SlipRobot, torque_limit: f64, speed: f64, remaining_turn: f64) -> f64 {
+        let Some(fraction) = self.curve_speed else { return speed };
+        let p = &model.params;
+        let slow = fraction * speed;
+        let peak = model.lateral_peak();
+        // μ̂·g, the model's lateral acceleration at the peak, m/s².
+        let lateral = peak / p.mass;
+        // The yaw acceleration left while the peak's moment is held, rad/s².
+        let spare = (2.0 * torque_limit * p.half_track / p.wheel_radius - peak * p.axle_offset) / p.yaw_inertia;
+        if !(spare > 0.0 && slow > 0.0 && slow < speed) {
+            return speed;
+        }
+        let saves = remaining_turn.abs() * (speed - slow) / lateral;
+        let build = lateral * (1.0 / slow - 1.0 / speed) / spare;
+        let acceleration = 2.0 * torque_limit / (p.wheel_radius * p.mass);
+        let recover = (speed - slow).powi(2) / (2.0 * acceleration * speed);
+        if build + recover < saves { slow } else { speed }
     }
 
     /// `N` for a model, desired speed and nominal turning radius: the given gain or the larger of
@@ -400,7 +457,7 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
         self.bias = WheelForceBias::default();
     }
 
-    fn act_advised(&mut self, m: &Measurement, _evader: Point, advice: &Advice) -> Action<Torques> {
+    fn act_advised(&mut self, m: &Measurement, evader: Point, advice: &Advice) -> Action<Torques> {
         let model = self.straight.model;
         let f3_hat = self.observer.update(&model, m, self.applied);
         let period = m.period;
@@ -436,10 +493,21 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
                 let eta = c.kinematics.eta_dot;
                 let gamma = g.delta_a + g.esc_gain_for(&model, self.speed_ref, r);
                 let u1 = self.esc.differential_force(&model, g, gamma, turn.sign(), f3_hat, &od, eta, f[0] + f[1], dt);
-                let sv = od.v - self.speed_ref;
+                let (target, k) = match g.curve_speed {
+                    Some(_) => {
+                        let v = g.curve_speed_target(
+                            &model,
+                            self.straight.torque_limit,
+                            self.speed_ref,
+                            bearing(m, evader),
+                        );
+                        (v, if v < self.speed_ref { g.curve_deceleration } else { g.speed_gain })
+                    }
+                    None => (self.speed_ref, g.speed_gain),
+                };
+                let sv = od.v - target;
                 let c_bar = od.r * (eta + model.params.axle_offset * od.r);
-                let u2 =
-                    -model.params.mass * c_bar - model.params.mass * g.speed_gain * (sv / SPEED_LAYER).clamp(-1.0, 1.0);
+                let u2 = -model.params.mass * c_bar - model.params.mass * k * (sv / SPEED_LAYER).clamp(-1.0, 1.0);
                 let desired = [0.5 * (u2 + u1), 0.5 * (u2 - u1)];
                 let hold = od.hold(dt);
                 let tau = force_tracking(&od, f, desired, g.force_time_constant, &hold, self.straight.torque_limit);
@@ -479,9 +547,48 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
 
 impl_pursuer_by_guidance!(NearOptimalPursuer, Torques);
 
+/// The evader's bearing from the pursuer's heading, rad in `[−π, π]` (positive: to the left).
+fn bearing(m: &Measurement, evader: Point) -> f64 {
+    let (s, c) = crate::frame::heading_sin_cos(m.pose.heading);
+    let (ahead, left) = crate::frame::to_body_trig((s, c), evader.x - m.pose.position.x, evader.y - m.pose.position.y);
+    left.atan2(ahead)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn braking_into_a_curve_pays_on_a_long_turn_with_yaw_moment_to_spare_only() {
+        use crate::robot::{RobotParams, Surface};
+        let model = |mu: f64| SlipRobot::new(RobotParams::default(), Surface { mu, ..Surface::default() });
+        let gains = NearOptimalGains { curve_speed: Some(0.85), ..NearOptimalGains::default() };
+        let half_turn = std::f64::consts::PI;
+        // Without a curve speed (the paper's Stage 3): the game's speed, whatever the turn.
+        assert_eq!(NearOptimalGains::default().curve_speed_target(&model(0.3), 1.24, 2.0, half_turn), 2.0);
+        // μ = 0.5, a half turn still to make: 0.19 s saved against 0.13 s of build-up and
+        // recovery (module docs), so it brakes to 0.85 × 2 m/s.
+        assert_eq!(gains.curve_speed_target(&model(0.5), 1.24, 2.0, half_turn), 0.85 * 2.0);
+        // The evader almost in the line of sight: nothing left to save.
+        assert_eq!(gains.curve_speed_target(&model(0.5), 1.24, 2.0, 0.1), 2.0);
+        // Turning left or right is the same.
+        assert_eq!(gains.curve_speed_target(&model(0.3), 1.24, 2.0, -half_turn), 0.85 * 2.0);
+        // μ = 0.7: the peak's moment leaves 1.3 rad/s² of yaw acceleration, too little.
+        assert_eq!(gains.curve_speed_target(&model(0.7), 1.24, 2.0, half_turn), 2.0);
+        // μ = 1: the peak's moment needs more than the bound gives (α < 0): never.
+        assert_eq!(gains.curve_speed_target(&model(1.0), 1.24, 2.0, half_turn), 2.0);
+        // The break-even bearing on μ = 0.5: where the saving equals the two costs.
+        let m = model(0.5);
+        let p = m.params;
+        let (v, vc, lat) = (2.0, 1.7, m.lateral_peak() / p.mass);
+        let spare = (2.0 * 1.24 * p.half_track / p.wheel_radius - m.lateral_peak() * p.axle_offset) / p.yaw_inertia;
+        let cost = lat * (1.0 / vc - 1.0 / v) / spare
+            + (v - vc) * (v - vc) / (2.0 * 2.0 * 1.24 / (p.wheel_radius * p.mass) * v);
+        let even = cost * lat / (v - vc);
+        assert!(even > 0.5 && even < half_turn, "{even}");
+        assert_eq!(gains.curve_speed_target(&m, 1.24, v, 1.01 * even), vc);
+        assert_eq!(gains.curve_speed_target(&m, 1.24, v, 0.99 * even), v);
+    }
 
     #[test]
     fn allocation_keeps_the_difference_and_respects_the_bound() {

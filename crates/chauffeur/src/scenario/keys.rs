@@ -18,6 +18,7 @@ pub(crate) fn complete() -> Scenario {
     g.alpha = Some(0.0);
     g.esc_gain = Some(0.0);
     g.entry_pole = Some(1.0);
+    g.curve_speed = Some(1.0);
     s
 }
 
@@ -83,6 +84,7 @@ pub fn ranges() -> Vec<KeyRange> {
     base.pursuer.schedule_file = None;
     let g = &mut base.pursuer.near_optimal;
     (g.f3_bound, g.alpha, g.esc_gain, g.entry_pole) = (Some(50.0), Some(2.3), Some(10.0), Some(10.0));
+    g.curve_speed = Some(0.85);
     debug_assert!(base.validate().is_ok(), "the probe's base is valid");
     let tree: toml::Value = toml::from_str(&toml::to_string(&base).expect("serializes")).expect("parses");
     let defaults = serde_json::to_value(Scenario::default()).expect("serializes");

@@ -293,6 +293,17 @@ impl Scenario {
         if let Some(p) = g.entry_pole {
             in_range("pursuer.near_optimal.entry_pole", p, 0.0, 200.0, true, "a number in (0, 200] rad/s")?;
         }
+        if let Some(k) = g.curve_speed {
+            in_range("pursuer.near_optimal.curve_speed", k, 0.0, 1.0, true, "a number in (0, 1]")?;
+        }
+        in_range(
+            "pursuer.near_optimal.curve_deceleration",
+            g.curve_deceleration,
+            0.0,
+            100.0,
+            true,
+            "a number in (0, 100] m/s²",
+        )?;
         in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.99, false, "a number in [0, 0.99]")?;
         in_range(
             "pursuer.near_optimal.entry_slip_gain",
