@@ -85,7 +85,7 @@ pub const BEYOND: &str = "traction-aware";
 
 /// Nodes a side of the matched games in the beyond-the-paper sensitivity row (one game per
 /// surface and per model belief): the presets' 401², because the pursuer's capture time depends
-/// on its guidance's grid (5.81 s with 201² on μ = 0.3 against 5.75 s with 401²), so that the
+/// on its guidance's grid (5.22 s with 201² on μ = 0.3 against 5.15 s with 401²), so that the
 /// row agrees with Table I's. It costs `reproduce` about 12 s.
 pub const BEYOND_SENSITIVITY_NODES: usize = 401;
 
@@ -134,7 +134,8 @@ pub const TOP_SPEED_NODES: usize = 5;
 pub const TOP_SPEED_PLANE: (f64, usize) = (8.0, 135);
 
 /// What the yaw-rate build-up under the torque bound costs a pursuer that, like the traction-aware
-/// one, holds its top speed: variants A and B of the game under the traction limit
+/// one, keeps within a band of speeds below its top speed (it slows only into curves, to 0.85 of
+/// it at most): variants A and B of the game under the traction limit
 /// ([`crate::game::traction`]) for the scenario's robot, its controller's model of the surface
 /// and its torque bound, with the speed confined to `[least_speed, v_max]` (widened to
 /// `[0.99·v_max, v_max]` when the run never slows below that), on the same grid. A is the matched
