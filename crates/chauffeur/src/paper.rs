@@ -85,7 +85,7 @@ pub const BEYOND: &str = "traction-aware";
 
 /// Nodes a side of the matched games in the beyond-the-paper sensitivity row (one game per
 /// surface and per model belief): the presets' 401², because the pursuer's capture time depends
-/// on its guidance's grid (5.22 s with 201² on μ = 0.3 against 5.15 s with 401²), so that the
+/// on its guidance's grid (5.23 s with 201² on μ = 0.3 against 5.16 s with 401²), so that the
 /// row agrees with Table I's. It costs `reproduce` about 12 s.
 pub const BEYOND_SENSITIVITY_NODES: usize = 401;
 

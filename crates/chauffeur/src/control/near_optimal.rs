@@ -86,21 +86,27 @@
 //! Stage 3 holds the game's speed `v` throughout. On the paper's tyre the lateral peak `μ̂·M·g` does
 //! not depend on the speed (nor on the longitudinal force), so a turn held at the peak has the yaw
 //! rate `ω = μ̂g/v`: a slower pursuer turns faster. With [`NearOptimalGains::curve_speed`] `= κ`,
-//! while the extremum seeking holds the peak the speed loop aims at `v_c = κ·v` (its gain `k` is
-//! then [`NearOptimalGains::curve_deceleration`]) whenever that pays on the turn still to make, by
-//! the controller's model alone ([`NearOptimalGains::curve_speed_target`]):
+//! the pursuer decides at each curve's hand-over, by the controller's model alone
+//! ([`NearOptimalGains::curve_speed_target`]), whether to aim at `v_c = κ·v` until the seeking ends
+//! (the speed loop's gain `k` is then [`NearOptimalGains::curve_deceleration`]). It does when what
+//! slowing saves on the turn still to make is more than what it costs:
 //! * turning through the evader's bearing `ψ` (the angle from the heading to the line of sight) at
 //!   `v_c` instead of `v` saves `ψ·(v − v_c)/(μ̂g)`;
 //! * the extra yaw rate `Δω = μ̂g·(1/v_c − 1/v)` must be built with the yaw acceleration the torque
 //!   bound leaves while the peak's moment is held, `α = (2·τmax·b/rw − μ̂Mg·d)/I` (eq. 1, the
 //!   wheels' inertia neglected): `Δω/α`;
+//! * the turn at `v_c` covers less path, `(v − v_c)·ψ·v_c/(μ̂g)`; as the heading swings from `ψ`
+//!   to the line of sight, the part of it that closes in on the evader is `sin ψ/ψ` on average,
+//!   so it costs `(v − v_c)·v_c·sin ψ/(μ̂g·v)` (nothing for a turn-around, `ψ = π`);
 //! * after the curve the speed comes back at the bound's acceleration `a = 2·τmax/(rw·M)`, which
 //!   loses the distance `(v − v_c)²/(2a)`: `(v − v_c)²/(2·a·v)`.
 //!
-//! It brakes when the two costs are below the saving. With `α ≤ 0` (the peak's moment needs the
-//! whole bound, μ = 1 on the presets' robot) it never does. On that robot (`α` = 6.5, 3.9 and
-//! 1.3 rad/s² on μ = 0.3, 0.5 and 0.7) with `κ = 0.85`, a half turn pays on μ ≤ 0.5 (μ = 0.5:
-//! 0.13 s of cost against 0.19 s saved) and not on μ = 0.7 (0.48 s against 0.14 s). The rule does
+//! With `α ≤ 0` (the peak's moment needs the whole bound, μ = 1 on the presets' robot) it never
+//! brakes. On that robot (`α` = 6.5, 3.9 and 1.3 rad/s² on μ = 0.3, 0.5 and 0.7) with `κ = 0.85`,
+//! a half turn pays on μ ≤ 0.5 (μ = 0.5: 0.13 s of cost against 0.19 s saved) and not on μ = 0.7
+//! (0.48 s against 0.14 s); an evader 45° off the heading is not worth braking for (μ = 0.3: 0.12 s
+//! against 0.08 s). Deciding once per curve keeps a braked turn braked: its build-up is paid
+//! once the speed is down, and re-deciding as `ψ` shrinks would give up what it bought. The rule does
 //! not model the friction circle, where braking takes from the lateral force; measured there, the
 //! traction-aware pursuer on μ = 0.3 still captures sooner with it than without (README).
 
@@ -224,8 +230,8 @@ impl NearOptimalGains {
 
     /// The speed to aim at in a curve while the extremum seeking holds the peak, m/s:
     /// `curve_speed × speed` when slowing pays on the turn still to make (`remaining_turn`, the
-    /// evader's bearing from the heading, rad), by the controller's `model` and the torque bound
-    /// (module docs, "Braking into a curve"); otherwise `speed`.
+    /// evader's bearing from the heading at the hand-over, rad), by the controller's `model` and
+    /// the torque bound (module docs, "Braking into a curve"); otherwise `speed`.
     pub fn curve_speed_target(&self, model: &SlipRobot, torque_limit: f64, speed: f64, remaining_turn: f64) -> f64 {
         let Some(fraction) = self.curve_speed else { return speed };
         let p = &model.params;
@@ -238,11 +244,13 @@ impl NearOptimalGains {
         if !(spare > 0.0 && slow > 0.0 && slow < speed) {
             return speed;
         }
-        let saves = remaining_turn.abs() * (speed - slow) / lateral;
+        let psi = remaining_turn.abs();
+        let saves = psi * (speed - slow) / lateral;
         let build = lateral * (1.0 / slow - 1.0 / speed) / spare;
         let acceleration = 2.0 * torque_limit / (p.wheel_radius * p.mass);
         let recover = (speed - slow).powi(2) / (2.0 * acceleration * speed);
-        if build + recover < saves { slow } else { speed }
+        let closing = (speed - slow) * slow * psi.sin() / (lateral * speed);
+        if build + recover + closing < saves { slow } else { speed }
     }
 
     /// `N` for a model, desired speed and nominal turning radius: the given gain or the larger of
@@ -400,6 +408,9 @@ pub struct NearOptimalPursuer {
     hold: HeadingHold,
     applied: Torques,
     seeking: bool,
+    /// The speed the seeking aims at in this curve (braking into a curve), decided at its
+    /// hand-over; `None` outside the seeking.
+    curve_target: Option<f64>,
     bias: WheelForceBias,
     /// The model's peak slip angle and the lateral curve it was solved for (a Newton solve, 3 %
     /// of a traction-aware run if done at every curve sample; re-solved if the model changes).
@@ -420,6 +431,7 @@ impl NearOptimalPursuer {
             hold: HeadingHold::default(),
             applied: Torques::default(),
             seeking: false,
+            curve_target: None,
             peak_slip: (straight.model.surface.lateral, straight.model.surface.lateral.peak_slip()),
             bias: WheelForceBias::default(),
         }
@@ -454,6 +466,7 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
         self.hold = HeadingHold::default();
         self.applied = Torques::default();
         self.seeking = false;
+        self.curve_target = None;
         self.bias = WheelForceBias::default();
     }
 
@@ -483,6 +496,9 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
             _ => None,
         };
         self.seeking = seek.is_some();
+        if !self.seeking {
+            self.curve_target = None;
+        }
         let (tau, predicted) = match seek {
             Some(turn) => {
                 let od = OutputDynamics::measured(&model, m, self.straight.gains.gain_floor, bias);
@@ -495,12 +511,10 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
                 let u1 = self.esc.differential_force(&model, g, gamma, turn.sign(), f3_hat, &od, eta, f[0] + f[1], dt);
                 let (target, k) = match g.curve_speed {
                     Some(_) => {
-                        let v = g.curve_speed_target(
-                            &model,
-                            self.straight.torque_limit,
-                            self.speed_ref,
-                            bearing(m, evader),
-                        );
+                        // Decided once per curve, at the hand-over, and held until the seeking ends.
+                        let v = *self.curve_target.get_or_insert_with(|| {
+                            g.curve_speed_target(&model, self.straight.torque_limit, self.speed_ref, bearing(m, evader))
+                        });
                         (v, if v < self.speed_ref { g.curve_deceleration } else { g.speed_gain })
                     }
                     None => (self.speed_ref, g.speed_gain),
@@ -582,12 +596,24 @@ mod tests {
         let p = m.params;
         let (v, vc, lat) = (2.0, 1.7, m.lateral_peak() / p.mass);
         let spare = (2.0 * 1.24 * p.half_track / p.wheel_radius - m.lateral_peak() * p.axle_offset) / p.yaw_inertia;
-        let cost = lat * (1.0 / vc - 1.0 / v) / spare
-            + (v - vc) * (v - vc) / (2.0 * 2.0 * 1.24 / (p.wheel_radius * p.mass) * v);
-        let even = cost * lat / (v - vc);
-        assert!(even > 0.5 && even < half_turn, "{even}");
-        assert_eq!(gains.curve_speed_target(&m, 1.24, v, 1.01 * even), vc);
-        assert_eq!(gains.curve_speed_target(&m, 1.24, v, 0.99 * even), v);
+        let cost = |psi: f64| {
+            lat * (1.0 / vc - 1.0 / v) / spare
+                + (v - vc) * (v - vc) / (2.0 * 2.0 * 1.24 / (p.wheel_radius * p.mass) * v)
+                + (v - vc) * vc * psi.sin() / (lat * v)
+        };
+        let net = |psi: f64| psi * (v - vc) / lat - cost(psi);
+        // The net saving grows with ψ up to the half turn (its slope is 1 − κ·cos ψ > 0 in units
+        // of (v − v_c)/(μ̂g)): one break-even angle, found by bisection.
+        let (mut lo, mut hi) = (0.0, half_turn);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if net(mid) > 0.0 { hi = mid } else { lo = mid }
+        }
+        assert!(lo > 0.5 && lo < half_turn, "{lo}");
+        assert_eq!(gains.curve_speed_target(&m, 1.24, v, 1.01 * lo), vc);
+        assert_eq!(gains.curve_speed_target(&m, 1.24, v, 0.99 * lo), v);
+        // 45° on μ = 0.3: not worth braking for (module docs).
+        assert_eq!(gains.curve_speed_target(&model(0.3), 1.24, 2.0, std::f64::consts::FRAC_PI_4), 2.0);
     }
 
     #[test]

@@ -128,8 +128,8 @@ fn traction_aware() -> Scenario {
     s.pursuer.gains.heading_pole = 8.0;
     // Braking into a curve where the yaw moment left over pays for the faster turn (μ ≤ 0.5 on
     // this robot). From the paper's start, study integrator: κ = 0.9 / 0.85 / 0.8 captured at
-    // 5.31 / 5.14 / 5.00 s on μ = 0.3 and 2.99 / 2.96 / 2.99 s on μ = 0.5 (κ = 1: 5.75 and
-    // 3.13 s); 0.85 is μ = 0.5's best.
+    // 5.32 / 5.16 / 5.01 s on μ = 0.3 and 2.99 / 2.97 / 3.13 s on μ = 0.5 (κ = 1: 5.75 and
+    // 3.13 s; at 0.8 the build-up no longer pays there); 0.85 is μ = 0.5's best.
     s.pursuer.near_optimal.curve_speed = Some(0.85);
     s
 }
