@@ -591,7 +591,7 @@ mod tests {
         assert_eq!(gains.curve_speed_target(&model(0.7), 1.24, 2.0, half_turn), 2.0);
         // μ = 1: the peak's moment needs more than the bound gives (α < 0): never.
         assert_eq!(gains.curve_speed_target(&model(1.0), 1.24, 2.0, half_turn), 2.0);
-        // The break-even bearing on μ = 0.5: where the saving equals the two costs.
+        // The break-even bearing on μ = 0.5: where the saving equals the three costs.
         let m = model(0.5);
         let p = m.params;
         let (v, vc, lat) = (2.0, 1.7, m.lateral_peak() / p.mass);
