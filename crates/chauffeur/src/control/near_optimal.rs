@@ -470,7 +470,7 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
         self.bias = WheelForceBias::default();
     }
 
-    fn act_advised(&mut self, m: &Measurement, evader: Point, advice: &Advice) -> Action<Torques> {
+    fn act_advised(&mut self, m: &Measurement, _evader: Point, advice: &Advice) -> Action<Torques> {
         let model = self.straight.model;
         let f3_hat = self.observer.update(&model, m, self.applied);
         let period = m.period;
@@ -511,9 +511,11 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
                 let u1 = self.esc.differential_force(&model, g, gamma, turn.sign(), f3_hat, &od, eta, f[0] + f[1], dt);
                 let (target, k) = match g.curve_speed {
                     Some(_) => {
-                        // Decided once per curve, at the hand-over, and held until the seeking ends.
+                        // Decided once per curve, at the hand-over, and held until the seeking ends;
+                        // the evader's bearing from the reduced state (x ahead, y to the left).
                         let v = *self.curve_target.get_or_insert_with(|| {
-                            g.curve_speed_target(&model, self.straight.torque_limit, self.speed_ref, bearing(m, evader))
+                            let bearing = advice.reduced[1].atan2(advice.reduced[0]);
+                            g.curve_speed_target(&model, self.straight.torque_limit, self.speed_ref, bearing)
                         });
                         (v, if v < self.speed_ref { g.curve_deceleration } else { g.speed_gain })
                     }
@@ -561,13 +563,6 @@ impl GuidedPursuer<Torques> for NearOptimalPursuer {
 
 impl_pursuer_by_guidance!(NearOptimalPursuer, Torques);
 
-/// The evader's bearing from the pursuer's heading, rad in `[−π, π]` (positive: to the left).
-fn bearing(m: &Measurement, evader: Point) -> f64 {
-    let (s, c) = crate::frame::heading_sin_cos(m.pose.heading);
-    let (ahead, left) = crate::frame::to_body_trig((s, c), evader.x - m.pose.position.x, evader.y - m.pose.position.y);
-    left.atan2(ahead)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -591,27 +586,17 @@ mod tests {
         assert_eq!(gains.curve_speed_target(&model(0.7), 1.24, 2.0, half_turn), 2.0);
         // μ = 1: the peak's moment needs more than the bound gives (α < 0): never.
         assert_eq!(gains.curve_speed_target(&model(1.0), 1.24, 2.0, half_turn), 2.0);
-        // The break-even bearing on μ = 0.5: where the saving equals the three costs.
+        // One break-even bearing on μ = 0.5: it brakes for every bearing above it and none below.
+        // By hand (module docs' terms, v = 2, v_c = 1.7, μ̂g = 4.905 m/s², α = 3.91 rad/s²,
+        // a = 1.54 m/s²): 0.0612·ψ s saved against 0.1253 s of build-up and recovery plus
+        // 0.0520·sin ψ s of path, equal at ψ = 2.534 rad (the scan steps by 0.003 rad).
         let m = model(0.5);
-        let p = m.params;
-        let (v, vc, lat) = (2.0, 1.7, m.lateral_peak() / p.mass);
-        let spare = (2.0 * 1.24 * p.half_track / p.wheel_radius - m.lateral_peak() * p.axle_offset) / p.yaw_inertia;
-        let cost = |psi: f64| {
-            lat * (1.0 / vc - 1.0 / v) / spare
-                + (v - vc) * (v - vc) / (2.0 * 2.0 * 1.24 / (p.wheel_radius * p.mass) * v)
-                + (v - vc) * vc * psi.sin() / (lat * v)
-        };
-        let net = |psi: f64| psi * (v - vc) / lat - cost(psi);
-        // The net saving grows with ψ up to the half turn (its slope is 1 − κ·cos ψ > 0 in units
-        // of (v − v_c)/(μ̂g)): one break-even angle, found by bisection.
-        let (mut lo, mut hi) = (0.0, half_turn);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if net(mid) > 0.0 { hi = mid } else { lo = mid }
-        }
-        assert!(lo > 0.5 && lo < half_turn, "{lo}");
-        assert_eq!(gains.curve_speed_target(&m, 1.24, v, 1.01 * lo), vc);
-        assert_eq!(gains.curve_speed_target(&m, 1.24, v, 0.99 * lo), v);
+        let brakes: Vec<bool> =
+            (0..=1000).map(|k| gains.curve_speed_target(&m, 1.24, 2.0, k as f64 * half_turn / 1000.0) < 2.0).collect();
+        let first = brakes.iter().position(|&b| b).expect("a half turn pays on μ = 0.5");
+        assert!(brakes[first..].iter().all(|&b| b), "one break-even bearing");
+        let even = first as f64 * half_turn / 1000.0;
+        assert!((even - 2.534).abs() < 0.01, "break-even at {even} rad");
         // 45° on μ = 0.3: not worth braking for (module docs).
         assert_eq!(gains.curve_speed_target(&model(0.3), 1.24, 2.0, std::f64::consts::FRAC_PI_4), 2.0);
     }
