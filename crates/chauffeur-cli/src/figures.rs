@@ -4,6 +4,7 @@
 //! registers it with plotters' pure-Rust `ab_glyph` renderer, so no system font library is
 //! needed. SVG text is left to the viewer's sans-serif font.
 
+use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -156,10 +157,21 @@ impl Chart {
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(e)?;
+        // Where each series puts ink, in the plotting area's pixels (for the legend's corner).
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        let mut ink: Vec<(i32, i32)> = Vec::new();
         for s in &self.series {
             let color = s.color;
             let pts: Vec<(f64, f64)> =
                 s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+            let pixels: Vec<(i32, i32)> = pts
+                .iter()
+                .map(|p| {
+                    let (x, y) = chart.backend_coord(p);
+                    (x - px.start, y - py.start)
+                })
+                .collect();
+            ink.extend(trace(&pixels, s.stroke != Stroke::Points));
             let anno = match s.stroke {
                 Stroke::Solid => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))).map_err(e)?,
                 Stroke::Dashed => {
@@ -170,17 +182,19 @@ impl Chart {
                 }
             };
             if !s.label.is_empty() {
-                anno.label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                legend_glyph(anno.label(s.label.clone()), s.stroke, color, 2);
             }
         }
-        if self.series.iter().any(|s| !s.label.is_empty()) {
+        let labels: Vec<&str> = self.series.iter().map(|s| s.label.as_str()).filter(|l| !l.is_empty()).collect();
+        if !labels.is_empty() {
+            let font: TextStyle = ("sans-serif", LEGEND_FONT).into_font().into();
+            let area = ((px.end - px.start).max(0) as u32, (py.end - py.start).max(0) as u32);
             chart
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .position(SeriesLabelPosition::UpperRight)
+                .label_font(font.clone())
+                .position(legend_corner(&labels, &font, area, &ink))
                 .draw()
                 .map_err(e)?;
         }
@@ -197,6 +211,80 @@ impl Chart {
         self.draw(&BitMapBackend::new(&png, (WIDTH, HEIGHT)).into_drawing_area())?;
         Ok(())
     }
+}
+
+/// Font size of the legends, px.
+const LEGEND_FONT: u32 = 14;
+
+/// Gives a legend entry the look of its series: a line, a dashed line or a dot, `width` px.
+fn legend_glyph<'a, DB: DrawingBackend + 'a>(
+    anno: &mut SeriesAnno<'a, DB>,
+    stroke: Stroke,
+    color: RGBColor,
+    width: u32,
+) {
+    match stroke {
+        Stroke::Solid => {
+            anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(width)));
+        }
+        Stroke::Dashed => {
+            anno.legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (8, 0)], color.stroke_width(width))
+                    + PathElement::new(vec![(13, 0), (20, 0)], color.stroke_width(width))
+            });
+        }
+        Stroke::Points => {
+            anno.legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+        }
+    }
+}
+
+/// The pixels a series inks: its points, and with `joined` the segments between them sampled
+/// every 2 px (a series has at most a few thousand points, so this stays small).
+fn trace(points: &[(i32, i32)], joined: bool) -> Vec<(i32, i32)> {
+    let mut out = points.to_vec();
+    if joined {
+        for w in points.windows(2) {
+            let (dx, dy) = ((w[1].0 - w[0].0) as f64, (w[1].1 - w[0].1) as f64);
+            // Segments leaving the area by more than the figure's size are clipped anyway.
+            let n = ((dx.abs().max(dy.abs()) / 2.0).ceil() as usize).min(2 * WIDTH as usize);
+            out.extend((1..n).map(|k| {
+                let f = k as f64 / n as f64;
+                (w[0].0 + (f * dx).round() as i32, w[0].1 + (f * dy).round() as i32)
+            }));
+        }
+    }
+    out
+}
+
+/// The corner of the plotting area (`area` px) where the legend's box, sized as plotters lays it
+/// out (the labels' text, a 30-px glyph column and 10-px margins, 5 px from the edges), covers
+/// the fewest inked pixels; ties keep the upper right.
+fn legend_corner(labels: &[&str], font: &TextStyle, area: (u32, u32), ink: &[(i32, i32)]) -> SeriesLabelPosition {
+    let mut text = MultiLineText::<_, &str>::new((0, 0), font);
+    for l in labels {
+        text.push_line(*l);
+    }
+    let Ok((tw, th)) = text.estimate_dimension() else { return SeriesLabelPosition::UpperRight };
+    let (w, h) = (tw + 30 + 20, th + 20);
+    let (aw, ah) = (area.0 as i32, area.1 as i32);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, (aw - w - 5, 5)),
+        (SeriesLabelPosition::UpperLeft, (5, 5)),
+        (SeriesLabelPosition::LowerRight, (aw - w - 5, ah - h - 5)),
+        (SeriesLabelPosition::LowerLeft, (5, ah - h - 5)),
+    ];
+    let covered =
+        |(x0, y0): (i32, i32)| ink.iter().filter(|&&(x, y)| x >= x0 && x <= x0 + w && y >= y0 && y <= y0 + h).count();
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (position, at) in corners {
+        let n = covered(at);
+        if n < best.0 {
+            best = (n, position);
+        }
+    }
+    best.1
 }
 
 /// A scalar field on a regular grid, drawn as a heat map with overlays.
@@ -291,8 +379,24 @@ impl HeatMap {
                 }
             };
             if !s.label.is_empty() {
-                anno.label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                // Overlays are drawn as thin solid lines or dots (contours as segments, whatever
+                // their `Stroke` says), often white: the legend outlines them in black, so that
+                // they show on its light background.
+                let anno = anno.label(s.label.clone());
+                if s.stroke == Stroke::Points {
+                    anno.legend(move |(x, y)| {
+                        EmptyElement::at((x + 10, y))
+                            + Circle::new((0, 0), 3, BLACK.filled())
+                            + Circle::new((0, 0), 2, color.filled())
+                    });
+                } else {
+                    let width = if s.stroke == Stroke::Solid { 2 } else { 1 };
+                    anno.legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (20, 0)], BLACK.stroke_width(width + 2))
+                            + PathElement::new(vec![(0, 0), (20, 0)], color.stroke_width(width))
+                    });
+                }
             }
         }
         chart
@@ -370,4 +474,62 @@ pub fn contour_segments(map: &HeatMap, level: f64, max_jump: f64) -> Vec<(f64, f
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn font() -> TextStyle<'static> {
+        register_font();
+        ("sans-serif", LEGEND_FONT).into_font().into()
+    }
+
+    #[test]
+    fn a_traced_segment_has_no_gap_wider_than_its_sampling() {
+        let ink = trace(&[(0, 0), (100, 50)], true);
+        // 100 px along x at 2 px per sample: 50 samples, the two ends among them.
+        assert_eq!(ink.len(), 2 + 49);
+        let mut xs: Vec<i32> = ink.iter().map(|p| p.0).collect();
+        xs.sort();
+        assert!(xs.windows(2).all(|w| w[1] - w[0] <= 2), "{xs:?}");
+        // Points are not joined.
+        assert_eq!(trace(&[(0, 0), (100, 50)], false).len(), 2);
+    }
+
+    #[test]
+    fn each_legend_entry_is_drawn_as_its_series() {
+        // One point per series: the series themselves draw no line, so every two-point line in
+        // a series' colour is its legend sample.
+        let chart = Chart::new("t", "x (m)", "y (m)")
+            .with(Series::new("solid", vec![(0.0, 0.0)], palette::BLUE, Stroke::Solid))
+            .with(Series::new("dashed", vec![(1.0, 1.0)], palette::RED, Stroke::Dashed))
+            .with(Series::new("points", vec![(2.0, 2.0)], palette::GREEN, Stroke::Points));
+        let mut svg = String::new();
+        register_font();
+        chart.draw(&SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area()).unwrap();
+        let lines = |colour: &str| {
+            svg.lines().filter(|l| l.contains("<polyline") && l.contains(colour) && l.matches(',').count() == 2).count()
+        };
+        let dots = |colour: &str| svg.lines().filter(|l| l.contains("<circle") && l.contains(colour)).count();
+        assert_eq!((lines("#0072B2"), dots("#0072B2")), (1, 0), "solid: one line");
+        assert_eq!((lines("#D55E00"), dots("#D55E00")), (2, 0), "dashed: two dashes");
+        // Points: the data's dot and the legend's, no line.
+        assert_eq!((lines("#009E73"), dots("#009E73")), (0, 2), "points: a dot");
+    }
+
+    #[test]
+    fn the_legend_goes_to_the_emptiest_corner() {
+        let (area, labels) = ((780, 530), ["pursuer", "evader"]);
+        // Nothing drawn: the upper right, as before.
+        assert_eq!(legend_corner(&labels, &font(), area, &[]), SeriesLabelPosition::UpperRight);
+        // A curve through the upper half, from left to right: a lower corner.
+        let upper = trace(&[(0, 40), (780, 40)], true);
+        let lower_right = legend_corner(&labels, &font(), area, &upper);
+        assert_eq!(lower_right, SeriesLabelPosition::LowerRight);
+        // Ink in three corners but the lower left: there.
+        let mut ink = upper;
+        ink.extend(trace(&[(600, 500), (780, 500)], true));
+        assert_eq!(legend_corner(&labels, &font(), area, &ink), SeriesLabelPosition::LowerLeft);
+    }
 }

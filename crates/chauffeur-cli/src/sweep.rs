@@ -409,8 +409,9 @@ pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     let groups: Vec<usize> = a.series.iter().map(|s| col(s)).collect::<Result<_, _>>()?;
     let mut curves: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
     for r in rows.values() {
-        let short = |h: &str| h.rsplit('.').next().unwrap_or(h).to_string();
-        let label = groups.iter().map(|&g| format!("{} = {}", short(&header[g]), r[g])).collect::<Vec<_>>().join(", ");
+        // The columns by their full keys, as the user named them (`speed` alone could be the
+        // evader's, the pursuer's or the start's).
+        let label = groups.iter().map(|&g| format!("{} = {}", header[g], r[g])).collect::<Vec<_>>().join(", ");
         let (Ok(x), y) = (r[ix].parse::<f64>(), r[iy].parse::<f64>().unwrap_or(f64::NAN)) else { continue };
         curves.entry(label).or_default().push((x, y));
     }

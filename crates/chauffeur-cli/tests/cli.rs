@@ -129,6 +129,44 @@ fn schedule_file_is_loaded_relative_to_the_scenario() {
 }
 
 #[test]
+fn a_sweeps_figure_names_its_series_by_their_full_keys() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = tmp.path().join("results.csv");
+    // Two pursuers over μ, the second failing once (a gap): the figure reads any results file.
+    std::fs::write(
+        &results,
+        "index,pursuer.kind,surface.mu,captured,capture_time\n\
+         0,feedback,0.1,false,\n1,feedback,0.5,true,9.2\n2,feedback,1,true,9.1\n\
+         3,near-optimal,0.1,true,15.0\n4,near-optimal,0.5,true,7.8\n5,near-optimal,1,true,7.4\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("fig");
+    let o = chauffeur(&[
+        "plot",
+        "results",
+        results.to_str().unwrap(),
+        "--x",
+        "surface.mu",
+        "--series",
+        "pursuer.kind",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(out.join("results.svg")).unwrap();
+    for label in
+        ["pursuer.kind = feedback", "pursuer.kind = near-optimal", "friction coefficient μ (–)", "capture time (s)"]
+    {
+        assert!(svg.contains(label), "no `{label}` in the figure");
+    }
+    // An unknown column is refused, naming it and the columns there are.
+    let o =
+        chauffeur(&["plot", "results", results.to_str().unwrap(), "--x", "surface.nu", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("surface.nu") && stderr(&o).contains("surface.mu"), "{}", stderr(&o));
+}
+
+#[test]
 fn traction_figure_is_written() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("fig");
