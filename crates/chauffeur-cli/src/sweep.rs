@@ -418,7 +418,9 @@ pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     let colors = [palette::BLUE, palette::RED, palette::GREEN, palette::ORANGE, palette::GREY];
     let strokes = [Stroke::Solid, Stroke::Dashed, Stroke::Points];
     let (lx, ly) = (axis_label(&a.x), axis_label(&a.y));
-    let mut chart = Chart::new(format!("{} against {}", a.y, a.x), lx, ly);
+    // The title names the quantities as the axes do, without their units.
+    let name = |label: &str| label.rsplit_once(" (").map_or(label, |(n, _)| n).to_string();
+    let mut chart = Chart::new(format!("{} against {}", name(&ly), name(&lx)), lx, ly);
     for (k, (label, mut pts)) in curves.into_iter().enumerate() {
         pts.sort_by(|p, q| p.0.total_cmp(&q.0));
         chart =

@@ -154,9 +154,13 @@ fn a_sweeps_figure_names_its_series_by_their_full_keys() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let svg = std::fs::read_to_string(out.join("results.svg")).unwrap();
-    for label in
-        ["pursuer.kind = feedback", "pursuer.kind = near-optimal", "friction coefficient μ (–)", "capture time (s)"]
-    {
+    for label in [
+        "pursuer.kind = feedback",
+        "pursuer.kind = near-optimal",
+        "friction coefficient μ (–)",
+        "capture time (s)",
+        "capture time against friction coefficient μ",
+    ] {
         assert!(svg.contains(label), "no `{label}` in the figure");
     }
     // An unknown column is refused, naming it and the columns there are.
