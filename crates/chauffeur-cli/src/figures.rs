@@ -4,9 +4,9 @@
 //! registers it with plotters' pure-Rust `ab_glyph` renderer, so no system font library is
 //! needed. SVG text is left to the viewer's sans-serif font.
 
-use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 use std::sync::Once;
 
@@ -141,7 +141,15 @@ impl Chart {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
         root.fill(&WHITE).map_err(e)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(root)
+        let legend = self.legend();
+        let (main, side) = match &legend {
+            Some(l) if l.beside() => {
+                let (main, side) = root.split_horizontally(WIDTH);
+                (main, Some(side))
+            }
+            _ => (root.clone(), None),
+        };
+        let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(48)
@@ -172,7 +180,7 @@ impl Chart {
                 })
                 .collect();
             ink.extend(trace(&pixels, s.stroke != Stroke::Points));
-            let anno = match s.stroke {
+            match s.stroke {
                 Stroke::Solid => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))).map_err(e)?,
                 Stroke::Dashed => {
                     chart.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2))).map_err(e)?
@@ -181,22 +189,15 @@ impl Chart {
                     chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled()))).map_err(e)?
                 }
             };
-            if !s.label.is_empty() {
-                legend_glyph(anno.label(s.label.clone()), s.stroke, color, 2);
-            }
         }
-        let labels: Vec<&str> = self.series.iter().map(|s| s.label.as_str()).filter(|l| !l.is_empty()).collect();
-        if !labels.is_empty() {
-            let font: TextStyle = ("sans-serif", LEGEND_FONT).into_font().into();
-            let area = ((px.end - px.start).max(0) as u32, (py.end - py.start).max(0) as u32);
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(font.clone())
-                .position(legend_corner(&labels, &font, area, &ink))
-                .draw()
-                .map_err(e)?;
+        match (legend, side) {
+            (Some(l), Some(side)) => l.draw(&side, (5, 50)).map_err(e)?,
+            (Some(l), None) => {
+                let area = (px.end - px.start, py.end - py.start);
+                let (dx, dy) = l.corner(area, &ink).offset(l.size, area);
+                l.draw(root, (px.start + dx, py.start + dy)).map_err(e)?;
+            }
+            (None, _) => {}
         }
         root.present().map_err(e)?;
         Ok(())
@@ -205,38 +206,117 @@ impl Chart {
     /// Writes `<stem>.svg` and `<stem>.png` into `dir`.
     pub fn save(&self, dir: &Path, stem: &str) -> Result<(), String> {
         register_font();
+        let size = self.size();
         let svg = dir.join(format!("{stem}.svg"));
-        self.draw(&SVGBackend::new(&svg, (WIDTH, HEIGHT)).into_drawing_area())?;
+        self.draw(&SVGBackend::new(&svg, size).into_drawing_area())?;
         let png = dir.join(format!("{stem}.png"));
-        self.draw(&BitMapBackend::new(&png, (WIDTH, HEIGHT)).into_drawing_area())?;
+        self.draw(&BitMapBackend::new(&png, size).into_drawing_area())?;
         Ok(())
+    }
+
+    /// The figure's size in pixels: wider by the legend when it goes beside the plot.
+    fn size(&self) -> (u32, u32) {
+        let side = self.legend().filter(Legend::beside).map_or(0, |l| l.size.0 + 15);
+        (WIDTH + side as u32, HEIGHT)
+    }
+
+    /// The legend of the labelled series, if any.
+    fn legend(&self) -> Option<Legend<'_>> {
+        let entries: Vec<(&str, Stroke, RGBColor)> =
+            self.series.iter().filter(|s| !s.label.is_empty()).map(|s| (s.label.as_str(), s.stroke, s.color)).collect();
+        if entries.is_empty() {
+            return None;
+        }
+        let font = legend_font();
+        let text = entries.iter().filter_map(|(l, ..)| font.font.box_size(l).ok()).map(|(w, _)| w as i32);
+        let width = text.max().unwrap_or(0) + 30 + 2 * LEGEND_MARGIN;
+        Some(Legend { size: (width, entries.len() as i32 * LEGEND_ROW + 2 * LEGEND_MARGIN), entries })
     }
 }
 
-/// Font size of the legends, px.
+/// Font size, row height and inner margin of the line charts' legends, px.
 const LEGEND_FONT: u32 = 14;
+const LEGEND_ROW: i32 = 20;
+const LEGEND_MARGIN: i32 = 8;
+/// A legend with more entries than this goes beside the plot (the figure gets wider): inside, it
+/// would hide part of the curves wherever it went.
+const LEGEND_INSIDE_MAX: usize = 6;
 
-/// Gives a legend entry the look of its series: a line, a dashed line or a dot, `width` px.
-fn legend_glyph<'a, DB: DrawingBackend + 'a>(
-    anno: &mut SeriesAnno<'a, DB>,
-    stroke: Stroke,
-    color: RGBColor,
-    width: u32,
-) {
-    match stroke {
-        Stroke::Solid => {
-            anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(width)));
+fn legend_font() -> TextStyle<'static> {
+    ("sans-serif", LEGEND_FONT).into_font().into()
+}
+
+/// A line chart's legend: each entry's sample drawn as its series is, and its label.
+struct Legend<'a> {
+    entries: Vec<(&'a str, Stroke, RGBColor)>,
+    /// Width and height, px.
+    size: (i32, i32),
+}
+
+/// A corner of the plotting area, for a legend inside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Corner {
+    UpperRight,
+    UpperLeft,
+    LowerRight,
+    LowerLeft,
+}
+
+impl Corner {
+    /// The top-left point of a box of `size` in this corner of `area`, 5 px from its edges.
+    fn offset(self, size: (i32, i32), area: (i32, i32)) -> (i32, i32) {
+        let (right, lower) = (area.0 - size.0 - 5, area.1 - size.1 - 5);
+        match self {
+            Corner::UpperRight => (right, 5),
+            Corner::UpperLeft => (5, 5),
+            Corner::LowerRight => (right, lower),
+            Corner::LowerLeft => (5, lower),
         }
-        Stroke::Dashed => {
-            anno.legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (8, 0)], color.stroke_width(width))
-                    + PathElement::new(vec![(13, 0), (20, 0)], color.stroke_width(width))
-            });
+    }
+}
+
+impl Legend<'_> {
+    fn beside(&self) -> bool {
+        self.entries.len() > LEGEND_INSIDE_MAX
+    }
+
+    /// The corner of the plotting area (`area` px) where the legend covers the fewest inked
+    /// pixels; ties keep the upper right.
+    fn corner(&self, area: (i32, i32), ink: &[(i32, i32)]) -> Corner {
+        let (w, h) = self.size;
+        let covered = |(x0, y0): (i32, i32)| {
+            ink.iter().filter(|&&(x, y)| x >= x0 && x <= x0 + w && y >= y0 && y <= y0 + h).count()
+        };
+        [Corner::UpperRight, Corner::UpperLeft, Corner::LowerRight, Corner::LowerLeft]
+            .into_iter()
+            .min_by_key(|c| covered(c.offset(self.size, area)))
+            .unwrap_or(Corner::UpperRight)
+    }
+
+    /// Draws the legend on `area` with its top-left corner at `at` (the area's pixels).
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        at: (i32, i32),
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let corners = [at, (at.0 + self.size.0, at.1 + self.size.1)];
+        area.draw(&Rectangle::new(corners, WHITE.mix(0.85).filled()))?;
+        area.draw(&Rectangle::new(corners, BLACK))?;
+        let font = legend_font().pos(Pos::new(HPos::Left, VPos::Center));
+        for (k, &(label, stroke, color)) in self.entries.iter().enumerate() {
+            let (x, y) = (at.0 + LEGEND_MARGIN, at.1 + LEGEND_MARGIN + k as i32 * LEGEND_ROW + LEGEND_ROW / 2);
+            let line = color.stroke_width(2);
+            match stroke {
+                Stroke::Solid => area.draw(&PathElement::new(vec![(x, y), (x + 20, y)], line))?,
+                Stroke::Dashed => {
+                    area.draw(&PathElement::new(vec![(x, y), (x + 8, y)], line))?;
+                    area.draw(&PathElement::new(vec![(x + 13, y), (x + 20, y)], line))?;
+                }
+                Stroke::Points => area.draw(&Circle::new((x + 10, y), 3, color.filled()))?,
+            }
+            area.draw(&Text::new(label, (x + 30, y), font.clone()))?;
         }
-        Stroke::Points => {
-            anno.legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
-        }
+        Ok(())
     }
 }
 
@@ -256,35 +336,6 @@ fn trace(points: &[(i32, i32)], joined: bool) -> Vec<(i32, i32)> {
         }
     }
     out
-}
-
-/// The corner of the plotting area (`area` px) where the legend's box, sized as plotters lays it
-/// out (the labels' text, a 30-px glyph column and 10-px margins, 5 px from the edges), covers
-/// the fewest inked pixels; ties keep the upper right.
-fn legend_corner(labels: &[&str], font: &TextStyle, area: (u32, u32), ink: &[(i32, i32)]) -> SeriesLabelPosition {
-    let mut text = MultiLineText::<_, &str>::new((0, 0), font);
-    for l in labels {
-        text.push_line(*l);
-    }
-    let Ok((tw, th)) = text.estimate_dimension() else { return SeriesLabelPosition::UpperRight };
-    let (w, h) = (tw + 30 + 20, th + 20);
-    let (aw, ah) = (area.0 as i32, area.1 as i32);
-    let corners = [
-        (SeriesLabelPosition::UpperRight, (aw - w - 5, 5)),
-        (SeriesLabelPosition::UpperLeft, (5, 5)),
-        (SeriesLabelPosition::LowerRight, (aw - w - 5, ah - h - 5)),
-        (SeriesLabelPosition::LowerLeft, (5, ah - h - 5)),
-    ];
-    let covered =
-        |(x0, y0): (i32, i32)| ink.iter().filter(|&&(x, y)| x >= x0 && x <= x0 + w && y >= y0 && y <= y0 + h).count();
-    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
-    for (position, at) in corners {
-        let n = covered(at);
-        if n < best.0 {
-            best = (n, position);
-        }
-    }
-    best.1
 }
 
 /// A scalar field on a regular grid, drawn as a heat map with overlays.
@@ -480,11 +531,6 @@ pub fn contour_segments(map: &HeatMap, level: f64, max_jump: f64) -> Vec<(f64, f
 mod tests {
     use super::*;
 
-    fn font() -> TextStyle<'static> {
-        register_font();
-        ("sans-serif", LEGEND_FONT).into_font().into()
-    }
-
     #[test]
     fn a_traced_segment_has_no_gap_wider_than_its_sampling() {
         let ink = trace(&[(0, 0), (100, 50)], true);
@@ -520,16 +566,37 @@ mod tests {
 
     #[test]
     fn the_legend_goes_to_the_emptiest_corner() {
-        let (area, labels) = ((780, 530), ["pursuer", "evader"]);
+        register_font();
+        let chart = Chart::new("t", "x", "y")
+            .with(Series::new("pursuer", vec![], palette::BLUE, Stroke::Solid))
+            .with(Series::new("evader", vec![], palette::RED, Stroke::Solid));
+        let legend = chart.legend().unwrap();
+        assert!(!legend.beside());
+        let area = (780, 530);
         // Nothing drawn: the upper right, as before.
-        assert_eq!(legend_corner(&labels, &font(), area, &[]), SeriesLabelPosition::UpperRight);
-        // A curve through the upper half, from left to right: a lower corner.
+        assert_eq!(legend.corner(area, &[]), Corner::UpperRight);
+        // A curve through the upper part, from left to right: a lower corner.
         let upper = trace(&[(0, 40), (780, 40)], true);
-        let lower_right = legend_corner(&labels, &font(), area, &upper);
-        assert_eq!(lower_right, SeriesLabelPosition::LowerRight);
+        assert_eq!(legend.corner(area, &upper), Corner::LowerRight);
         // Ink in three corners but the lower left: there.
         let mut ink = upper;
         ink.extend(trace(&[(600, 500), (780, 500)], true));
-        assert_eq!(legend_corner(&labels, &font(), area, &ink), SeriesLabelPosition::LowerLeft);
+        assert_eq!(legend.corner(area, &ink), Corner::LowerLeft);
+    }
+
+    #[test]
+    fn a_long_legend_goes_beside_the_plot_and_widens_the_figure() {
+        register_font();
+        let mut chart = Chart::new("t", "x", "y");
+        for k in 0..=LEGEND_INSIDE_MAX {
+            chart = chart.with(Series::new(format!("series {k}"), vec![(k as f64, 1.0)], palette::BLUE, Stroke::Solid));
+        }
+        let legend = chart.legend().unwrap();
+        assert!(legend.beside());
+        // Its width: the longest label, the 30-px sample column and the margins.
+        assert_eq!(chart.size(), (WIDTH + legend.size.0 as u32 + 15, HEIGHT));
+        assert!(legend.size.0 > 30 + 2 * LEGEND_MARGIN);
+        let short = Chart::new("t", "x", "y").with(Series::new("one", vec![], palette::BLUE, Stroke::Solid));
+        assert_eq!(short.size(), (WIDTH, HEIGHT));
     }
 }
