@@ -222,15 +222,22 @@ impl Chart {
 
     /// The legend of the labelled series, if any.
     fn legend(&self) -> Option<Legend<'_>> {
-        let entries: Vec<(&str, Stroke, RGBColor)> =
+        let mut entries: Vec<(&str, Stroke, RGBColor)> =
             self.series.iter().filter(|s| !s.label.is_empty()).map(|s| (s.label.as_str(), s.stroke, s.color)).collect();
         if entries.is_empty() {
             return None;
         }
+        // As many rows as the figure's height holds; the rest are counted on the last row.
+        let more = entries.len().saturating_sub(LEGEND_ROWS_MAX);
+        if more > 0 {
+            entries.truncate(LEGEND_ROWS_MAX - 1);
+        }
+        let more = (more > 0).then(|| format!("… and {} more", more + 1));
         let font = legend_font();
-        let text = entries.iter().filter_map(|(l, ..)| font.font.box_size(l).ok()).map(|(w, _)| w as i32);
-        let width = text.max().unwrap_or(0) + 30 + 2 * LEGEND_MARGIN;
-        Some(Legend { size: (width, entries.len() as i32 * LEGEND_ROW + 2 * LEGEND_MARGIN), entries })
+        let labels = entries.iter().map(|(l, ..)| *l).chain(more.as_deref());
+        let width = labels.filter_map(|l| font.font.box_size(l).ok()).map(|(w, _)| w as i32).max().unwrap_or(0);
+        let rows = (entries.len() + usize::from(more.is_some())) as i32;
+        Some(Legend { size: (width + 30 + 2 * LEGEND_MARGIN, rows * LEGEND_ROW + 2 * LEGEND_MARGIN), entries, more })
     }
 }
 
@@ -241,6 +248,8 @@ const LEGEND_MARGIN: i32 = 8;
 /// A legend with more entries than this goes beside the plot (the figure gets wider): inside, it
 /// would hide part of the curves wherever it went.
 const LEGEND_INSIDE_MAX: usize = 6;
+/// The rows a legend beside the plot has room for, from 50 px below the top of the figure.
+const LEGEND_ROWS_MAX: usize = ((HEIGHT as i32 - 50 - 2 * LEGEND_MARGIN - 10) / LEGEND_ROW) as usize;
 
 fn legend_font() -> TextStyle<'static> {
     ("sans-serif", LEGEND_FONT).into_font().into()
@@ -249,6 +258,8 @@ fn legend_font() -> TextStyle<'static> {
 /// A line chart's legend: each entry's sample drawn as its series is, and its label.
 struct Legend<'a> {
     entries: Vec<(&'a str, Stroke, RGBColor)>,
+    /// "… and N more", when there are more series than rows.
+    more: Option<String>,
     /// Width and height, px.
     size: (i32, i32),
 }
@@ -315,6 +326,10 @@ impl Legend<'_> {
                 Stroke::Points => area.draw(&Circle::new((x + 10, y), 3, color.filled()))?,
             }
             area.draw(&Text::new(label, (x + 30, y), font.clone()))?;
+        }
+        if let Some(more) = &self.more {
+            let y = at.1 + LEGEND_MARGIN + self.entries.len() as i32 * LEGEND_ROW + LEGEND_ROW / 2;
+            area.draw(&Text::new(more.as_str(), (at.0 + LEGEND_MARGIN + 30, y), font))?;
         }
         Ok(())
     }
@@ -598,5 +613,19 @@ mod tests {
         assert!(legend.size.0 > 30 + 2 * LEGEND_MARGIN);
         let short = Chart::new("t", "x", "y").with(Series::new("one", vec![], palette::BLUE, Stroke::Solid));
         assert_eq!(short.size(), (WIDTH, HEIGHT));
+    }
+
+    #[test]
+    fn a_legend_with_more_series_than_rows_counts_the_rest_and_fits_the_figure() {
+        register_font();
+        let mut chart = Chart::new("t", "x", "y");
+        for k in 0..300 {
+            chart = chart.with(Series::new(format!("start {k}"), vec![(k as f64, 1.0)], palette::BLUE, Stroke::Points));
+        }
+        let legend = chart.legend().unwrap();
+        assert_eq!(legend.entries.len(), LEGEND_ROWS_MAX - 1);
+        assert_eq!(legend.more.as_deref(), Some(format!("… and {} more", 300 - (LEGEND_ROWS_MAX - 1)).as_str()));
+        // Drawn from 50 px below the top, it ends inside the figure.
+        assert!(50 + legend.size.1 <= HEIGHT as i32, "{:?}", legend.size);
     }
 }
