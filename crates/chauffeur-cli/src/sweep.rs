@@ -397,6 +397,47 @@ fn axis_label(key: &str) -> String {
     known.to_string()
 }
 
+/// A curve of `plot results`: its label and its points.
+type Curve = (String, Vec<(f64, f64)>);
+
+/// A results cell as a curve's sort key: a number by its value, before any text.
+#[derive(Debug, Clone)]
+enum SeriesValue {
+    Number(f64),
+    Text(String),
+}
+
+impl SeriesValue {
+    fn of(cell: &str) -> Self {
+        cell.parse::<f64>().ok().filter(|v| !v.is_nan()).map_or_else(|| Self::Text(cell.to_string()), Self::Number)
+    }
+}
+
+impl PartialEq for SeriesValue {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+
+impl Eq for SeriesValue {}
+
+impl PartialOrd for SeriesValue {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for SeriesValue {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        match (self, other) {
+            (Self::Number(a), Self::Number(b)) => a.total_cmp(b),
+            (Self::Number(_), Self::Text(_)) => std::cmp::Ordering::Less,
+            (Self::Text(_), Self::Number(_)) => std::cmp::Ordering::Greater,
+            (Self::Text(a), Self::Text(b)) => a.cmp(b),
+        }
+    }
+}
+
 pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     use crate::figures::{Chart, Series, Stroke, palette};
     let (header, rows) = read_results(&a.results, true).map_err(Failure::Input)?;
@@ -407,13 +448,16 @@ pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     };
     let (ix, iy) = (col(&a.x)?, col(&a.y)?);
     let groups: Vec<usize> = a.series.iter().map(|s| col(s)).collect::<Result<_, _>>()?;
-    let mut curves: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    // Curves in the order of their columns' values, numbers by value (−3.8 before −0.5 before
+    // 10), the rest as text.
+    let mut curves: BTreeMap<Vec<SeriesValue>, Curve> = BTreeMap::new();
     for r in rows.values() {
         // The columns by their full keys, as the user named them (`speed` alone could be the
         // evader's, the pursuer's or the start's).
         let label = groups.iter().map(|&g| format!("{} = {}", header[g], r[g])).collect::<Vec<_>>().join(", ");
         let (Ok(x), y) = (r[ix].parse::<f64>(), r[iy].parse::<f64>().unwrap_or(f64::NAN)) else { continue };
-        curves.entry(label).or_default().push((x, y));
+        let order = groups.iter().map(|&g| SeriesValue::of(&r[g])).collect();
+        curves.entry(order).or_insert_with(|| (label, Vec::new())).1.push((x, y));
     }
     let colors = [palette::BLUE, palette::RED, palette::GREEN, palette::ORANGE, palette::GREY];
     let strokes = [Stroke::Solid, Stroke::Dashed, Stroke::Points];
@@ -421,7 +465,7 @@ pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     // The title names the quantities as the axes do, without their units.
     let name = |label: &str| label.rsplit_once(" (").map_or(label, |(n, _)| n).to_string();
     let mut chart = Chart::new(format!("{} against {}", name(&ly), name(&lx)), lx, ly);
-    for (k, (label, mut pts)) in curves.into_iter().enumerate() {
+    for (k, (label, mut pts)) in curves.into_values().enumerate() {
         pts.sort_by(|p, q| p.0.total_cmp(&q.0));
         chart =
             chart.with(Series::new(label, pts, colors[k % colors.len()], strokes[(k / colors.len()) % strokes.len()]));
@@ -434,4 +478,18 @@ pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
     }
     println!("figure written to {}", a.out.join("results.svg").display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SeriesValue;
+
+    #[test]
+    fn curves_are_ordered_by_their_values_numbers_first() {
+        let mut cells = vec!["10", "-0.5", "near-optimal", "2", "-3.8", "feedback", "0"];
+        cells.sort_by_key(|c| SeriesValue::of(c));
+        assert_eq!(cells, ["-3.8", "-0.5", "0", "2", "10", "feedback", "near-optimal"]);
+        // A cell that reads as NaN is text, so the order stays total.
+        assert_eq!(SeriesValue::of("NaN"), SeriesValue::Text("NaN".into()));
+    }
 }
