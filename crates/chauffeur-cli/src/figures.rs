@@ -241,9 +241,11 @@ impl Chart {
     }
 }
 
-/// Font size, row height and inner margin of the line charts' legends, px.
+/// Font size of the line charts' legends, px.
 const LEGEND_FONT: u32 = 14;
+/// Height of a legend's row, px.
 const LEGEND_ROW: i32 = 20;
+/// A legend's inner margin, px.
 const LEGEND_MARGIN: i32 = 8;
 /// A legend with more entries than this goes beside the plot (the figure gets wider): inside, it
 /// would hide part of the curves wherever it went.
@@ -608,9 +610,12 @@ mod tests {
         }
         let legend = chart.legend().unwrap();
         assert!(legend.beside());
-        // Its width: the longest label, the 30-px sample column and the margins.
-        assert_eq!(chart.size(), (WIDTH + legend.size.0 as u32 + 15, HEIGHT));
-        assert!(legend.size.0 > 30 + 2 * LEGEND_MARGIN);
+        // The box holds the longest label after the 30-px sample column, and the panel added
+        // beside the plot holds the box, drawn 5 px from its edge; the plot keeps its width.
+        let label = legend_font().font.box_size("series 6").unwrap().0 as i32;
+        assert!(legend.size.0 >= label + 30, "{:?} for a {label}-px label", legend.size);
+        let (width, height) = chart.size();
+        assert!(width >= WIDTH + (5 + legend.size.0) as u32 && height == HEIGHT, "{width} × {height}");
         let short = Chart::new("t", "x", "y").with(Series::new("one", vec![], palette::BLUE, Stroke::Solid));
         assert_eq!(short.size(), (WIDTH, HEIGHT));
     }

@@ -482,7 +482,26 @@ pub fn plot_results(a: &PlotResultsArgs) -> Result<(), Failure> {
 
 #[cfg(test)]
 mod tests {
-    use super::SeriesValue;
+    use super::{SeriesValue, plan};
+    use std::path::Path;
+
+    #[test]
+    fn every_example_study_plans_as_the_program_would_run_it() {
+        // `plan` is `chauffeur sweep`'s own path: the file read within its size bound, the base
+        // resolved, every run expanded and validated.
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        let mut studies = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_none_or(|x| x != "toml") {
+                continue;
+            }
+            let (_, _, jobs) = plan(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!jobs.is_empty(), "{}", path.display());
+            studies += 1;
+        }
+        assert!(studies >= 6, "{studies} example studies");
+    }
 
     #[test]
     fn curves_are_ordered_by_their_values_numbers_first() {

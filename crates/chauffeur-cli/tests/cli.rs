@@ -132,7 +132,7 @@ fn schedule_file_is_loaded_relative_to_the_scenario() {
 fn a_sweeps_figure_names_its_series_by_their_full_keys() {
     let tmp = tempfile::tempdir().unwrap();
     let results = tmp.path().join("results.csv");
-    // Two pursuers over μ, the second failing once (a gap): the figure reads any results file.
+    // Two pursuers over μ, the first failing once (a gap): the figure reads any results file.
     std::fs::write(
         &results,
         "index,pursuer.kind,surface.mu,captured,capture_time\n\

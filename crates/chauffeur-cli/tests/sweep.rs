@@ -153,24 +153,3 @@ fn a_second_front_end_gets_the_programs_rows_from_the_library_alone() {
     let library = String::from_utf8(w.into_inner().unwrap()).unwrap();
     assert_eq!(program, library);
 }
-
-#[test]
-fn every_example_study_parses_and_expands() {
-    use chauffeur::scenario::{parse_toml, preset};
-    use chauffeur::study::Study;
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
-    let mut studies = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_none_or(|x| x != "toml") {
-            continue;
-        }
-        let text = std::fs::read_to_string(&path).unwrap();
-        let study: Study = parse_toml(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let base = preset(&study.base).unwrap_or_else(|| panic!("{}: base `{}`", path.display(), study.base));
-        let jobs = study.expand(&base).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert!(!jobs.is_empty(), "{}", path.display());
-        studies += 1;
-    }
-    assert!(studies >= 6, "{studies} example studies");
-}
