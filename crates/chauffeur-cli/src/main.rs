@@ -3,6 +3,7 @@
 
 mod commands;
 mod figures;
+mod html;
 mod input;
 mod output;
 mod paper;

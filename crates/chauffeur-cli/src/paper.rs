@@ -41,8 +41,20 @@ fn png_data_uri(path: &Path) -> Result<String, Failure> {
     Ok(format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(bytes)))
 }
 
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+/// The report's styles, inserted as they are and allowed by their hash.
+const REPORT_STYLE: &str = include_str!("report.css");
+
+/// The report page from its context: autoescaped (every string of a scenario's, and the
+/// command line, is text), its styles allowed by their hash and no script at all.
+fn render_report(ctx: minijinja::Value) -> Result<String, minijinja::Error> {
+    let mut env = crate::html::environment();
+    env.add_template("report", include_str!("report.html.j2"))?;
+    let ctx = minijinja::context! {
+        style => minijinja::Value::from_safe_string(REPORT_STYLE.into()),
+        style_hash => minijinja::Value::from_safe_string(crate::html::csp_hash(REPORT_STYLE)),
+        ..ctx
+    };
+    env.get_template("report")?.render(ctx)
 }
 
 /// A Markdown table as HTML.
@@ -52,7 +64,7 @@ fn md_to_html(md: &str) -> String {
         let tag = if i == 0 { "th" } else { "td" };
         h.push_str("<tr>");
         for c in line.trim_matches('|').split('|') {
-            let _ = write!(h, "<{tag}>{}</{tag}>", html_escape(c.trim()));
+            let _ = write!(h, "<{tag}>{}</{tag}>", crate::html::escape(c.trim()));
         }
         h.push_str("</tr>\n");
     }
@@ -640,8 +652,28 @@ fn report(
         figures => figure_refs,
         scenarios => scenarios,
     };
-    let mut env = minijinja::Environment::new();
-    env.add_template("report.html.j2", include_str!("report.html.j2")).map_err(|e| runtime(e.to_string()))?;
-    let tmpl = env.get_template("report.html.j2").map_err(|e| runtime(e.to_string()))?;
-    tmpl.render(ctx).map_err(|e| runtime(format!("report template: {e}")))
+    render_report(ctx).map_err(|e| runtime(format!("report template: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What a page made from hostile strings must not hold: markup or handlers of theirs.
+    const HOSTILE: &str = "<img src=x onerror=alert(1)><!--<script>alert(2)</script>";
+
+    #[test]
+    fn the_report_shows_a_scenarios_strings_as_text() {
+        let ctx = minijinja::context! {
+            made_by => HOSTILE,
+            s1 => minijinja::context! { description => HOSTILE },
+            scenarios => vec![ScenarioText { name: HOSTILE.into(), toml: format!("name = \"{HOSTILE}\"") }],
+        };
+        let html = render_report(ctx).unwrap();
+        assert!(!html.contains("<img") && !html.contains("<!--<script") && !html.contains("<script"), "{html}");
+        assert!(html.contains("&lt;img src=x onerror=alert(1)&gt;"));
+        // No script may run at all, and the styles are allowed by their hash only.
+        assert!(html.contains(&format!("style-src {}", crate::html::csp_hash(REPORT_STYLE))));
+        assert!(!html.contains("unsafe-inline") && !html.contains("script-src"));
+    }
 }

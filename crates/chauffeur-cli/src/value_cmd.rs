@@ -136,7 +136,7 @@ fn flag_error(e: &chauffeur::game::solver::SolverError, a: &ValueArgs) -> String
     format!(
         "invalid value for {flag}: {} (allowed: {})",
         e.value,
-        e.allowed.replace("pursuer_speed", "--w1").replace("capture_radius", "--l")
+        e.allowed.replace("game.pursuer_speed", "--w1").replace("game.capture_radius", "--l")
     )
 }
 
@@ -157,6 +157,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     }
     settings.extent = a.extent.unwrap_or(8.0);
     chauffeur::game::solver::validate(&game, &settings).map_err(|e| Failure::Input(flag_error(&e, a)))?;
+    chauffeur::game::solver::check_resolution(&game, &settings).map_err(|e| Failure::Input(flag_error(&e, a)))?;
     if let Some(z) = a.at {
         if !(z[0].abs() <= settings.extent && z[1].abs() <= settings.extent) {
             return Err(Failure::Input(format!("--at {},{} lies outside the grid ±{} m", z[0], z[1], settings.extent)));

@@ -1,7 +1,8 @@
 //! `view.html`: a self-contained page that replays runs (paths drawn as time advances, markers,
 //! the capture circle, the segment, play/pause, speed, a time slider, and the signals with a
-//! cursor). The rows and the scenario's numbers are inlined as JSON, the script and styles are
-//! inline, and a Content-Security-Policy forbids any fetch. `chauffeur view RUN_DIR…` writes it
+//! cursor). The rows and the scenario's numbers are inlined as a JSON data block, the script and
+//! styles are inline, and a Content-Security-Policy forbids any fetch and allows only the page's
+//! own script and styles (`crate::html`). `chauffeur view RUN_DIR…` writes it
 //! from run folders; `run` and `reproduce` write it beside their other files.
 
 use crate::Failure;
@@ -85,17 +86,29 @@ fn run_data(k: usize, r: &ViewRun) -> Value {
     })
 }
 
-/// The page for runs, as HTML text.
+/// The page's script and styles, inserted as they are and allowed by their hashes.
+const SCRIPT: &str = include_str!("view.js");
+const STYLE: &str = include_str!("view.css");
+
+/// The page for runs, as HTML text. Every string of the user's (names, outcomes) reaches the
+/// page escaped: the title and heading by the template's autoescaping, the rest inside a JSON
+/// data block that no string can close, which the script reads as text (never as markup).
 pub fn page(title: &str, runs: &[ViewRun]) -> Result<String, String> {
     let data = json!({ "runs": runs.iter().enumerate().map(|(k, r)| run_data(k, r)).collect::<Vec<_>>() });
-    // `</` cannot close the script from inside the JSON (no string in it holds one, but a run's
-    // name could).
-    let data = serde_json::to_string(&data).map_err(|e| e.to_string())?.replace("</", "<\\/");
-    let mut env = minijinja::Environment::new();
+    let data = crate::html::script_json(&data).map_err(|e| e.to_string())?;
+    let mut env = crate::html::environment();
     env.add_template("view", include_str!("view.html.j2")).map_err(|e| e.to_string())?;
     let tpl = env.get_template("view").map_err(|e| e.to_string())?;
-    tpl.render(minijinja::context! { title => title, data => minijinja::Value::from_safe_string(data) })
-        .map_err(|e| e.to_string())
+    let safe = minijinja::Value::from_safe_string;
+    tpl.render(minijinja::context! {
+        title => title,
+        data => safe(data),
+        script => safe(SCRIPT.into()),
+        style => safe(STYLE.into()),
+        script_hash => safe(crate::html::csp_hash(SCRIPT)),
+        style_hash => safe(crate::html::csp_hash(STYLE)),
+    })
+    .map_err(|e| e.to_string())
 }
 
 /// Writes `view.html` for runs into `path` (in a staging folder already, or atomically here).
@@ -184,4 +197,37 @@ pub fn view(a: &ViewArgs) -> Result<(), Failure> {
     tmp.persist(&out).map_err(|e| runtime(e.to_string()))?;
     println!("replay page written to {}", out.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_hostile_name_reaches_the_page_as_text_only() {
+        let hostile = "<img src=x onerror=alert(1)></script><!--<script>";
+        let mut s = chauffeur::scenario::preset("classical").unwrap();
+        s.name = hostile.into();
+        let summary = RunSummary {
+            captured: false,
+            capture_time: None,
+            final_distance: 1.0,
+            min_distance: 1.0,
+            end_time: 0.0,
+            failure: None,
+        };
+        let rows = vec![TrajectoryRow::default(); 3];
+        let run = ViewRun { name: s.name.clone(), scenario: &s, summary: &summary, rows: &rows };
+        let html = page(hostile, &[run]).unwrap();
+        // The one markup of the page's own: two script elements (its data and its code).
+        assert_eq!(html.matches("<script").count(), 2, "{html}");
+        assert!(!html.contains("<img") && !html.contains("<!--<"), "{html}");
+        assert!(html.contains("&lt;img src=x onerror=alert(1)&gt;"));
+        assert!(html.contains(&crate::html::csp_hash(SCRIPT)) && !html.contains("unsafe-inline"));
+        // The data block still carries the name, for the script to show as text.
+        let start = html.find("id=\"data\">").unwrap() + "id=\"data\">".len();
+        let end = start + html[start..].find("</script>").unwrap();
+        let data: Value = serde_json::from_str(&html[start..end]).unwrap();
+        assert_eq!(data["runs"][0]["name"], hostile);
+    }
 }

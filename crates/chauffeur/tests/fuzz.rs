@@ -1,6 +1,6 @@
-//! The scenario fuzzer (issue 14, item 8): hostile mutations of the presets' scenario files, fed
-//! to the library the way the program and the Python package feed it (TOML text → parse →
-//! validate → run). Each case must end in one of two ways:
+//! The scenario fuzzer: hostile mutations of the presets' scenario files, fed to the library the
+//! way the program and the Python package feed it (TOML text → parse → validate → run). Each case
+//! must end in one of two ways:
 //!
 //! * refused up front, with a message that names the mutated key (or, for a deleted key, its
 //!   field name), or
@@ -9,8 +9,12 @@
 //!   with its rows (captured ⇔ a capture time within the limit; the final distance is the last
 //!   row's distance or less).
 //!
-//! No panic (proptest would report it). The number of cases is `FUZZ_CASES` (default 1 500 per
-//! test, 3 tests: 4 500 in the suite; `FUZZ_CASES=5000` for a campaign).
+//! No panic (proptest would report it). The hostile numbers include subnormals (`5e-324`),
+//! `±f64::MIN_POSITIVE` and values a hair inside and outside common bounds; the hostile strings
+//! hold markup, script and terminal control sequences. A second test finds every numeric key's
+//! accepted range by bisection on the validation itself (so it cannot fall out of step with the
+//! checks) and runs each edge and one ulp beyond it. The number of random cases is `FUZZ_CASES`
+//! (default 1 000 per preset, 4 presets in the suite; `FUZZ_CASES=5000` for a campaign).
 
 use chauffeur::scenario::{self, Scenario, keys};
 use chauffeur::trajectory::TrajectoryRow;
@@ -29,6 +33,23 @@ enum Mutation {
     EmptyTable,
 }
 
+/// Strings for any key: choices of some keys, markup and script (for the pages that show a name),
+/// terminal control sequences and bidirectional overrides (for the terminal that prints it).
+const HOSTILE_TEXT: [&str; 12] = [
+    "",
+    "wet",
+    "near-optimal",
+    "etdrk4",
+    "friction-circle",
+    "optimal",
+    "<img src=x onerror=alert(1)>",
+    "</script><!--<script>",
+    "\u{1b}[2J\u{1b}]0;owned\u{7}",
+    "a\u{202e}evil\u{2066}",
+    "line\nbreak\r\u{0}",
+    "\"; rm -rf / #",
+];
+
 fn mutation() -> impl Strategy<Value = Mutation> {
     prop_oneof![
         Just(Mutation::Delete),
@@ -43,6 +64,16 @@ fn mutation() -> impl Strategy<Value = Mutation> {
             1e300,
             -1e300,
             1e-300,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::MAX,
+            1e-9,
+            1e-3,
+            0.01,
+            0.99,
+            1.0 + f64::EPSILON,
             0.5,
             2.0,
             100.0,
@@ -50,8 +81,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         ])
         .prop_map(Mutation::Number),
         prop::sample::select(vec![0i64, -1, 1, 3, 1_000_000_000, i64::MAX]).prop_map(Mutation::Integer),
-        prop::sample::select(vec!["", "wet", "near-optimal", "etdrk4", "friction-circle", "optimal"])
-            .prop_map(Mutation::Text),
+        prop::sample::select(HOSTILE_TEXT.to_vec()).prop_map(Mutation::Text),
         any::<bool>().prop_map(Mutation::Bool),
         prop::collection::vec(prop::sample::select(vec![0.0, 1.0, -2.0, f64::NAN]), 0..4).prop_map(Mutation::Array),
         Just(Mutation::EmptyTable),
@@ -97,7 +127,8 @@ fn set(tree: &mut toml::Value, key: &str, value: Option<toml::Value>) {
 fn base(name: &str) -> toml::Value {
     let mut s = scenario::preset(name).expect("preset");
     s.game.time_limit = 0.02;
-    s.solver.nodes = 31;
+    // 33 nodes over ±8 m: a 0.5-m spacing, the coarsest that resolves the 0.5-m capture circle.
+    s.solver.nodes = 33;
     let text = scenario::to_toml(&s).expect("serializes");
     toml::from_str(&text).expect("its own TOML parses")
 }
@@ -112,7 +143,17 @@ fn finite_row(r: &TrajectoryRow) -> bool {
 fn case(preset: &str, key: &str, m: &Mutation) -> Result<&'static str, TestCaseError> {
     let mut tree = base(preset);
     set(&mut tree, key, value_of(m));
-    let Ok(text) = toml::to_string(&tree) else { return Ok("unwritable") };
+    outcome(preset, key, &tree, &m)
+}
+
+/// What a mutated file gives: refused naming `key`, or a finite run (module docs).
+fn outcome(
+    preset: &str,
+    key: &str,
+    tree: &toml::Value,
+    m: &dyn std::fmt::Debug,
+) -> Result<&'static str, TestCaseError> {
+    let Ok(text) = toml::to_string(tree) else { return Ok("unwritable") };
     let last = key.rsplit('.').next().unwrap_or(key);
     // The key itself, or (for a key set inside a table the preset did not have, which then
     // lacks its other required fields) that table: `key `pursuer.schedule`: missing field `t``.
@@ -145,7 +186,9 @@ fn case(preset: &str, key: &str, m: &Mutation) -> Result<&'static str, TestCaseE
         }
     };
     prop_assert!(summary.final_distance.is_finite() || summary.failure == Some("non-finite state"));
-    prop_assert!(summary.end_time <= s.game.time_limit + 1e-9, "{key} = {m:?}: ran past its limit");
+    // The engine runs whole control periods up to the first sample at or after the limit.
+    let last_sample = s.game.time_limit + s.numerics.control_period;
+    prop_assert!(summary.end_time < last_sample, "{key} = {m:?}: ran past its limit");
     if summary.failure != Some("non-finite state") {
         prop_assert!(rows.iter().all(finite_row), "{preset}: {key} = {m:?}: a non-finite value in a row");
     }
@@ -157,7 +200,7 @@ fn case(preset: &str, key: &str, m: &Mutation) -> Result<&'static str, TestCaseE
 }
 
 fn campaign(preset: &'static str) {
-    let cases: u32 = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(1500);
+    let cases: u32 = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(1000);
     // Deterministic: the same cases on every machine (proptest's default seed is per run).
     let config = Config {
         cases,
@@ -199,4 +242,95 @@ fn fuzzed_classical_files_are_refused_by_key_or_run_finitely() {
 #[test]
 fn fuzzed_near_optimal_files_are_refused_by_key_or_run_finitely() {
     campaign("near-optimal");
+}
+
+#[test]
+fn fuzzed_traction_aware_files_are_refused_by_key_or_run_finitely() {
+    campaign("traction-aware");
+}
+
+/// A total order of the finite doubles as integers (negative ones reversed), so that bisection
+/// in it visits every double between two.
+fn ordered(x: f64) -> i64 {
+    let b = x.to_bits() as i64;
+    if b < 0 { i64::MIN - b } else { b }
+}
+
+fn from_ordered(k: i64) -> f64 {
+    f64::from_bits(if k < 0 { (i64::MIN - k) as u64 } else { k as u64 })
+}
+
+/// The float keys of a preset's file and their values.
+fn float_keys(tree: &toml::Value) -> Vec<(String, f64)> {
+    keys::all()
+        .into_iter()
+        .filter_map(|k| {
+            let v = k.split('.').try_fold(tree, |cur, part| cur.get(part))?;
+            v.as_float().map(|x| (k, x))
+        })
+        .collect()
+}
+
+/// The last accepted value from `inside` (accepted) towards `outside` (a double or the end of the
+/// finite doubles), by bisection in the doubles' order: `None` if all the way is accepted.
+fn edge(accepts: &dyn Fn(f64) -> bool, inside: f64, outside: f64) -> Option<f64> {
+    if accepts(outside) {
+        return None;
+    }
+    // In i128: the distance between two doubles' orders can exceed i64's range.
+    let (mut a, mut b) = (ordered(inside) as i128, ordered(outside) as i128);
+    while (a - b).abs() > 1 {
+        let m = a + (b - a) / 2;
+        if accepts(from_ordered(m as i64)) { a = m } else { b = m }
+    }
+    Some(from_ordered(a as i64))
+}
+
+/// Every numeric key's range, found by bisection on the validation, at its edges and one ulp
+/// beyond: the edge runs finitely (or is refused when built, naming its key), the value beyond is
+/// refused naming the key. Keys whose upper edge only sets how much work a run does (its time
+/// limit, the game's horizon, the solver's work budgets) are checked for refusal there but not
+/// run.
+#[test]
+fn every_ranges_edges_run_finitely_and_one_ulp_beyond_is_refused() {
+    let mut edges = 0;
+    for preset in ["open-loop-turn", "classical", "near-optimal", "traction-aware"] {
+        let tree = base(preset);
+        for (key, x0) in float_keys(&tree) {
+            let with = |x: f64| {
+                let mut t = tree.clone();
+                set(&mut t, &key, Some(toml::Value::Float(x)));
+                t
+            };
+            let accepts = |x: f64| {
+                let text = toml::to_string(&with(x)).expect("writes");
+                scenario::from_toml(&text).is_ok_and(|s| s.validate().is_ok())
+            };
+            assert!(accepts(x0), "{preset}: {key} = {x0}, the preset's own value, is refused");
+            for (outside, upper) in [(-f64::MAX, false), (f64::MAX, true)] {
+                let Some(e) = edge(&accepts, x0, outside) else { continue };
+                edges += 1;
+                let beyond = from_ordered(ordered(e) + if upper { 1 } else { -1 });
+                let refused = outcome(preset, &key, &with(beyond), &beyond);
+                assert_eq!(
+                    refused.as_ref().ok().copied(),
+                    Some("refused by validation"),
+                    "{preset}: {key} = {beyond:e}, one ulp beyond its edge {e:e}: {refused:?}"
+                );
+                // A run at the edge of a work budget (the game solver's 2·10¹⁰ cell updates or
+                // 4 GiB of snapshots) is allowed and finite by construction, but takes minutes.
+                let budget = scenario::from_toml(&toml::to_string(&with(beyond)).expect("writes"))
+                    .ok()
+                    .and_then(|s| s.validate().err())
+                    .is_some_and(|e| e.allowed.contains("cell updates") || e.allowed.contains("GiB"));
+                let work_only = budget || (upper && matches!(key.as_str(), "game.time_limit" | "solver.t_max"));
+                if !work_only {
+                    let ran = outcome(preset, &key, &with(e), &e);
+                    assert!(ran.is_ok(), "{preset}: {key} = {e:e}, the edge of its range: {ran:?}");
+                }
+            }
+        }
+    }
+    // Every preset has dozens of bounded keys.
+    assert!(edges > 150, "only {edges} edges found");
 }

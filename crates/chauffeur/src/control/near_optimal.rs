@@ -384,11 +384,13 @@ pub fn force_tracking(
     allocate(tau(0), tau(1), limit)
 }
 
-/// Fits `(τ1, τ2)` in `±limit`, keeping the difference first (module docs).
+/// Fits `(τ1, τ2)` in `±limit`, keeping the difference first (module docs). A NaN request (a
+/// law divided by a vanishing gain) gives no torque in that part, never a NaN or a panic.
 pub fn allocate(tau1: f64, tau2: f64, limit: f64) -> Torques {
-    let diff = (tau1 - tau2).clamp(-2.0 * limit, 2.0 * limit);
+    let defined = |x: f64| if x.is_nan() { 0.0 } else { x };
+    let diff = defined(tau1 - tau2).clamp(-2.0 * limit, 2.0 * limit);
     let room = limit - 0.5 * diff.abs();
-    let common = (0.5 * (tau1 + tau2)).clamp(-room, room);
+    let common = defined(0.5 * (tau1 + tau2)).clamp(-room, room);
     Torques { tau1: common + 0.5 * diff, tau2: common - 0.5 * diff }
 }
 

@@ -117,20 +117,32 @@ pub(crate) fn check(ok: bool, key: &'static str, value: f64, allowed: &'static s
 /// Validates game parameters and settings.
 pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError> {
     let pos = |x: f64| x.is_finite() && x > 0.0;
-    check(pos(game.pursuer_speed), "game.pursuer_speed", game.pursuer_speed, "a finite number > 0")?;
+    let within = |x: f64, lo: f64, hi: f64| x.is_finite() && (lo..=hi).contains(&x);
+    // The same ranges as the scenario's keys (`scenario::validate` gives their reasons).
+    check(
+        within(game.pursuer_speed, 1e-3, 100.0),
+        "game.pursuer_speed",
+        game.pursuer_speed,
+        "a number in [0.001, 100] m/s",
+    )?;
     check(
         game.evader_speed.is_finite() && game.evader_speed >= 0.0 && game.evader_speed < game.pursuer_speed,
         "game.evader_speed",
         game.evader_speed,
-        "a number in [0, pursuer_speed)",
+        "a number in [0, game.pursuer_speed)",
     )?;
-    check(pos(game.capture_radius), "game.capture_radius", game.capture_radius, "a finite number > 0")?;
-    check(pos(game.turn_radius), "game.turn_radius", game.turn_radius, "a finite number > 0")?;
+    check(
+        within(game.capture_radius, 1e-3, 100.0),
+        "game.capture_radius",
+        game.capture_radius,
+        "a number in [0.001, 100] m",
+    )?;
+    check(within(game.turn_radius, 1e-3, 1e3), "game.turn_radius", game.turn_radius, "a number in [0.001, 1000] m")?;
     check(
         pos(s.extent) && s.extent > game.capture_radius && s.extent <= 1e4,
         "solver.extent",
         s.extent,
-        "a number in (capture_radius, 10 000] m",
+        "a number in (game.capture_radius, 10 000] m",
     )?;
     check(
         s.nodes % 2 == 1 && (11..=4001).contains(&s.nodes),
@@ -138,13 +150,13 @@ pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError
         s.nodes as f64,
         "an odd whole number in [11, 4001]",
     )?;
-    check(pos(s.sl_courant) && s.sl_courant <= 100.0, "solver.sl_courant", s.sl_courant, "a number in (0, 100]")?;
-    check(pos(s.t_max) && s.t_max <= 1e4, "solver.t_max", s.t_max, "a number in (0, 10000] s")?;
+    check(within(s.sl_courant, 0.01, 100.0), "solver.sl_courant", s.sl_courant, "a number in [0.01, 100]")?;
+    check(within(s.t_max, 0.01, 1e4), "solver.t_max", s.t_max, "a number in [0.01, 10 000] s")?;
     check(
         pos(s.snapshot_interval) && s.snapshot_interval <= s.t_max,
         "solver.snapshot_interval",
         s.snapshot_interval,
-        "a number in (0, t_max] s",
+        "a number in (0, solver.t_max] s",
     )?;
     let (updates, snapshot_bytes) = solve_cost(game, s);
     // Blame what sets the cost: the grid, the snapshot interval when it is shorter than the
@@ -170,6 +182,26 @@ pub fn validate(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError
         "an interval whose snapshots of the tube fit in 4 GiB: a longer interval, fewer nodes or a smaller t_max",
     )?;
     Ok(())
+}
+
+/// Whether a grid resolves the game it is to solve: its spacing is at most the capture radius
+/// (two spacings across the capture circle). A coarser grid is not an estimate of the game but of
+/// another one (at `solver.extent = 10 000` the default 401 nodes are 50 m apart, and every node
+/// near the origin reads `T = 0`). The grids of a Richardson estimate below the one asked for are
+/// that estimate's business, so [`validate`] does not ask this; a scenario and the program do.
+pub fn check_resolution(game: &GameParams, s: &SolverSettings) -> Result<(), SolverError> {
+    let dx = s.spacing();
+    if dx <= game.capture_radius {
+        return Ok(());
+    }
+    Err(SolverError {
+        key: "solver.nodes",
+        value: format!(
+            "{} (with solver.extent = {} m, a grid spacing of {dx:.4} m against game.capture_radius = {} m)",
+            s.nodes, s.extent, game.capture_radius
+        ),
+        allowed: "enough nodes for solver.extent that the grid spacing 2·extent/(nodes − 1) is at most game.capture_radius (the capture circle spans two spacings): more nodes or a smaller extent",
+    })
 }
 
 /// The most cell updates (half-grid nodes × time steps) a solve may take.

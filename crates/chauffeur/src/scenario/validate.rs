@@ -1,5 +1,28 @@
 //! Range checks of a scenario: every value, naming its dotted key, the value and what is
 //! allowed.
+//!
+//! # Lower bounds
+//!
+//! No quantity that must be positive is open at zero: each has a smallest value at which it still
+//! means something and the computation built on it stays finite (a run divides by a gain, a
+//! time constant or a load, and `1/5e-324` is infinite). The bounds, and why:
+//!
+//! * lengths of the robot and the game, `game.turn_radius`, `game.capture_radius`: 1 mm (a toy
+//!   robot's axle is centimetres); speeds `game.pursuer_speed`: 1 mm/s;
+//! * `surface.mu` ≥ 0.01 (wet ice is about 0.05); `robot.drive_load_fraction` ≥ 1 % (below, the
+//!   drive wheels carry nothing and there is no traction to control); the Magic Formula's `B` ≥ 1
+//!   rad⁻¹ (real tyres have 4–20; a smaller one puts the peak past any tyre's slip angle);
+//! * time constants and filters (`observer_filter`, `force_time_constant`) ≥ 10 µs, a tenth of the
+//!   plant's step; `numerics.control_period` ≥ 1 µs; `game.time_limit` ≥ 1 ms;
+//! * poles, rates and gains (`pursuer.gains.*_pole`, `lambda`, `entry_pole`,
+//!   `curve_deceleration`) ≥ 10⁻³ (a millisecond-sampled loop cannot tell a slower one from
+//!   none); force levels and boundary layers (`alpha`, `esc_gain`, `speed_gain`,
+//!   `strategy.boundary_layer`, `strategy.chase_linear`) ≥ 10⁻⁶ in their units;
+//!   `pursuer.torque_limit` and `f3_bound` ≥ 10⁻³ N·m / N; `gain_floor` ≥ 10⁻³;
+//!   `curve_speed` ≥ 1 % of the game's speed.
+//!
+//! Within these bounds a run still ends in finite numbers (the fuzzer tries each range's edges
+//! and one ulp beyond them, `tests/fuzz.rs`).
 
 use super::*;
 use crate::game::solver::validate as validate_solver;
@@ -15,10 +38,6 @@ fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioError
     ScenarioError { key: key.into(), value: value.to_string(), allowed: allowed.into() }
 }
 
-fn positive(key: &str, x: f64) -> Result<(), ScenarioError> {
-    if x.is_finite() && x > 0.0 { Ok(()) } else { Err(err(key, x, "a finite number > 0")) }
-}
-
 fn finite(key: &str, x: f64) -> Result<(), ScenarioError> {
     if x.is_finite() { Ok(()) } else { Err(err(key, x, "a finite number")) }
 }
@@ -28,13 +47,18 @@ fn in_range(key: &str, x: f64, lo: f64, hi: f64, lo_open: bool, allowed: &str) -
     if x.is_finite() && above && x <= hi { Ok(()) } else { Err(err(key, x, allowed)) }
 }
 
+/// The Magic Formula's smallest stiffness factor `B`, rad⁻¹ (module docs).
+pub const MIN_STIFFNESS_FACTOR: f64 = 1.0;
+
 /// What a pole may be.
-const POLE: &str = "a number in (0, 10 000] rad/s";
+const POLE: &str = "a number in [0.001, 10 000] rad/s";
 /// Where a start may be.
 const PLACE: &str = "a number in [-10 000, 10 000] m";
 
 fn check_magic_formula(key: &str, mf: &MagicFormula) -> Result<(), ScenarioError> {
-    positive(&format!("{key}.B"), mf.b)?;
+    if !(mf.b.is_finite() && mf.b >= MIN_STIFFNESS_FACTOR) {
+        return Err(err(&format!("{key}.B"), mf.b, "a finite number ≥ 1 rad⁻¹ (real tyres: 4–20)"));
+    }
     if !(mf.c.is_finite() && mf.c > 1.0 && mf.c < 2.0) {
         return Err(err(&format!("{key}.C"), mf.c, "a number in (1, 2): the curve must have a peak and stay positive"));
     }
@@ -73,11 +97,11 @@ fn check_robot(key: &str, r: &RobotParams) -> Result<(), ScenarioError> {
     for ((field, lo, hi, open, allowed), x) in ROBOT_RANGES.iter().zip(values) {
         in_range(&k(field), x, *lo, *hi, *open, allowed)?;
     }
-    in_range(&k("drive_load_fraction"), r.drive_load_fraction, 0.0, 1.0, true, "a number in (0, 1]")
+    in_range(&k("drive_load_fraction"), r.drive_load_fraction, 0.01, 1.0, false, "a number in [0.01, 1]")
 }
 
 fn check_surface(key: &str, s: &Surface) -> Result<(), ScenarioError> {
-    in_range(&format!("{key}.mu"), s.mu, 0.0, 2.0, true, "a number in (0, 2]")?;
+    in_range(&format!("{key}.mu"), s.mu, 0.01, 2.0, false, "a number in [0.01, 2]")?;
     check_magic_formula(&format!("{key}.lateral"), &s.lateral)?;
     check_magic_formula(&format!("{key}.longitudinal"), &s.longitudinal)
 }
@@ -88,7 +112,7 @@ impl Scenario {
         check_robot("robot", &self.robot)?;
         check_surface("surface", &self.surface)?;
         let period = self.numerics.control_period;
-        in_range("numerics.control_period", period, 0.0, 0.1, true, "a number in (0, 0.1] s")?;
+        in_range("numerics.control_period", period, 1e-6, 0.1, false, "a number in [10⁻⁶, 0.1] s")?;
         self.check_substep_budget()?;
         let s = &self.start;
         for (i, x) in s.pursuer.iter().enumerate() {
@@ -99,13 +123,20 @@ impl Scenario {
         }
         in_range("start.heading", s.heading, -1e3, 1e3, false, "a number in [-1000, 1000] rad")?;
         in_range("start.speed", s.speed, -100.0, 100.0, false, "a number in [-100, 100] m/s")?;
-        in_range("pursuer.torque_limit", self.pursuer.torque_limit, 0.0, 1e4, true, "a number in (0, 10 000] N·m")?;
+        in_range(
+            "pursuer.torque_limit",
+            self.pursuer.torque_limit,
+            1e-3,
+            1e4,
+            false,
+            "a number in [0.001, 10 000] N·m",
+        )?;
         self.validate_pursuer()?;
         in_range("evader.speed", self.evader.speed, 0.0, 100.0, false, "a number in [0, 100] m/s")?;
         in_range("evader.heading", self.evader.heading, -1e3, 1e3, false, "a number in [-1000, 1000] rad")?;
-        in_range("game.capture_radius", self.game.capture_radius, 0.0, 100.0, true, "a number in (0, 100] m")?;
-        in_range("game.pursuer_speed", self.game.pursuer_speed, 0.0, 100.0, true, "a number in (0, 100] m/s")?;
-        in_range("game.turn_radius", self.game.turn_radius, 0.0, 1e3, true, "a number in (0, 1000] m")?;
+        in_range("game.capture_radius", self.game.capture_radius, 1e-3, 100.0, false, "a number in [0.001, 100] m")?;
+        in_range("game.pursuer_speed", self.game.pursuer_speed, 1e-3, 100.0, false, "a number in [0.001, 100] m/s")?;
+        in_range("game.turn_radius", self.game.turn_radius, 1e-3, 1e3, false, "a number in [0.001, 1000] m")?;
         if self.needs_game() {
             if self.evader.speed >= self.game.pursuer_speed {
                 return Err(err(
@@ -125,19 +156,30 @@ impl Scenario {
             }
             if self.pursuer.guidance == GuidanceGame::Matched {
                 let r = self.matched_turn_radius();
-                if !(r.is_finite() && r > 0.0) {
+                if !(r.is_finite() && (1e-3..=1e3).contains(&r)) {
                     return Err(err(
                         "pursuer.guidance",
                         format!("\"matched\" (turning radius {r} m)"),
-                        "a model whose lateral peak and torque bound give a finite turning radius > 0",
+                        &format!(
+                            "a model whose lateral peak and torque bound give a turning radius in [0.001, 1000] m, as game.turn_radius (set by game.pursuer_speed, pursuer.torque_limit, {r}.mass, {r}.gravity, {r}.drive_load_fraction, {r}.half_track, {r}.wheel_radius, {r}.axle_offset and {s}.mu)",
+                            r = if self.pursuer.model.robot.is_some() { "pursuer.model.robot" } else { "robot" },
+                            s = if self.pursuer.model.surface.is_some() { "pursuer.model.surface" } else { "surface" },
+                        ),
                     ));
                 }
             }
             validate_solver(&self.game_params(), &self.solver)?;
             validate_solver(&self.evader_game_params(), &self.solver)?;
+        } else {
+            // The solver's keys are checked where this run solves no game too (a study may vary
+            // the kind; the file's `[solver]` is still read): against the paper's game with a
+            // standing evader, since the evader may outrun a pursuer that plays no game.
+            let game = GameParams { evader_speed: 0.0, ..self.paper_game_params() };
+            validate_solver(&game, &self.solver)?;
         }
+        crate::game::solver::check_resolution(&self.paper_game_params(), &self.solver)?;
         let st = &self.strategy;
-        in_range("strategy.boundary_layer", st.boundary_layer, 0.0, 1.0, true, "a number in (0, 1]")?;
+        in_range("strategy.boundary_layer", st.boundary_layer, 1e-6, 1.0, false, "a number in [10⁻⁶, 1]")?;
         in_range(
             "strategy.dispersal_band",
             st.dispersal_band,
@@ -146,16 +188,16 @@ impl Scenario {
             false,
             "a number in [1, 100] grid spacings",
         )?;
-        in_range("strategy.chase_cone", st.chase_cone, 0.0, 1.5, true, "a number in (0, 1.5] rad")?;
+        in_range("strategy.chase_cone", st.chase_cone, 1e-3, 1.5, false, "a number in [0.001, 1.5] rad")?;
         in_range(
             "strategy.chase_linear",
             st.chase_linear,
-            0.0,
+            1e-6,
             st.chase_cone,
-            true,
-            "a number in (0, chase_cone] rad",
+            false,
+            "a number in [10⁻⁶, strategy.chase_cone] rad",
         )?;
-        in_range("game.time_limit", self.game.time_limit, 0.0, 3600.0, true, "a number in (0, 3600] s")?;
+        in_range("game.time_limit", self.game.time_limit, 1e-3, 3600.0, false, "a number in [0.001, 3600] s")?;
         let n = &self.numerics;
         in_range(
             "numerics.plant_step",
@@ -186,12 +228,12 @@ impl Scenario {
     fn validate_controller(&self) -> Result<(), ScenarioError> {
         let g = &self.pursuer.gains;
         // Poles beyond 10⁴ rad/s are far past what a 1 ms control period can realise.
-        in_range("pursuer.gains.speed_pole", g.speed_pole, 0.0, 1e4, true, POLE)?;
-        in_range("pursuer.gains.yaw_rate_pole", g.yaw_rate_pole, 0.0, 1e4, true, POLE)?;
-        in_range("pursuer.gains.heading_pole", g.heading_pole, 0.0, 1e4, true, POLE)?;
-        in_range("pursuer.gains.gain_floor", g.gain_floor, 0.0, 1.0, true, "a number in (0, 1)")?;
+        in_range("pursuer.gains.speed_pole", g.speed_pole, 1e-3, 1e4, false, POLE)?;
+        in_range("pursuer.gains.yaw_rate_pole", g.yaw_rate_pole, 1e-3, 1e4, false, POLE)?;
+        in_range("pursuer.gains.heading_pole", g.heading_pole, 1e-3, 1e4, false, POLE)?;
+        in_range("pursuer.gains.gain_floor", g.gain_floor, 1e-3, 1.0, false, "a number in [0.001, 1)")?;
         if g.gain_floor >= 1.0 {
-            return Err(err("pursuer.gains.gain_floor", g.gain_floor, "a number in (0, 1)"));
+            return Err(err("pursuer.gains.gain_floor", g.gain_floor, "a number in [0.001, 1)"));
         }
         if let Some(r) = &self.pursuer.model.robot {
             check_robot("pursuer.model.robot", r)?;
@@ -224,7 +266,7 @@ impl Scenario {
             "numerics.control_period",
             self.numerics.control_period,
             &format!(
-                "a period the plant can be integrated over in at most {MAX_SUBSTEPS_PER_PERIOD} substeps: this robot and surface have a stiffness of {lambda:.3e} s⁻¹ at standstill (set by robot.mass, robot.yaw_inertia, robot.wheel_inertia, robot.wheel_radius, robot.half_track, robot.axle_offset, robot.gravity, surface.mu, surface.lateral.B, surface.lateral.C, surface.longitudinal.B and surface.longitudinal.C), which needs {needed:.3e}; shorten the control period or change those values"
+                "a period the plant can be integrated over in at most {MAX_SUBSTEPS_PER_PERIOD} substeps: this robot and surface have a stiffness of {lambda:.3e} s⁻¹ at standstill (set by robot.mass, robot.yaw_inertia, robot.wheel_inertia, robot.wheel_radius, robot.half_track, robot.axle_offset, robot.gravity, robot.slip_speed_epsilon, robot.drive_load_fraction, surface.mu, surface.lateral.B, surface.lateral.C, surface.longitudinal.B and surface.longitudinal.C), which needs {needed:.3e}; shorten the control period or change those values"
             ),
         ))
     }
@@ -269,40 +311,47 @@ impl Scenario {
     fn validate_near_optimal_gains(&self) -> Result<(), ScenarioError> {
         let g = &self.pursuer.near_optimal;
         if let Some(b) = g.f3_bound {
-            in_range("pursuer.near_optimal.f3_bound", b, 0.0, 1e6, true, "a number in (0, 10⁶] N")?;
+            in_range("pursuer.near_optimal.f3_bound", b, 1e-3, 1e6, false, "a number in [0.001, 10⁶] N")?;
         }
-        in_range("pursuer.near_optimal.lambda", g.lambda, 0.0, 1e4, true, "a number in (0, 10 000] 1/s")?;
+        in_range("pursuer.near_optimal.lambda", g.lambda, 1e-3, 1e4, false, "a number in [0.001, 10 000] 1/s")?;
         if let Some(a) = g.alpha {
-            in_range("pursuer.near_optimal.alpha", a, 0.0, 1e6, true, "a number in (0, 10⁶] N")?;
+            in_range("pursuer.near_optimal.alpha", a, 1e-6, 1e6, false, "a number in [10⁻⁶, 10⁶] N")?;
         }
         in_range("pursuer.near_optimal.delta_a", g.delta_a, 0.0, 1e3, false, "a number in [0, 1000] m/s²")?;
         if let Some(n) = g.esc_gain {
-            in_range("pursuer.near_optimal.esc_gain", n, 0.0, 1e6, true, "a number in (0, 10⁶] N/s")?;
+            in_range("pursuer.near_optimal.esc_gain", n, 1e-6, 1e6, false, "a number in [10⁻⁶, 10⁶] N/s")?;
         }
-        in_range("pursuer.near_optimal.speed_gain", g.speed_gain, 0.0, 1e4, true, "a number in (0, 10 000]")?;
+        in_range("pursuer.near_optimal.speed_gain", g.speed_gain, 1e-6, 1e4, false, "a number in [10⁻⁶, 10 000]")?;
         in_range("pursuer.near_optimal.observer_gain", g.observer_gain, 1.0, 100.0, true, "a number in (1, 100]")?;
-        in_range("pursuer.near_optimal.observer_filter", g.observer_filter, 0.0, 10.0, true, "a number in (0, 10] s")?;
+        in_range(
+            "pursuer.near_optimal.observer_filter",
+            g.observer_filter,
+            1e-5,
+            10.0,
+            false,
+            "a number in [10⁻⁵, 10] s",
+        )?;
         in_range(
             "pursuer.near_optimal.force_time_constant",
             g.force_time_constant,
-            0.0,
+            1e-5,
             10.0,
-            true,
-            "a number in (0, 10] s",
+            false,
+            "a number in [10⁻⁵, 10] s",
         )?;
         if let Some(p) = g.entry_pole {
-            in_range("pursuer.near_optimal.entry_pole", p, 0.0, 200.0, true, "a number in (0, 200] rad/s")?;
+            in_range("pursuer.near_optimal.entry_pole", p, 1e-3, 200.0, false, "a number in [0.001, 200] rad/s")?;
         }
         if let Some(k) = g.curve_speed {
-            in_range("pursuer.near_optimal.curve_speed", k, 0.0, 1.0, true, "a number in (0, 1]")?;
+            in_range("pursuer.near_optimal.curve_speed", k, 0.01, 1.0, false, "a number in [0.01, 1]")?;
         }
         in_range(
             "pursuer.near_optimal.curve_deceleration",
             g.curve_deceleration,
-            0.0,
+            1e-3,
             100.0,
-            true,
-            "a number in (0, 100] m/s²",
+            false,
+            "a number in [0.001, 100] m/s²",
         )?;
         in_range("pursuer.near_optimal.handover", g.handover, 0.0, 0.99, false, "a number in [0, 0.99]")?;
         in_range(
