@@ -1,11 +1,11 @@
 //! A solved game saved and read back exactly, as a NumPy `.npz` archive (bytes in, bytes out:
 //! the program or the caller writes the file).
 //!
-//! # Layout (format version 1)
+//! # Layout (format version 2)
 //!
 //! | array | dtype, shape | content |
 //! |---|---|---|
-//! | `header` | `uint8 [n]` | UTF-8 JSON: `format = "chauffeur-game"`, `version`, the game, the solver settings, the solver's step, the half grid (`nx`, `ny`, `dx`, `extent`) |
+//! | `header` | `uint8 [n]` | UTF-8 JSON: `format = "chauffeur-game"`, `version`, the game, the solver settings, the solver's step, the half grid (`nx`, `ny`, `dx`, `extent`), `checksum` |
 //! | `x` | `float64 [nx]` | node abscissae, m (along the pursuer's heading) |
 //! | `y` | `float64 [2·ny − 1]` | node ordinates from −L to L, m (to the pursuer's left) |
 //! | `T` | `float64 [2·ny − 1, nx]` | capture time, s; `T[j, i]` is at `(x[i], y[j])`; `inf` where capture is not guaranteed |
@@ -14,11 +14,11 @@
 //!
 //! In Python: `d = np.load("game.npz"); json.loads(d["header"].tobytes())`, `d["T"]`.
 //!
-//! # The game under the traction limit (format `chauffeur-traction-game`, version 1)
+//! # The game under the traction limit (format `chauffeur-traction-game`, version 2)
 //!
 //! | array | dtype, shape | content |
 //! |---|---|---|
-//! | `header` | `uint8 [n]` | UTF-8 JSON: `format`, `version`, `variant`, the `limits`, the solver `settings`, its step, steps and final time, the grid's `nx`, `ny`, `nv`, `nw` |
+//! | `header` | `uint8 [n]` | UTF-8 JSON: `format`, `version`, `variant`, the `limits`, the solver `settings`, its step, steps and final time, the grid's `nx`, `ny`, `nv`, `nw`, `checksum` |
 //! | `x` | `float64 [nx]` | node abscissae, m |
 //! | `y` | `float64 [ny]` | node ordinates of the half plane `y ≥ 0`, m (`T` is even in `y`) |
 //! | `speed` | `float64 [nv]` | the pursuer's speed at each speed node, m/s |
@@ -27,6 +27,18 @@
 //!
 //! ([`TractionValue::to_npz`], [`TractionValue::from_npz`]; the grid is rebuilt from the limits
 //! and settings and must have the stored shape.)
+//!
+//! # What a reader checks
+//!
+//! A saved game is data from outside: it is checked before any strategy reads it, and refused
+//! with what is wrong. The archive holds each member once and no other; the header's grid is
+//! the one its settings make (nodes, spacing, extent, the node coordinates stored); `T` is never
+//! NaN or negative, is zero on every node inside the capture circle and finite or `+inf`
+//! elsewhere; the snapshots are finite and at the settings' interval; and `checksum`, the
+//! CRC-32 of the solved arrays' bytes (`T` on the half grid and the snapshots; for the traction
+//! game, `T`) written when the game was saved, matches them, so an edited or damaged `T` that
+//! still looks like a game is refused too. A file of version 1 (before the checksum) is refused
+//! with the advice to solve it again.
 //!
 //! Reading back gives the same `T` and snapshots bit for bit, hence the same strategies. The
 //! mirror symmetry `T(x, −y) = T(x, y)` is written out in `T` (for other tools) and checked on
@@ -42,7 +54,7 @@ use std::io::{Cursor, Read, Write};
 /// The archive format's name in the header.
 pub const FORMAT: &str = "chauffeur-game";
 /// The archive format's version; a reader refuses other versions.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// The format's name of a saved game under the traction limit (same version rules).
 pub const TRACTION_FORMAT: &str = "chauffeur-traction-game";
 
@@ -65,6 +77,110 @@ fn content(e: impl Into<String>) -> ArchiveError {
     ArchiveError::Content(e.into())
 }
 
+/// The CRC-32 of arrays' little-endian bytes, as the header writes it (`crc32:` and 8 hex digits).
+fn checksum(arrays: &[&[u8]]) -> String {
+    let mut h = crc32fast::Hasher::new();
+    for a in arrays {
+        h.update(a);
+    }
+    format!("crc32:{:08x}", h.finalize())
+}
+
+fn f64_bytes(x: &[f64]) -> Vec<u8> {
+    x.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+fn f32_bytes(x: &[f32]) -> Vec<u8> {
+    x.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+/// The number of entries the archive's central directory declares, from its end record (and the
+/// zip64 end record where the 16-bit count says "see zip64"). The zip crate keys members by name,
+/// so a second member of the same name is invisible through it: this count is how it is seen.
+fn declared_entries(bytes: &[u8]) -> Option<u64> {
+    let le16 = |k: usize| bytes.get(k..k + 2).map(|b| u16::from_le_bytes([b[0], b[1]]));
+    let le64 = |k: usize| bytes.get(k..k + 8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")));
+    // The end record is 22 bytes plus a comment of at most 65 535.
+    let from = bytes.len().saturating_sub(22 + 65_535);
+    let eocd = (from..bytes.len().saturating_sub(21)).rev().find(|&k| bytes[k..k + 4] == [0x50, 0x4b, 0x05, 0x06])?;
+    let count = le16(eocd + 10)?;
+    if count != u16::MAX {
+        return Some(count as u64);
+    }
+    let locator = eocd.checked_sub(20)?;
+    if bytes.get(locator..locator + 4)? != [0x50, 0x4b, 0x06, 0x07] {
+        return None;
+    }
+    let zip64 = usize::try_from(le64(locator + 8)?).ok()?;
+    if bytes.get(zip64..zip64 + 4)? != [0x50, 0x4b, 0x06, 0x06] {
+        return None;
+    }
+    le64(zip64 + 32)
+}
+
+/// The archive's members are exactly `names` (each `.npy`), each once.
+fn check_members(zip: &zip::ZipArchive<Cursor<&[u8]>>, bytes: &[u8], names: &[&str]) -> Result<(), ArchiveError> {
+    let seen: Vec<&str> = zip.file_names().collect();
+    if declared_entries(bytes) != Some(zip.len() as u64) {
+        return Err(content(format!(
+            "the archive declares {} entries but names {} members: a member appears twice",
+            declared_entries(bytes).map_or("an unreadable number of".into(), |n| n.to_string()),
+            zip.len()
+        )));
+    }
+    if let Some(other) = seen.iter().find(|n| !names.iter().any(|m| n.strip_suffix(".npy") == Some(*m))) {
+        return Err(content(format!("unexpected member `{other}` (a game holds {})", names.join(", "))));
+    }
+    Ok(())
+}
+
+/// A stored coordinate array is the grid's, to a rounding of the last bits.
+fn check_axis(name: &str, stored: &[f64], grid: impl Fn(usize) -> f64) -> Result<(), ArchiveError> {
+    for (i, v) in stored.iter().enumerate() {
+        let want = grid(i);
+        if !(v.is_finite() && (v - want).abs() <= 1e-9 * want.abs().max(1.0)) {
+            return Err(content(format!("`{name}[{i}]` is {v}, not the grid's {want}")));
+        }
+    }
+    Ok(())
+}
+
+/// The checks of `T` common to both games: no NaN, no negative time, zero inside the capture
+/// circle (`inside(k)` for the k-th value).
+fn check_capture_time(t: &[f64], inside: impl Fn(usize) -> bool) -> Result<(), ArchiveError> {
+    if let Some(k) = t.iter().position(|v| v.is_nan() || *v < 0.0 || *v == f64::NEG_INFINITY) {
+        return Err(content(format!("`T` holds {} (entry {k}): a capture time is ≥ 0 or inf", t[k])));
+    }
+    if let Some(k) = (0..t.len()).find(|&k| inside(k) && t[k] != 0.0) {
+        return Err(content(format!("`T` is {} at entry {k}, inside the capture circle, where it is 0", t[k])));
+    }
+    if !t.iter().any(|v| v.is_finite() && *v > 0.0) {
+        return Err(content("`T` has no finite positive time: not a solved game"));
+    }
+    Ok(())
+}
+
+fn check_checksum(stored: &str, computed: String) -> Result<(), ArchiveError> {
+    if stored != computed {
+        return Err(content(format!(
+            "the solved arrays' checksum is {computed}, the header says {stored}: the file was edited or damaged"
+        )));
+    }
+    Ok(())
+}
+
+fn check_version(format: &str, version: u32, want: &str) -> Result<(), ArchiveError> {
+    if format != want {
+        return Err(content(format!("header says format `{format}`, not `{want}`")));
+    }
+    if version != FORMAT_VERSION {
+        return Err(content(format!(
+            "header says version {version}; this reader takes version {FORMAT_VERSION} (a file of version 1 has no checksum: solve the game again with `chauffeur value`)"
+        )));
+    }
+    Ok(())
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Header {
@@ -79,6 +195,7 @@ struct Header {
     ny: usize,
     dx: f64,
     extent: f64,
+    checksum: String,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -96,6 +213,7 @@ struct TractionHeader {
     ny: usize,
     nv: usize,
     nw: usize,
+    checksum: String,
 }
 
 /// The members' bytes as a deflated zip. Deflate level 1: the paper's 401² game (64 MB of
@@ -148,6 +266,7 @@ impl TractionValue {
             ny: p.ny,
             nv: g.nv,
             nw: g.nw,
+            checksum: checksum(&[&f64_bytes(&self.capture_time)]),
         };
         let json = serde_json::to_vec(&header).map_err(container)?;
         let x: Vec<f64> = (0..p.nx).map(|i| p.x(i)).collect();
@@ -169,16 +288,8 @@ impl TractionValue {
     /// limits or settings the solver would refuse, and a `T` whose shape is not the grid's.
     pub fn from_npz(bytes: &[u8]) -> Result<Self, ArchiveError> {
         let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).map_err(container)?;
-        let header: TractionHeader = {
-            let raw: Vec<u8> = read_member(&mut zip, "header", 1 << 20)?.into_vec().map_err(container)?;
-            serde_json::from_slice(&raw).map_err(|e| content(format!("header: {e}")))?
-        };
-        if header.format != TRACTION_FORMAT || header.version != FORMAT_VERSION {
-            return Err(content(format!(
-                "header says format `{}` version {}, not `{TRACTION_FORMAT}` version {FORMAT_VERSION}",
-                header.format, header.version
-            )));
-        }
+        let header: TractionHeader = read_header(&mut zip, TRACTION_FORMAT)?;
+        check_members(&zip, bytes, &["header", "x", "y", "speed", "q", "T"])?;
         super::traction::validate(header.variant, &header.limits, &header.settings)
             .map_err(|e| content(e.to_string()))?;
         let g = &TractionGrid::new(header.variant, &header.limits, &header.settings);
@@ -194,9 +305,25 @@ impl TractionValue {
             return Err(content(format!("`T` has shape {:?}, not {shape:?}", t_file.shape())));
         }
         let t: Vec<f64> = t_file.into_vec().map_err(|e| content(format!("`T`: {e}")))?;
-        if t.iter().any(|v| v.is_nan() || *v < 0.0) {
-            return Err(content("`T` holds a NaN or a negative time"));
-        }
+        let p = &g.plane;
+        let r2 = header.limits.capture_radius * header.limits.capture_radius;
+        let plane = p.nx * p.ny;
+        check_capture_time(&t, |k| {
+            let (i, j) = ((k % plane) % p.nx, (k % plane) / p.nx);
+            p.x(i) * p.x(i) + p.y(j) * p.y(j) < r2 * (1.0 - 1e-9)
+        })?;
+        check_checksum(&header.checksum, checksum(&[&f64_bytes(&t)]))?;
+        let axis = |zip: &mut zip::ZipArchive<Cursor<&[u8]>>, name: &str, n: usize| -> Result<Vec<f64>, ArchiveError> {
+            let f = read_member(zip, name, n as u64 * 8 + 4096)?;
+            if f.shape() != [n as u64] {
+                return Err(content(format!("`{name}` has shape {:?}, not [{n}]", f.shape())));
+            }
+            f.into_vec().map_err(|e| content(format!("`{name}`: {e}")))
+        };
+        check_axis("x", &axis(&mut zip, "x", p.nx)?, |i| p.x(i))?;
+        check_axis("y", &axis(&mut zip, "y", p.ny)?, |j| p.y(j))?;
+        check_axis("speed", &axis(&mut zip, "speed", g.nv)?, |m| g.v(m))?;
+        check_axis("q", &axis(&mut zip, "q", g.nw)?, |l| if g.nw == 1 { 0.0 } else { -1.0 + l as f64 * g.dq })?;
         if !(header.time_step.is_finite() && header.time_step > 0.0 && header.final_time.is_finite()) {
             return Err(content("the header's time step or final time is not a positive finite number"));
         }
@@ -210,6 +337,24 @@ impl TractionValue {
             header.final_time,
         ))
     }
+}
+
+/// A header read from its JSON: the format and version first (so that an old file is told it
+/// is old, not that a field is missing), then every field.
+fn parse_header<H: serde::de::DeserializeOwned>(raw: &[u8], format: &str) -> Result<H, ArchiveError> {
+    let tree: serde_json::Value = serde_json::from_slice(raw).map_err(|e| content(format!("header: {e}")))?;
+    let name = tree.get("format").and_then(|f| f.as_str()).unwrap_or("(none)");
+    let version = tree.get("version").and_then(|v| v.as_u64()).unwrap_or(0);
+    check_version(name, u32::try_from(version).unwrap_or(0), format)?;
+    serde_json::from_value(tree).map_err(|e| content(format!("header: {e}")))
+}
+
+fn read_header<H: serde::de::DeserializeOwned>(
+    zip: &mut zip::ZipArchive<Cursor<&[u8]>>,
+    format: &str,
+) -> Result<H, ArchiveError> {
+    let raw: Vec<u8> = read_member(zip, "header", 1 << 20)?.into_vec().map_err(container)?;
+    parse_header(&raw, format)
 }
 
 fn npy<T: npyz::AutoSerialize + npyz::Serialize>(shape: &[u64], data: &[T]) -> Result<Vec<u8>, ArchiveError> {
@@ -237,11 +382,13 @@ impl ValueFunction {
             ny: g.ny,
             dx: g.dx,
             extent: g.extent,
+            checksum: String::new(),
         };
-        let json = serde_json::to_vec(&header).map_err(container)?;
-        let (x, y, t) = self.full_plane();
         let k = self.snapshots.len();
         let phi: Vec<f32> = self.snapshots.iter().flatten().copied().collect();
+        let header = Header { checksum: checksum(&[&f64_bytes(&self.capture_time), &f32_bytes(&phi)]), ..header };
+        let json = serde_json::to_vec(&header).map_err(container)?;
+        let (x, y, t) = self.full_plane();
         let times: Vec<f64> = (0..k).map(|i| i as f64 * self.settings.snapshot_interval).collect();
         let members = [
             ("header", npy(&[json.len() as u64], &json)?),
@@ -255,24 +402,32 @@ impl ValueFunction {
     }
 
     /// Reads a game written by [`ValueFunction::to_npz`]; refuses other formats and versions,
-    /// inconsistent shapes and settings the solver would refuse.
+    /// inconsistent shapes, settings the solver would refuse and arrays that are not a solved
+    /// game's or not the ones saved (module docs, "What a reader checks").
     pub fn from_npz(bytes: &[u8]) -> Result<Self, ArchiveError> {
         let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).map_err(container)?;
+        check_members(&zip, bytes, &["header", "x", "y", "T", "phi_snapshots", "snapshot_times"])?;
         // Every member's size is checked against the header before it is read.
         let mut member = |name: &str, limit: u64| read_member(&mut zip, name, limit);
         let header: Header = {
             let raw: Vec<u8> = member("header", 1 << 20)?.into_vec().map_err(container)?;
-            serde_json::from_slice(&raw).map_err(|e| content(format!("header: {e}")))?
+            parse_header(&raw, FORMAT)?
         };
-        if header.format != FORMAT || header.version != FORMAT_VERSION {
-            return Err(content(format!("header says format `{}` version {}", header.format, header.version)));
-        }
         validate(&header.game, &header.settings).map_err(|e| content(e.to_string()))?;
         let (nx, ny) = (header.nx, header.ny);
         if nx != header.settings.nodes || ny != (nx - 1) / 2 + 1 {
             return Err(content(format!("grid {nx} × {ny} does not match {} nodes a side", header.settings.nodes)));
         }
-        let grid = HalfGrid { nx, ny, dx: header.dx, extent: header.extent };
+        let grid = HalfGrid { nx, ny, dx: header.settings.spacing(), extent: header.settings.extent };
+        if header.dx.to_bits() != grid.dx.to_bits() || header.extent.to_bits() != grid.extent.to_bits() {
+            return Err(content(format!(
+                "the header's spacing {} m and extent {} m are not the settings' {} m and {} m",
+                header.dx, header.extent, grid.dx, grid.extent
+            )));
+        }
+        if !(header.time_step.is_finite() && header.time_step > 0.0 && header.final_time.is_finite()) {
+            return Err(content("the header's time step or final time is not a positive finite number"));
+        }
         let rows = 2 * ny - 1;
         // Room for the .npy header of each member.
         let slack = 4096;
@@ -297,6 +452,33 @@ impl ValueFunction {
             return Err(content(format!("`phi_snapshots` has shape {shape:?}, not [K, {ny}, {nx}]")));
         }
         let phi: Vec<f32> = phi_file.into_vec().map_err(|e| content(format!("`phi_snapshots`: {e}")))?;
+        if phi.iter().any(|v| !v.is_finite()) {
+            return Err(content("`phi_snapshots` holds a value that is not finite"));
+        }
+        let r2 = header.game.capture_radius * header.game.capture_radius;
+        check_capture_time(&capture_time, |k| {
+            let (x, y) = (grid.x(k % nx), grid.y(k / nx));
+            x * x + y * y < r2 * (1.0 - 1e-9)
+        })?;
+        check_checksum(&header.checksum, checksum(&[&f64_bytes(&capture_time), &f32_bytes(&phi)]))?;
+        let k = shape[0] as usize;
+        let times_file = member("snapshot_times", k as u64 * 8 + slack)?;
+        if times_file.shape() != [k as u64] {
+            return Err(content(format!("`snapshot_times` has shape {:?}, not [{k}]", times_file.shape())));
+        }
+        let times: Vec<f64> = times_file.into_vec().map_err(|e| content(format!("`snapshot_times`: {e}")))?;
+        check_axis("snapshot_times", &times, |i| i as f64 * header.settings.snapshot_interval)?;
+        let axis = |zip: &mut zip::ZipArchive<Cursor<&[u8]>>, name: &str, n: usize| -> Result<Vec<f64>, ArchiveError> {
+            let f = read_member(zip, name, n as u64 * 8 + slack)?;
+            if f.shape() != [n as u64] {
+                return Err(content(format!("`{name}` has shape {:?}, not [{n}]", f.shape())));
+            }
+            f.into_vec().map_err(|e| content(format!("`{name}`: {e}")))
+        };
+        check_axis("x", &axis(&mut zip, "x", nx)?, |i| grid.x(i))?;
+        check_axis("y", &axis(&mut zip, "y", rows)?, |j| {
+            grid.y(j.abs_diff(ny - 1)) * if j < ny - 1 { -1.0 } else { 1.0 }
+        })?;
         let snapshots = phi.chunks(ny * nx).map(<[f32]>::to_vec).collect();
         Ok(Self {
             game: header.game,
@@ -346,6 +528,147 @@ mod tests {
         let other = zip.finish().unwrap().into_inner();
         let err = ValueFunction::from_npz(&other).unwrap_err().to_string();
         assert!(err.contains("header"), "{err}");
+    }
+
+    /// An archive's members, by name, in order.
+    fn members(bytes: &[u8]) -> Vec<(String, Vec<u8>)> {
+        let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
+        (0..zip.len())
+            .map(|i| {
+                let mut f = zip.by_index(i).unwrap();
+                let mut b = Vec::new();
+                f.read_to_end(&mut b).unwrap();
+                (f.name().trim_end_matches(".npy").to_string(), b)
+            })
+            .collect()
+    }
+
+    /// An archive of these members.
+    fn rezip(members: &[(String, Vec<u8>)]) -> Vec<u8> {
+        let m: Vec<(&str, Vec<u8>)> = members.iter().map(|(n, b)| (n.as_str(), b.clone())).collect();
+        zip_members(&m).unwrap()
+    }
+
+    /// The archive with one member's array replaced (a `.npy` of the same dtype and shape).
+    fn with_member(bytes: &[u8], name: &str, replace: impl Fn(&[u8]) -> Vec<u8>) -> Vec<u8> {
+        let mut m = members(bytes);
+        for (n, b) in &mut m {
+            if n == name {
+                *b = replace(b);
+            }
+        }
+        rezip(&m)
+    }
+
+    fn f64_member(b: &[u8], f: impl Fn(f64) -> f64) -> Vec<u8> {
+        let file = npyz::NpyFile::new(b).unwrap();
+        let shape = file.shape().to_vec();
+        let v: Vec<f64> = file.into_vec().unwrap();
+        npy(&shape, &v.into_iter().map(f).collect::<Vec<_>>()).unwrap()
+    }
+
+    fn header_member(b: &[u8], edit: impl Fn(&mut serde_json::Value)) -> Vec<u8> {
+        let raw: Vec<u8> = npyz::NpyFile::new(b).unwrap().into_vec().unwrap();
+        let mut h: serde_json::Value = serde_json::from_slice(&raw).unwrap();
+        edit(&mut h);
+        let json = serde_json::to_vec(&h).unwrap();
+        npy(&[json.len() as u64], &json).unwrap()
+    }
+
+    #[test]
+    fn an_edited_or_inconsistent_saved_game_is_refused_naming_what_is_wrong() {
+        let good = small().to_npz().unwrap();
+        ValueFunction::from_npz(&good).unwrap();
+        type Edit = Box<dyn Fn(&[u8]) -> Vec<u8>>;
+        let cases: Vec<(&str, Edit, &str)> = vec![
+            ("T all NaN", Box::new(|g| with_member(g, "T", |b| f64_member(b, |_| f64::NAN))), "`T` holds NaN"),
+            ("T all zero", Box::new(|g| with_member(g, "T", |b| f64_member(b, |_| 0.0))), "no finite positive time"),
+            ("T negated", Box::new(|g| with_member(g, "T", |b| f64_member(b, |t| -t))), "a capture time is ≥ 0"),
+            (
+                "T scaled (still a plausible game)",
+                Box::new(|g| with_member(g, "T", |b| f64_member(b, |t| 1.5 * t))),
+                "checksum",
+            ),
+            (
+                "snapshots NaN",
+                Box::new(|g| {
+                    with_member(g, "phi_snapshots", |b| {
+                        let file = npyz::NpyFile::new(b).unwrap();
+                        let shape = file.shape().to_vec();
+                        let v: Vec<f32> = file.into_vec().unwrap();
+                        npy(&shape, &vec![f32::NAN; v.len()]).unwrap()
+                    })
+                }),
+                "not finite",
+            ),
+            (
+                "dx = 0 in the header",
+                Box::new(|g| with_member(g, "header", |b| header_member(b, |h| h["dx"] = 0.0.into()))),
+                "spacing",
+            ),
+            (
+                "the checksum removed",
+                Box::new(|g| {
+                    with_member(g, "header", |b| {
+                        header_member(b, |h| {
+                            h.as_object_mut().unwrap().remove("checksum");
+                        })
+                    })
+                }),
+                "checksum",
+            ),
+            (
+                "version 1",
+                Box::new(|g| with_member(g, "header", |b| header_member(b, |h| h["version"] = 1.into()))),
+                "version 1",
+            ),
+            (
+                "a second T",
+                Box::new(|g| {
+                    // The zip writer refuses a duplicate name (Python's zipfile does not): write
+                    // the copy as `Z.npy` and rename it in the archive's bytes.
+                    let mut m = members(g);
+                    let t = m.iter().find(|(n, _)| n == "T").unwrap().1.clone();
+                    m.push(("Z".into(), t));
+                    let mut bytes = rezip(&m);
+                    for k in 0..bytes.len() - 5 {
+                        if &bytes[k..k + 5] == b"Z.npy" {
+                            bytes[k] = b'T';
+                        }
+                    }
+                    bytes
+                }),
+                "twice",
+            ),
+            (
+                "an extra member",
+                Box::new(|g| {
+                    let mut m = members(g);
+                    m.push(("notes".into(), npy(&[1], &[1.0f64]).unwrap()));
+                    rezip(&m)
+                }),
+                "unexpected member",
+            ),
+            ("x shifted", Box::new(|g| with_member(g, "x", |b| f64_member(b, |x| x + 1.0))), "`x[0]`"),
+        ];
+        for (what, edit, says) in cases {
+            let e = ValueFunction::from_npz(&edit(&good)).err().unwrap_or_else(|| panic!("{what}: accepted"));
+            let msg = e.to_string();
+            assert!(matches!(e, ArchiveError::Content(_)), "{what}: {msg}");
+            assert!(msg.contains(says), "{what}: `{msg}` does not say `{says}`");
+        }
+    }
+
+    #[test]
+    fn an_edited_traction_game_is_refused() {
+        let good = small_traction(Variant::InstantTurn).to_npz().unwrap();
+        TractionValue::from_npz(&good).unwrap();
+        let scaled = with_member(&good, "T", |b| f64_member(b, |t| 2.0 * t));
+        assert!(TractionValue::from_npz(&scaled).unwrap_err().to_string().contains("checksum"));
+        let nan = with_member(&good, "T", |b| f64_member(b, |_| f64::NAN));
+        assert!(TractionValue::from_npz(&nan).unwrap_err().to_string().contains("NaN"));
+        let speed = with_member(&good, "speed", |b| f64_member(b, |v| v * 0.5));
+        assert!(TractionValue::from_npz(&speed).unwrap_err().to_string().contains("`speed[0]`"));
     }
 
     fn small_traction(variant: Variant) -> TractionValue {
