@@ -40,7 +40,7 @@ pub fn plot_traction(out: &Path) -> Result<(), Failure> {
     let dir = OutputDir::new(out).map_err(runtime)?;
     traction_figure().save(dir.path(), "fig3_traction").map_err(runtime)?;
     let target = dir.commit().map_err(runtime)?;
-    println!("Fig. 3 written to {}", target.display());
+    println!("Fig. 3 written to {}", crate::terminal::shown(target.display()));
     Ok(())
 }
 

@@ -11,6 +11,7 @@ mod region;
 mod run_figures;
 mod runs;
 mod sweep;
+mod terminal;
 mod traction_cmd;
 mod value_cmd;
 mod view;
@@ -141,11 +142,11 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(msg)) => {
-            eprintln!("error: {msg}");
+            eprintln!("error: {}", terminal::shown(&msg));
             ExitCode::from(2)
         }
         Err(Failure::Runtime(msg)) => {
-            eprintln!("error: {msg}");
+            eprintln!("error: {}", terminal::shown(&msg));
             ExitCode::from(1)
         }
     }

@@ -34,12 +34,18 @@ pub fn set_replace(on: bool) {
     REPLACE.store(on, Ordering::Relaxed);
 }
 
-/// On SIGINT or SIGTERM, removes this process's staging folders and exits with 130.
+/// On SIGINT or SIGTERM, removes this process's staging folders and sweep locks and exits with
+/// 130.
 pub fn install_signal_cleanup() {
     let _ = ctrlc::set_handler(|| {
         if let Ok(live) = LIVE.lock() {
             for p in live.iter() {
                 let _ = fs::remove_dir_all(p);
+            }
+        }
+        if let Ok(locks) = LOCKS.lock() {
+            for p in locks.iter() {
+                let _ = fs::remove_file(p);
             }
         }
         eprintln!("interrupted: partial output removed");
@@ -59,6 +65,94 @@ fn owner_gone(name: &str, prefix: &str) -> bool {
     let Some(pid) = name.strip_prefix(prefix).and_then(|rest| rest.split('-').next()) else { return false };
     let Ok(pid) = pid.parse::<u32>() else { return false };
     cfg!(target_os = "linux") && pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// The sweep locks this process holds, removed on SIGINT/SIGTERM.
+static LOCKS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// The lock file of a sweep folder.
+pub const SWEEP_LOCK: &str = ".chauffeur-sweep.lock";
+
+/// A sweep's hold on its output folder: one writer at a time. The lock file is made with
+/// `create_new` (atomic on every local file system) and holds the writer's process id, host and
+/// start; a second sweep into the folder is refused naming them. A lock whose process is gone
+/// (on this host, Linux: no `/proc/<pid>`) was left by a killed sweep and is taken over; elsewhere
+/// the message says to remove it by hand if no sweep runs. Dropped, it removes the lock, and the
+/// folder too if this sweep created it and left it empty (a refused study leaves nothing).
+pub struct SweepLock {
+    path: PathBuf,
+    folder: Option<PathBuf>,
+}
+
+fn host() -> String {
+    fs::read_to_string("/etc/hostname")
+        .ok()
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "unknown host".into())
+}
+
+impl SweepLock {
+    /// Takes the lock of `folder` (created if missing).
+    pub fn acquire(folder: &Path) -> Result<Self, String> {
+        let created = !folder.exists();
+        fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+        let path = folder.join(SWEEP_LOCK);
+        let me = format!("pid {} on {} since {}", std::process::id(), host(), humantime::format_rfc3339_seconds(std::time::SystemTime::now()));
+        let cleanup = |e: String| {
+            if created {
+                let _ = fs::remove_dir(folder);
+            }
+            e
+        };
+        for _ in 0..2 {
+            match fs::OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(mut f) => {
+                    use std::io::Write;
+                    f.write_all(me.as_bytes()).map_err(|e| cleanup(format!("{}: {e}", path.display())))?;
+                    if let Ok(mut locks) = LOCKS.lock() {
+                        locks.push(path.clone());
+                    }
+                    return Ok(Self { path, folder: created.then(|| folder.to_path_buf()) });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let holder = fs::read_to_string(&path).unwrap_or_default();
+                    let pid = holder.strip_prefix("pid ").and_then(|r| r.split(' ').next()).and_then(|p| p.parse::<u32>().ok());
+                    let same_host = holder.contains(&format!(" on {} since", host()));
+                    let gone = cfg!(target_os = "linux")
+                        && same_host
+                        && pid.is_some_and(|p| p != std::process::id() && !Path::new(&format!("/proc/{p}")).exists());
+                    if gone {
+                        eprintln!("{}: a stale lock ({}) of a sweep that is gone, taken over", path.display(), crate::terminal::shown(holder.trim()));
+                        let _ = fs::remove_file(&path);
+                        continue;
+                    }
+                    return Err(cleanup(format!(
+                        "{} is being written by another sweep ({}): wait for it, or use another --out; if no sweep runs, remove {}",
+                        folder.display(),
+                        crate::terminal::shown(holder.trim()),
+                        path.display()
+                    )));
+                }
+                Err(e) => return Err(cleanup(format!("{}: {e}", path.display()))),
+            }
+        }
+        Err(cleanup(format!("{}: the lock could not be taken", path.display())))
+    }
+}
+
+impl Drop for SweepLock {
+    fn drop(&mut self) {
+        let _ = fs::remove_file(&self.path);
+        if let Ok(mut locks) = LOCKS.lock() {
+            locks.retain(|p| p != &self.path);
+        }
+        if let Some(folder) = &self.folder {
+            // Only if empty: remove_dir refuses a folder with files.
+            let _ = fs::remove_dir(folder);
+        }
+    }
 }
 
 /// Removes staging and replaced folders left in `parent` by processes that are gone (killed).

@@ -111,16 +111,16 @@ pub fn run(spec: &str, out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let target = dir.commit().map_err(runtime)?;
     let (scenario, summary) = (&run.scenario, &run.summary);
     if let Some(t) = run.details.game_value_at_start {
-        println!("{}: game value at the start T = {t:.4} s", scenario.name);
+        println!("{}: game value at the start T = {t:.4} s", crate::terminal::shown(&scenario.name));
     }
     match summary.capture_time {
-        Some(t) => println!("{}: captured at {t:.4} s; outputs in {}", scenario.name, target.display()),
+        Some(t) => println!("{}: captured at {t:.4} s; outputs in {}", crate::terminal::shown(&scenario.name), crate::terminal::shown(target.display())),
         None => println!(
             "{}: not captured ({}), final distance {:.3} m; outputs in {}",
-            scenario.name,
+            crate::terminal::shown(&scenario.name),
             summary.failure.unwrap_or("time limit"),
             summary.final_distance,
-            target.display()
+            crate::terminal::shown(target.display())
         ),
     }
     Ok(())

@@ -192,6 +192,8 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     };
     let header = header(&study, &jobs);
     let path = a.out.join("results.csv");
+    // One writer per folder, from before the folder is read to the last row written.
+    let lock = crate::output::SweepLock::acquire(&a.out).map_err(runtime)?;
     let mut done: BTreeMap<usize, Vec<String>> = BTreeMap::new();
     if path.exists() {
         if a.resume {
@@ -242,7 +244,6 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
         eprintln!("solving {missing} classical game(s)…");
     }
     pool.install(|| games.solve_missing(pending.iter().copied())).map_err(|e| Failure::Input(e.to_string()))?;
-    std::fs::create_dir_all(&a.out).map_err(|e| runtime(format!("{}: {e}", a.out.display())))?;
     write_made_from(&path, &made_from_now).map_err(runtime)?;
     // Start the file afresh with the rows kept, so appends follow a complete header and rows.
     write_sorted(&path, &header, &done).map_err(runtime)?;
@@ -276,9 +277,19 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     }
     write_sorted(&path, &header, &done).map_err(runtime)?;
     let at = header.len() - chauffeur::study::RESULT_COLUMNS.len();
-    let captured = done.values().filter(|r| r.get(at).map(String::as_str) == Some("true")).count();
-    println!("{} of {} runs done ({captured} captured); results in {}", done.len(), jobs.len(), path.display());
+    // This sweep's runs (a shard's, where the file holds other shards' rows too).
+    let mine: Vec<&Vec<String>> = jobs.iter().filter_map(|j| done.get(&j.index)).collect();
+    let captured = mine.iter().filter(|r| r.get(at).map(String::as_str) == Some("true")).count();
+    let others = done.len() - mine.len();
+    let also = if others > 0 { format!(" (the file holds {others} rows of other shards too)") } else { String::new() };
+    println!(
+        "{} of {} runs done ({captured} captured); results in {}{also}",
+        mine.len(),
+        jobs.len(),
+        crate::terminal::shown(path.display())
+    );
     std::io::stdout().flush().ok();
+    drop(lock);
     Ok(())
 }
 
@@ -350,7 +361,7 @@ pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
     }
     write_made_from(&a.out, &prov).map_err(runtime)?;
     write_sorted(&a.out, &header, &rows).map_err(runtime)?;
-    println!("merged {} runs from {} files into {}", rows.len(), a.parts.len(), a.out.display());
+    println!("merged {} runs from {} files into {}", rows.len(), a.parts.len(), crate::terminal::shown(a.out.display()));
     Ok(())
 }
 

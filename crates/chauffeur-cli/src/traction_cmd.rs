@@ -160,7 +160,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
             z[0], z[1], settings.t_max
         );
     }
-    println!("traction game written to {}", target.display());
+    println!("traction game written to {}", crate::terminal::shown(target.display()));
     Ok(())
 }
 

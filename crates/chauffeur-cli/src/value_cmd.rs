@@ -227,7 +227,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
             r.error
         );
     }
-    println!("value function written to {}", target.display());
+    println!("value function written to {}", crate::terminal::shown(target.display()));
     Ok(())
 }
 

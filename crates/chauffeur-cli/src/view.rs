@@ -195,7 +195,7 @@ pub fn view(a: &ViewArgs) -> Result<(), Failure> {
     let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(tmp.path(), html).map_err(|e| runtime(e.to_string()))?;
     tmp.persist(&out).map_err(|e| runtime(e.to_string()))?;
-    println!("replay page written to {}", out.display());
+    println!("replay page written to {}", crate::terminal::shown(out.display()));
     Ok(())
 }
 

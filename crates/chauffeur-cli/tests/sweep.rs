@@ -153,3 +153,48 @@ fn a_second_front_end_gets_the_programs_rows_from_the_library_alone() {
     let library = String::from_utf8(w.into_inner().unwrap()).unwrap();
     assert_eq!(program, library);
 }
+
+#[test]
+fn a_second_sweep_into_a_folder_being_written_is_refused_and_the_first_is_intact() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = study(tmp.path(), STUDY);
+    let out = tmp.path().join("busy");
+    let reference = sweep(&s, &tmp.path().join("alone"), &["--threads", "1"]);
+    // The first sweep, on one thread so that it is still running when the second starts.
+    let mut first = Command::new(env!("CARGO_BIN_EXE_chauffeur"))
+        .args(["sweep", &s, "--out", out.to_str().unwrap(), "--threads", "1"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let lock = out.join(".chauffeur-sweep.lock");
+    while !lock.exists() {
+        assert!(first.try_wait().unwrap().is_none(), "the first sweep ended before it was seen running");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let elsewhere = tmp.path().join("other");
+    std::fs::create_dir(&elsewhere).unwrap();
+    let other = study(&elsewhere, &STUDY.replace("0.7", "0.5"));
+    let o = chauffeur(&["sweep", &other, "--out", out.to_str().unwrap(), "--overwrite"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("being written by another sweep") && stderr(&o).contains("pid "), "{}", stderr(&o));
+    let done = first.wait_with_output().unwrap();
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    assert_eq!(std::fs::read_to_string(out.join("results.csv")).unwrap(), reference, "the first sweep's rows");
+    assert!(!lock.exists(), "the lock is gone with its sweep");
+    // A lock left by a process that is gone (a kill -9) is taken over.
+    if cfg!(target_os = "linux") {
+        let host = std::fs::read_to_string("/etc/hostname").map(|h| h.trim().to_string()).unwrap_or_default();
+        if !host.is_empty() {
+            std::fs::write(&lock, format!("pid 4000000 on {host} since 2026-01-01T00:00:00Z")).unwrap();
+            let o = chauffeur(&["sweep", &s, "--out", out.to_str().unwrap(), "--resume"]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            assert!(stderr(&o).contains("stale lock"), "{}", stderr(&o));
+        }
+    }
+    // Resuming a finished study as one of three shards counts that shard's runs.
+    let o = chauffeur(&["sweep", &s, "--out", out.to_str().unwrap(), "--resume", "--shard", "1/3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.starts_with("4 of 4 runs done") && said.contains("8 rows of other shards"), "{said}");
+}

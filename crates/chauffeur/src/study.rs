@@ -304,6 +304,14 @@ impl Study {
             let hint = if near.is_empty() { String::new() } else { format!(" (did you mean {}?)", near.join(", ")) };
             return Err(vary_err(&v.key, format!("not a scenario key{hint}")));
         }
+        // A key varied twice would set one value over the other and give two columns of one name.
+        // A table and a key inside it (`surface` and `surface.mu`) overlap the same way.
+        for (i, v) in self.vary.iter().enumerate() {
+            let overlaps = |a: &str, b: &str| a == b || b.strip_prefix(a).is_some_and(|r| r.starts_with('.'));
+            if let Some(w) = self.vary[..i].iter().find(|w| overlaps(&w.key, &v.key) || overlaps(&v.key, &w.key)) {
+                return Err(vary_err(&v.key, format!("varied twice (also as `{}`): vary each key once", w.key)));
+            }
+        }
         let axes: Vec<Vec<Value>> = self.vary.iter().map(Vary::expand).collect::<Result<_, _>>()?;
         let count = match self.combine {
             Combine::Zip => {
@@ -663,6 +671,19 @@ mod tests {
         let s = Study { vary: vec![Vary::new("surface.muu", Values::List(vec![0.3.into()]))], ..Study::default() };
         let e = s.expand(&base()).unwrap_err().to_string();
         assert!(e.contains("surface.muu") && e.contains("surface.mu"), "{e}");
+    }
+
+    #[test]
+    fn a_key_varied_twice_is_refused() {
+        let mu = || Values::List(vec![0.3.into()]);
+        for (a, b) in [("surface.mu", "surface.mu"), ("surface", "surface.mu"), ("surface.lateral.B", "surface.lateral")] {
+            let s = Study { vary: vec![Vary::new(a, mu()), Vary::new(b, mu())], ..Study::default() };
+            let e = s.expand(&base()).unwrap_err().to_string();
+            assert!(e.contains("varied twice") && e.contains(b), "{a}, {b}: {e}");
+        }
+        // Two keys of one table are two keys.
+        let s = Study { vary: vec![Vary::new("surface.mu", mu()), Vary::new("surface.lateral.B", Values::List(vec![10.0.into()]))], ..Study::default() };
+        assert_eq!(s.expand(&base()).unwrap().len(), 1);
     }
 
     #[test]

@@ -1,0 +1,33 @@
+//! Text for the terminal: a user's string (a scenario's name, a path, a value quoted in an
+//! error) is printed with its control characters escaped, so that it cannot move the cursor,
+//! clear the screen, set the window title or reorder the line (ESC sequences, C1 controls,
+//! bidirectional overrides and isolates, line breaks).
+
+/// `s` with every control character as `\u{…}`: C0 (line breaks and tabs too: a message is one
+/// line), DEL, C1, and the bidirectional embeddings, overrides and isolates (U+202A–U+202E,
+/// U+2066–U+2069) and marks (U+200E, U+200F, U+061C).
+pub fn shown(s: impl std::fmt::Display) -> String {
+    let s = s.to_string();
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        let bidi = matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{200e}' | '\u{200f}' | '\u{061c}');
+        if c.is_control() || bidi {
+            out.push_str(&c.escape_unicode().to_string());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shown;
+
+    #[test]
+    fn control_sequences_and_overrides_are_escaped_and_text_is_kept() {
+        assert_eq!(shown("\u{1b}[2Jname\u{7}"), "\\u{1b}[2Jname\\u{7}");
+        assert_eq!(shown("a\u{202e}b\nc\u{9b}"), "a\\u{202e}b\\u{a}c\\u{9b}");
+        assert_eq!(shown("μ = 0.3 — Stage 3 (ü)"), "μ = 0.3 — Stage 3 (ü)");
+    }
+}
