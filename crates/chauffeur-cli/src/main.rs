@@ -62,6 +62,10 @@ enum Command {
         /// variant A's yaw rate or variant B's yaw acceleration).
         #[arg(long)]
         game: Option<PathBuf>,
+        /// The most megabytes trajectory.csv may take (checked before the run from the time
+        /// limit and the control period).
+        #[arg(long, default_value_t = 2000.0, value_parser = parse_megabytes)]
+        max_output_mb: f64,
     },
     /// Print a preset scenario as TOML, to start a scenario file from.
     #[command(after_help = "Examples:\n  chauffeur scenario open-loop-turn\n  chauffeur scenario --list")]
@@ -115,6 +119,14 @@ enum PlotCommand {
     Results(sweep::PlotResultsArgs),
 }
 
+/// Parses `--max-output-mb`: a number in [1, 10⁹] (a petabyte).
+fn parse_megabytes(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && (1.0..=1e9).contains(&x) => Ok(x),
+        _ => Err(format!("`{s}` is not a number of megabytes in [1, 10⁹]")),
+    }
+}
+
 /// A failure and its exit code: 2 for bad input, 1 for anything else.
 pub enum Failure {
     /// Bad input (scenario, arguments): exit 2.
@@ -129,7 +141,9 @@ fn main() -> ExitCode {
     output::install_signal_cleanup();
     let result = match cli.command {
         Command::Reproduce { out, game } => paper::reproduce(&out, game.as_deref()),
-        Command::Run { scenario, out, game } => runs::run(&scenario, &out, game.as_deref()),
+        Command::Run { scenario, out, game, max_output_mb } => {
+            runs::run(&scenario, &out, game.as_deref(), max_output_mb)
+        }
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
         Command::Value(a) => value_cmd::value(&a),
         Command::Sweep(a) => sweep::sweep(&a),

@@ -99,7 +99,12 @@ impl SweepLock {
         let created = !folder.exists();
         fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
         let path = folder.join(SWEEP_LOCK);
-        let me = format!("pid {} on {} since {}", std::process::id(), host(), humantime::format_rfc3339_seconds(std::time::SystemTime::now()));
+        let me = format!(
+            "pid {} on {} since {}",
+            std::process::id(),
+            host(),
+            humantime::format_rfc3339_seconds(std::time::SystemTime::now())
+        );
         let cleanup = |e: String| {
             if created {
                 let _ = fs::remove_dir(folder);
@@ -118,13 +123,20 @@ impl SweepLock {
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     let holder = fs::read_to_string(&path).unwrap_or_default();
-                    let pid = holder.strip_prefix("pid ").and_then(|r| r.split(' ').next()).and_then(|p| p.parse::<u32>().ok());
+                    let pid = holder
+                        .strip_prefix("pid ")
+                        .and_then(|r| r.split(' ').next())
+                        .and_then(|p| p.parse::<u32>().ok());
                     let same_host = holder.contains(&format!(" on {} since", host()));
                     let gone = cfg!(target_os = "linux")
                         && same_host
                         && pid.is_some_and(|p| p != std::process::id() && !Path::new(&format!("/proc/{p}")).exists());
                     if gone {
-                        eprintln!("{}: a stale lock ({}) of a sweep that is gone, taken over", path.display(), crate::terminal::shown(holder.trim()));
+                        eprintln!(
+                            "{}: a stale lock ({}) of a sweep that is gone, taken over",
+                            path.display(),
+                            crate::terminal::shown(holder.trim())
+                        );
                         let _ = fs::remove_file(&path);
                         continue;
                     }
@@ -293,24 +305,30 @@ pub fn write_trajectory(path: &Path, samples: &[TrajectoryRow]) -> Result<(), St
 /// `trajectory.csv` written row by row as a run goes (memory does not grow with the run).
 pub struct TrajectoryCsv {
     writer: csv::Writer<std::io::BufWriter<fs::File>>,
+    path: PathBuf,
     error: Option<String>,
 }
+
+/// A generous bound on the bytes of one `trajectory.csv` row: every column a full-precision
+/// number (up to 24 characters with its sign, exponent and separator).
+pub const TRAJECTORY_ROW_BYTES: u64 = 24 * HEADER.len() as u64;
 
 impl TrajectoryCsv {
     /// Creates the file and writes its header.
     pub fn create(path: &Path) -> Result<Self, String> {
         let file = fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         let mut writer = csv::Writer::from_writer(std::io::BufWriter::new(file));
-        writer.write_record(HEADER).map_err(|e| e.to_string())?;
-        Ok(Self { writer, error: None })
+        let error = |e: csv::Error| format!("cannot write {}: {e}", path.display());
+        writer.write_record(HEADER).map_err(error)?;
+        Ok(Self { writer, path: path.to_path_buf(), error: None })
     }
 
-    /// Flushes; the first write error, if any.
+    /// Flushes; the first write error, if any (naming the file: a full disk says where).
     pub fn finish(mut self) -> Result<(), String> {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        self.writer.flush().map_err(|e| e.to_string())
+        self.writer.flush().map_err(|e| format!("cannot write {}: {e}", self.path.display()))
     }
 }
 
@@ -319,7 +337,7 @@ impl chauffeur::trajectory::RowRecorder for TrajectoryCsv {
         if self.error.is_none()
             && let Err(e) = self.writer.write_record(row_fields(row))
         {
-            self.error = Some(e.to_string());
+            self.error = Some(format!("cannot write {}: {e}", self.path.display()));
         }
     }
 }

@@ -344,7 +344,11 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
         Some(path) => {
             let v = crate::input::load_game(path).map_err(Failure::Input)?;
             chauffeur::run::check_game(&scenarios[0], &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
-            println!("[1/3] classical game read from {} ({}² nodes)", crate::terminal::shown(path.display()), v.grid.nx);
+            println!(
+                "[1/3] classical game read from {} ({}² nodes)",
+                crate::terminal::shown(path.display()),
+                v.grid.nx
+            );
             v
         }
         None => {
@@ -355,7 +359,12 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     };
     let r = chauffeur::paper::reproduce(value).map_err(|e| runtime(e.to_string()))?;
     for (k, run) in r.stages.iter().enumerate() {
-        println!("[2/3] stage {} ({}): captured {}", k + 1, crate::terminal::shown(&run.scenario.name), capture(run.summary.capture_time));
+        println!(
+            "[2/3] stage {} ({}): captured {}",
+            k + 1,
+            crate::terminal::shown(&run.scenario.name),
+            capture(run.summary.capture_time)
+        );
     }
     println!(
         "[2/3] {} sensitivity runs, {} step-halving runs and 2 comparison runs",

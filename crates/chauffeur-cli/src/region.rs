@@ -127,6 +127,10 @@ pub fn region(a: &RegionArgs) -> Result<(), Failure> {
     map.save(dir.path(), "region").map_err(runtime)?;
     let target = dir.commit().map_err(runtime)?;
     let captured = times.iter().filter(|t| t.is_some()).count();
-    println!("{captured} of {} starts captured; region written to {}", starts.len(), crate::terminal::shown(target.display()));
+    println!(
+        "{captured} of {} starts captured; region written to {}",
+        starts.len(),
+        crate::terminal::shown(target.display())
+    );
     Ok(())
 }

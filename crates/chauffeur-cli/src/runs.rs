@@ -17,6 +17,23 @@ pub fn execute(scenario: Scenario, value: Option<Arc<ValueFunction>>, dir: &Path
     streamed(dir, |csv| record_streaming(scenario, value, csv, FIGURE_ROWS))
 }
 
+/// Refuses a run whose `trajectory.csv` could exceed `max_mb` megabytes (10⁶ bytes), before
+/// anything runs: a row per control period up to the time limit, at [`TRAJECTORY_ROW_BYTES`]
+/// each (`numerics.control_period = 1e-5` over a 3600-s limit would be about 200 GB).
+///
+/// [`TRAJECTORY_ROW_BYTES`]: crate::output::TRAJECTORY_ROW_BYTES
+fn check_output_budget(s: &Scenario, max_mb: f64) -> Result<(), Failure> {
+    let rows = (s.game.time_limit / s.numerics.control_period).ceil() + 1.0;
+    let mb = rows * crate::output::TRAJECTORY_ROW_BYTES as f64 / 1e6;
+    if mb <= max_mb {
+        return Ok(());
+    }
+    Err(Failure::Input(format!(
+        "this run's trajectory.csv could take {mb:.0} MB ({rows:.0} rows: game.time_limit = {} s every numerics.control_period = {} s), more than --max-output-mb {max_mb}: shorten the time limit, lengthen the control period, or raise --max-output-mb",
+        s.game.time_limit, s.numerics.control_period
+    )))
+}
+
 /// A run recorded by `record`, its rows streamed into `dir`'s trajectory.csv.
 fn streamed(
     dir: &Path,
@@ -84,8 +101,9 @@ pub fn write_run_files(dir: &Path, run: &RecordedRun, refs: &Counterparts) -> Re
 }
 
 /// `chauffeur run`.
-pub fn run(spec: &str, out: &Path, game: Option<&Path>) -> Result<(), Failure> {
+pub fn run(spec: &str, out: &Path, game: Option<&Path>, max_output_mb: f64) -> Result<(), Failure> {
     let scenario = load_scenario(spec).map_err(Failure::Input)?;
+    check_output_budget(&scenario, max_output_mb)?;
     let saved = game.map(load_any_game).transpose().map_err(Failure::Input)?;
     let (saved, traction) = match saved {
         Some(SavedGame::Classical(v)) => (Some(v), None),
@@ -114,7 +132,11 @@ pub fn run(spec: &str, out: &Path, game: Option<&Path>) -> Result<(), Failure> {
         println!("{}: game value at the start T = {t:.4} s", crate::terminal::shown(&scenario.name));
     }
     match summary.capture_time {
-        Some(t) => println!("{}: captured at {t:.4} s; outputs in {}", crate::terminal::shown(&scenario.name), crate::terminal::shown(target.display())),
+        Some(t) => println!(
+            "{}: captured at {t:.4} s; outputs in {}",
+            crate::terminal::shown(&scenario.name),
+            crate::terminal::shown(target.display())
+        ),
         None => println!(
             "{}: not captured ({}), final distance {:.3} m; outputs in {}",
             crate::terminal::shown(&scenario.name),

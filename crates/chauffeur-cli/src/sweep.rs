@@ -361,7 +361,12 @@ pub fn merge(a: &MergeArgs) -> Result<(), Failure> {
     }
     write_made_from(&a.out, &prov).map_err(runtime)?;
     write_sorted(&a.out, &header, &rows).map_err(runtime)?;
-    println!("merged {} runs from {} files into {}", rows.len(), a.parts.len(), crate::terminal::shown(a.out.display()));
+    println!(
+        "merged {} runs from {} files into {}",
+        rows.len(),
+        a.parts.len(),
+        crate::terminal::shown(a.out.display())
+    );
     Ok(())
 }
 

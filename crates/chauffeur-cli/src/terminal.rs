@@ -10,7 +10,8 @@ pub fn shown(s: impl std::fmt::Display) -> String {
     let s = s.to_string();
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
-        let bidi = matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{200e}' | '\u{200f}' | '\u{061c}');
+        let bidi =
+            matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{200e}' | '\u{200f}' | '\u{061c}');
         if c.is_control() || bidi {
             out.push_str(&c.escape_unicode().to_string());
         } else {

@@ -64,6 +64,29 @@ fn from_parse_error(message: String) -> PyErr {
     scenario_error(message, key, None, None)
 }
 
+/// Runs a call of the binding with any panic caught at this boundary and raised as a
+/// `RuntimeError` carrying its message (a panic would otherwise reach Python as
+/// `pyo3_runtime.PanicException`, a `BaseException` that `except Exception` does not catch).
+/// The library is written not to panic on any input it accepts; this is the last door.
+fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(payload) => {
+            let msg = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic without a message".into());
+            Err(PyRuntimeError::new_err(format!("internal error in chauffeur (please report it): {msg}")))
+        }
+    }
+}
+
+/// A number given by the caller must be finite: `ValueError` naming the argument otherwise.
+fn finite_arg(name: &str, x: f64) -> PyResult<f64> {
+    if x.is_finite() { Ok(x) } else { Err(PyValueError::new_err(format!("{name} must be finite, got {x}"))) }
+}
+
 fn json_error(e: serde_json::Error) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
 }
@@ -230,17 +253,21 @@ impl PyGame {
     /// released while it solves.
     #[staticmethod]
     fn solve(py: Python<'_>, scenario: &PyScenario) -> PyResult<Self> {
-        let s = scenario.inner.clone();
-        let v = py.detach(move || chauffeur::run::solve_game(&s)).map_err(from_scenario_error)?;
-        Ok(Self { inner: v })
+        guarded(|| {
+            let s = scenario.inner.clone();
+            let v = py.detach(move || chauffeur::run::solve_game(&s)).map_err(from_scenario_error)?;
+            Ok(Self { inner: v })
+        })
     }
 
     /// A game saved by `to_npz` or by `chauffeur value` (`game.npz`).
     #[staticmethod]
     fn from_npz(bytes: &[u8]) -> PyResult<Self> {
-        ValueFunction::from_npz(bytes)
-            .map(|v| Self { inner: Arc::new(v) })
-            .map_err(|e| scenario_error(format!("saved game: {e}"), None, None, None))
+        guarded(|| {
+            ValueFunction::from_npz(bytes)
+                .map(|v| Self { inner: Arc::new(v) })
+                .map_err(|e| scenario_error(format!("saved game: {e}"), None, None, None))
+        })
     }
 
     /// The game as `.npz` bytes (the arrays `np.load` reads; the file `chauffeur value` writes).
@@ -326,10 +353,12 @@ impl PySimulation {
     #[new]
     #[pyo3(signature = (scenario, game = None, record = false))]
     fn new(py: Python<'_>, scenario: &PyScenario, game: Option<&PyGame>, record: bool) -> PyResult<Self> {
-        let s = scenario.inner.clone();
-        let value = game.map(|g| g.inner.clone());
-        let sim = py.detach(|| build_simulation(&s, value)).map_err(from_scenario_error)?;
-        Ok(Self { sim: Mutex::new(sim), rows: Mutex::new(record.then(Columns::new)), scenario: s })
+        guarded(|| {
+            let s = scenario.inner.clone();
+            let value = game.map(|g| g.inner.clone());
+            let sim = py.detach(|| build_simulation(&s, value)).map_err(from_scenario_error)?;
+            Ok(Self { sim: Mutex::new(sim), rows: Mutex::new(record.then(Columns::new)), scenario: s })
+        })
     }
 
     /// Back to the start (time 0); the players forget the run; recorded rows are dropped.
@@ -354,46 +383,64 @@ impl PySimulation {
     /// ended.
     #[pyo3(signature = (torques = None, evader_heading = None, turn = None))]
     fn step(&self, torques: Option<(f64, f64)>, evader_heading: Option<f64>, turn: Option<f64>) -> PyResult<bool> {
-        let mut sim = lock(&self.sim)?;
-        let mut rows = lock(&self.rows)?;
-        let mut discard = ();
-        let recorder: &mut dyn chauffeur::trajectory::RowRecorder = match rows.as_mut() {
-            Some(c) => c,
-            None => &mut discard,
-        };
-        let mut bridge = Rows(recorder);
-        let done = match &mut *sim {
-            ScenarioSimulation::Slip(s) => {
-                if turn.is_some() {
-                    return Err(PyValueError::new_err("`turn` drives a kinematic pursuer; this one takes `torques`"));
-                }
-                let pursuer = torques.map(|(tau1, tau2)| Torques { tau1, tau2 });
-                s.step_with(Control { pursuer, evader_heading }, &mut bridge).is_some()
-            }
-            ScenarioSimulation::Kinematic(s) => {
-                if torques.is_some() {
-                    return Err(PyValueError::new_err("`torques` drive a slip-model pursuer; this one takes `turn`"));
-                }
-                s.step_with(Control { pursuer: turn, evader_heading }, &mut bridge).is_some()
-            }
-        };
-        Ok(done)
-    }
-
-    /// Steps to the end with the scenario's own players; returns the summary as JSON text.
-    fn run_to_end(&self, py: Python<'_>) -> PyResult<String> {
-        let mut sim = lock(&self.sim)?;
-        let mut rows = lock(&self.rows)?;
-        let (sim, rows): (&mut ScenarioSimulation, &mut Option<Columns>) = (&mut sim, &mut rows);
-        let summary = py.detach(move || {
+        guarded(|| {
+            let mut sim = lock(&self.sim)?;
+            let mut rows = lock(&self.rows)?;
             let mut discard = ();
             let recorder: &mut dyn chauffeur::trajectory::RowRecorder = match rows.as_mut() {
                 Some(c) => c,
                 None => &mut discard,
             };
-            sim.run(recorder)
-        });
-        serde_json::to_string(&summary).map_err(json_error)
+            let mut bridge = Rows(recorder);
+            if let Some((tau1, tau2)) = torques {
+                finite_arg("torques[0] (tau1)", tau1)?;
+                finite_arg("torques[1] (tau2)", tau2)?;
+            }
+            if let Some(h) = evader_heading {
+                finite_arg("evader_heading", h)?;
+            }
+            if let Some(k) = turn {
+                finite_arg("turn", k)?;
+            }
+            let done = match &mut *sim {
+                ScenarioSimulation::Slip(s) => {
+                    if turn.is_some() {
+                        return Err(PyValueError::new_err(
+                            "`turn` drives a kinematic pursuer; this one takes `torques`",
+                        ));
+                    }
+                    let pursuer = torques.map(|(tau1, tau2)| Torques { tau1, tau2 });
+                    s.step_with(Control { pursuer, evader_heading }, &mut bridge).is_some()
+                }
+                ScenarioSimulation::Kinematic(s) => {
+                    if torques.is_some() {
+                        return Err(PyValueError::new_err(
+                            "`torques` drive a slip-model pursuer; this one takes `turn`",
+                        ));
+                    }
+                    s.step_with(Control { pursuer: turn, evader_heading }, &mut bridge).is_some()
+                }
+            };
+            Ok(done)
+        })
+    }
+
+    /// Steps to the end with the scenario's own players; returns the summary as JSON text.
+    fn run_to_end(&self, py: Python<'_>) -> PyResult<String> {
+        guarded(|| {
+            let mut sim = lock(&self.sim)?;
+            let mut rows = lock(&self.rows)?;
+            let (sim, rows): (&mut ScenarioSimulation, &mut Option<Columns>) = (&mut sim, &mut rows);
+            let summary = py.detach(move || {
+                let mut discard = ();
+                let recorder: &mut dyn chauffeur::trajectory::RowRecorder = match rows.as_mut() {
+                    Some(c) => c,
+                    None => &mut discard,
+                };
+                sim.run(recorder)
+            });
+            serde_json::to_string(&summary).map_err(json_error)
+        })
     }
 
     /// Time, s.
@@ -512,30 +559,34 @@ impl PyController {
     #[new]
     #[pyo3(signature = (scenario, game = None))]
     fn new(py: Python<'_>, scenario: &PyScenario, game: Option<&PyGame>) -> PyResult<Self> {
-        let s = scenario.inner.clone();
-        let value = game.map(|g| g.inner.clone());
-        let inner = py.detach(|| chauffeur::run::slip_pursuer(&s, value)).map_err(from_scenario_error)?;
-        Ok(Self { inner: Mutex::new(inner), period: chauffeur::run::settings(&s).control_period })
+        guarded(|| {
+            let s = scenario.inner.clone();
+            let value = game.map(|g| g.inner.clone());
+            let inner = py.detach(|| chauffeur::run::slip_pursuer(&s, value)).map_err(from_scenario_error)?;
+            Ok(Self { inner: Mutex::new(inner), period: chauffeur::run::settings(&s).control_period })
+        })
     }
 
     /// The torques `(τ1, τ2)`, N·m, for the period starting at the measurement's time, from the
     /// measurement (`Simulation.measurement()`'s layout) and the evader's position (m).
     fn act(&self, measurement: PyReadonlyArray1<'_, f64>, evader: (f64, f64)) -> PyResult<(f64, f64)> {
-        let m = measurement.as_slice()?;
-        if m.len() != 9 {
-            return Err(PyValueError::new_err(format!("a measurement has 9 entries, not {}", m.len())));
-        }
-        let meas = Measurement {
-            t: m[0],
-            pose: Pose { position: Point::new(m[1], m[2]), heading: m[3] },
-            forward_speed: m[4],
-            lateral_speed: m[5],
-            yaw_rate: m[6],
-            wheel_spin: Some([m[7], m[8]]),
-            period: self.period,
-        };
-        let a = lock(&self.inner)?.act(&meas, Point::new(evader.0, evader.1));
-        Ok((a.input.tau1, a.input.tau2))
+        guarded(|| {
+            let m = measurement.as_slice()?;
+            if m.len() != 9 {
+                return Err(PyValueError::new_err(format!("a measurement has 9 entries, not {}", m.len())));
+            }
+            let meas = Measurement {
+                t: m[0],
+                pose: Pose { position: Point::new(m[1], m[2]), heading: m[3] },
+                forward_speed: m[4],
+                lateral_speed: m[5],
+                yaw_rate: m[6],
+                wheel_spin: Some([m[7], m[8]]),
+                period: self.period,
+            };
+            let a = lock(&self.inner)?.act(&meas, Point::new(evader.0, evader.1));
+            Ok((a.input.tau1, a.input.tau2))
+        })
     }
 
     /// Forgets the run (observer, integrals), as at a new run.
@@ -559,23 +610,27 @@ impl PyEvader {
     #[new]
     #[pyo3(signature = (scenario, game = None))]
     fn new(py: Python<'_>, scenario: &PyScenario, game: Option<&PyGame>) -> PyResult<Self> {
-        let s = scenario.inner.clone();
-        let value = match game {
-            Some(g) => {
-                chauffeur::run::check_game(&s, &g.inner).map_err(from_scenario_error)?;
-                g.inner.clone()
-            }
-            None => py.detach(|| chauffeur::run::solve_game(&s)).map_err(from_scenario_error)?,
-        };
-        let guidance = chauffeur::run::guidance(&s, value);
-        Ok(Self { inner: Mutex::new(chauffeur::run::evader_policy(&s, Some(&guidance))) })
+        guarded(|| {
+            let s = scenario.inner.clone();
+            let value = match game {
+                Some(g) => {
+                    chauffeur::run::check_game(&s, &g.inner).map_err(from_scenario_error)?;
+                    g.inner.clone()
+                }
+                None => py.detach(|| chauffeur::run::solve_game(&s)).map_err(from_scenario_error)?,
+            };
+            let guidance = chauffeur::run::guidance(&s, value);
+            Ok(Self { inner: Mutex::new(chauffeur::run::evader_policy(&s, Some(&guidance))) })
+        })
     }
 
     /// The heading, rad (world frame), for the period starting at `t`, from the evader's
     /// position and the pursuer's pose `(x, y, φ)`.
     fn heading(&self, t: f64, evader: (f64, f64), pursuer: (f64, f64, f64)) -> PyResult<f64> {
-        let pose = Pose { position: Point::new(pursuer.0, pursuer.1), heading: pursuer.2 };
-        Ok(lock(&self.inner)?.heading(t, Point::new(evader.0, evader.1), &pose))
+        guarded(|| {
+            let pose = Pose { position: Point::new(pursuer.0, pursuer.1), heading: pursuer.2 };
+            Ok(lock(&self.inner)?.heading(t, Point::new(evader.0, evader.1), &pose))
+        })
     }
 
     /// Forgets the run.
@@ -600,67 +655,69 @@ fn run_study(
     threads: Option<usize>,
     progress: Option<Bound<'_, PyAny>>,
 ) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
-    let tree: serde_json::Value =
-        serde_json::from_str(study_json).map_err(|e| scenario_error(e.to_string(), None, None, None))?;
-    let study: Study =
-        serde_json::from_value(tree).map_err(|e| scenario_error(format!("study: {e}"), None, None, None))?;
-    let base = match base {
-        Some(b) => b.inner.clone(),
-        None => PyScenario::preset(&study.base)?.inner,
-    };
-    let jobs = study.expand(&base).map_err(|e| scenario_error(e.to_string(), None, None, None))?;
-    let header = chauffeur::study::header(&study, &jobs);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    let mut games = Games::default();
-    py.detach(|| pool.install(|| games.solve_missing(jobs.iter()))).map_err(from_scenario_error)?;
-    let refs: Vec<&Job> = jobs.iter().collect();
-    let done = AtomicUsize::new(0);
-    let cancel = AtomicBool::new(false);
-    let finished = AtomicBool::new(false);
-    let total = jobs.len();
-    let results = std::thread::scope(|scope| -> PyResult<Vec<Option<chauffeur::study::StudyResult>>> {
-        let worker = scope.spawn(|| {
-            let on_done = |n: usize| done.store(n, Ordering::Relaxed);
-            let r = pool.install(|| chauffeur::study::run_jobs(&refs, &games, &on_done, &cancel));
-            finished.store(true, Ordering::Release);
-            r
-        });
-        let mut stop: Option<PyErr> = None;
-        while !finished.load(Ordering::Acquire) {
-            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
-            if stop.is_some() {
-                continue;
-            }
-            let checked = py.check_signals().and_then(|_| match &progress {
-                Some(cb) => cb.call1((done.load(Ordering::Relaxed), total)).map(|_| ()),
-                None => Ok(()),
+    guarded(|| {
+        let tree: serde_json::Value =
+            serde_json::from_str(study_json).map_err(|e| scenario_error(e.to_string(), None, None, None))?;
+        let study: Study =
+            serde_json::from_value(tree).map_err(|e| scenario_error(format!("study: {e}"), None, None, None))?;
+        let base = match base {
+            Some(b) => b.inner.clone(),
+            None => PyScenario::preset(&study.base)?.inner,
+        };
+        let jobs = study.expand(&base).map_err(|e| scenario_error(e.to_string(), None, None, None))?;
+        let header = chauffeur::study::header(&study, &jobs);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let mut games = Games::default();
+        py.detach(|| pool.install(|| games.solve_missing(jobs.iter()))).map_err(from_scenario_error)?;
+        let refs: Vec<&Job> = jobs.iter().collect();
+        let done = AtomicUsize::new(0);
+        let cancel = AtomicBool::new(false);
+        let finished = AtomicBool::new(false);
+        let total = jobs.len();
+        let results = std::thread::scope(|scope| -> PyResult<Vec<Option<chauffeur::study::StudyResult>>> {
+            let worker = scope.spawn(|| {
+                let on_done = |n: usize| done.store(n, Ordering::Relaxed);
+                let r = pool.install(|| chauffeur::study::run_jobs(&refs, &games, &on_done, &cancel));
+                finished.store(true, Ordering::Release);
+                r
             });
-            if let Err(e) = checked {
-                cancel.store(true, Ordering::Relaxed);
-                stop = Some(e);
+            let mut stop: Option<PyErr> = None;
+            while !finished.load(Ordering::Acquire) {
+                py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
+                if stop.is_some() {
+                    continue;
+                }
+                let checked = py.check_signals().and_then(|_| match &progress {
+                    Some(cb) => cb.call1((done.load(Ordering::Relaxed), total)).map(|_| ()),
+                    None => Ok(()),
+                });
+                if let Err(e) = checked {
+                    cancel.store(true, Ordering::Relaxed);
+                    stop = Some(e);
+                }
             }
+            let r = worker.join().map_err(|_| PyRuntimeError::new_err("a study run panicked"))?;
+            match stop {
+                Some(e) => Err(e),
+                None => Ok(r),
+            }
+        })?;
+        if let Some(cb) = &progress {
+            cb.call1((total, total))?;
         }
-        let r = worker.join().map_err(|_| PyRuntimeError::new_err("a study run panicked"))?;
-        match stop {
-            Some(e) => Err(e),
-            None => Ok(r),
-        }
-    })?;
-    if let Some(cb) = &progress {
-        cb.call1((total, total))?;
-    }
-    let rows = jobs
-        .iter()
-        .zip(results)
-        .map(|(job, r)| {
-            let r = r.expect("every run ran: the study was not cancelled");
-            chauffeur::study::row(&study, job, &r)
-        })
-        .collect();
-    Ok((header, rows))
+        let rows = jobs
+            .iter()
+            .zip(results)
+            .map(|(job, r)| {
+                let r = r.expect("every run ran: the study was not cancelled");
+                chauffeur::study::row(&study, job, &r)
+            })
+            .collect();
+        Ok((header, rows))
+    })
 }
 
 /// The paper's reproduction (`chauffeur reproduce` without files): Table I, the game's value
@@ -671,25 +728,27 @@ fn run_study(
 #[pyfunction]
 #[pyo3(signature = (game = None))]
 fn reproduce(py: Python<'_>, game: Option<&PyGame>) -> PyResult<String> {
-    let given = game.map(|g| g.inner.clone());
-    let r = py
-        .detach(|| {
-            let value = match given {
-                Some(v) => v,
-                None => chauffeur::run::solve_game(&chauffeur::paper::stage_scenarios()[0])?,
-            };
-            chauffeur::paper::reproduce(value)
-        })
-        .map_err(from_scenario_error)?;
-    let out = serde_json::json!({
-        "table": r.table,
-        "game_value": r.game_value,
-        "sensitivity": r.sensitivity,
-        "base_mu": r.base_mu,
-        "optimum": r.optimum,
-        "beyond": r.beyond.sensitivity,
-    });
-    serde_json::to_string(&out).map_err(json_error)
+    guarded(|| {
+        let given = game.map(|g| g.inner.clone());
+        let r = py
+            .detach(|| {
+                let value = match given {
+                    Some(v) => v,
+                    None => chauffeur::run::solve_game(&chauffeur::paper::stage_scenarios()[0])?,
+                };
+                chauffeur::paper::reproduce(value)
+            })
+            .map_err(from_scenario_error)?;
+        let out = serde_json::json!({
+            "table": r.table,
+            "game_value": r.game_value,
+            "sensitivity": r.sensitivity,
+            "base_mu": r.base_mu,
+            "optimum": r.optimum,
+            "beyond": r.beyond.sensitivity,
+        });
+        serde_json::to_string(&out).map_err(json_error)
+    })
 }
 
 /// The library's version.

@@ -133,3 +133,16 @@ def test_bad_arguments_raise(game):
         SlipPursuitEnv(game=game, render_mode="human")
     with pytest.raises(pursuit.ScenarioError):
         SlipPursuitEnv({"surface": {"mu": -1}})
+
+
+def test_non_finite_actions_raise_naming_the_action(game):
+    env = SlipPursuitEnv(game=game)
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.array([np.nan, 0.0]))
+    two = PursuitEvasionEnv(game=game)
+    two.reset(seed=1)
+    with pytest.raises(ValueError, match="pursuer"):
+        two.step({"pursuer": np.array([0.0, np.inf]), "evader": np.array([0.0])})
+    with pytest.raises(ValueError, match="evader"):
+        two.step({"pursuer": np.array([0.0, 0.0]), "evader": np.array([np.nan])})

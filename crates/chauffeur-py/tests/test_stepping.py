@@ -91,3 +91,34 @@ def test_a_non_finite_outside_input_ends_the_run_as_non_finite(game):
     # The plant clips torques to the bound, so an infinite torque is the bound: still finite.
     assert not sim.step(torques=(float("inf"), 0.0))
     assert np.all(np.isfinite(sim.measurement()))
+
+
+def test_non_finite_torques_headings_and_turns_are_refused_by_name(coarse_game):
+    import math
+
+    sim = pursuit.Simulation(pursuit.Scenario.preset("near-optimal").replace({"solver.nodes": 101}), coarse_game)
+    for bad in (math.nan, math.inf, -math.inf):
+        with pytest.raises(ValueError, match="tau1"):
+            sim.step(torques=(bad, 0.0))
+        with pytest.raises(ValueError, match="tau2"):
+            sim.step(torques=(0.0, bad))
+        with pytest.raises(ValueError, match="evader_heading"):
+            sim.step(evader_heading=bad)
+    # Nothing was stepped by the refused calls.
+    assert sim.time == 0.0
+    k = pursuit.Simulation(pursuit.Scenario.preset("classical").replace({"solver.nodes": 101}), coarse_game)
+    with pytest.raises(ValueError, match="turn"):
+        k.step(turn=math.nan)
+
+
+def test_a_large_schedule_is_converted_whole_and_a_bad_knot_is_named():
+    n = 1_000_000
+    t = np.linspace(0.0, 10.0, n)
+    tau = np.full(n, 0.2)
+    s = pursuit.Scenario.preset("open-loop-turn").replace({"pursuer.schedule": {"t": t, "tau1": tau, "tau2": tau}})
+    back = s.to_dict()["pursuer"]["schedule"]
+    assert len(back["t"]) == n and back["t"][-1] == 10.0 and back["tau2"][123] == 0.2
+    tau[777] = np.nan
+    with pytest.raises(pursuit.ScenarioError) as e:
+        pursuit.Scenario.preset("open-loop-turn").replace({"pursuer.schedule": {"t": t, "tau1": tau, "tau2": tau}})
+    assert e.value.key == "pursuer.schedule.tau1[777]"

@@ -676,13 +676,18 @@ mod tests {
     #[test]
     fn a_key_varied_twice_is_refused() {
         let mu = || Values::List(vec![0.3.into()]);
-        for (a, b) in [("surface.mu", "surface.mu"), ("surface", "surface.mu"), ("surface.lateral.B", "surface.lateral")] {
+        for (a, b) in
+            [("surface.mu", "surface.mu"), ("surface", "surface.mu"), ("surface.lateral.B", "surface.lateral")]
+        {
             let s = Study { vary: vec![Vary::new(a, mu()), Vary::new(b, mu())], ..Study::default() };
             let e = s.expand(&base()).unwrap_err().to_string();
             assert!(e.contains("varied twice") && e.contains(b), "{a}, {b}: {e}");
         }
         // Two keys of one table are two keys.
-        let s = Study { vary: vec![Vary::new("surface.mu", mu()), Vary::new("surface.lateral.B", Values::List(vec![10.0.into()]))], ..Study::default() };
+        let s = Study {
+            vary: vec![Vary::new("surface.mu", mu()), Vary::new("surface.lateral.B", Values::List(vec![10.0.into()]))],
+            ..Study::default()
+        };
         assert_eq!(s.expand(&base()).unwrap().len(), 1);
     }
 

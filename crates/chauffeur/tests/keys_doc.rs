@@ -27,5 +27,5 @@ fn every_numeric_key_has_a_range_of_its_own() {
         assert!(k.allowed != "any number", "{} accepts NaN", k.key);
     }
     let mu = r.iter().find(|k| k.key == "surface.mu").unwrap();
-    assert_eq!((mu.default.as_str(), mu.allowed.as_str()), ("0.3", "a number in (0, 2]"));
+    assert_eq!((mu.default.as_str(), mu.allowed.as_str()), ("0.3", "a number in [0.01, 2]"));
 }

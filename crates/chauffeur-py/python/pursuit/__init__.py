@@ -87,16 +87,34 @@ def _set_dotted(tree: Dict[str, Any], key: str, value: Any) -> None:
     cur[parts[-1]] = value
 
 
+def _check_finite(values: np.ndarray, key: str) -> None:
+    """Refuses the first non-finite number of an array by its dotted key and index."""
+    bad = np.flatnonzero(~np.isfinite(values.ravel()))
+    if bad.size:
+        index = np.unravel_index(int(bad[0]), values.shape)
+        where = key + "".join(f"[{int(i)}]" for i in index)
+        x = float(values.ravel()[bad[0]])
+        raise ScenarioError(f"invalid value for `{where}`: {x} (allowed: a finite number)", where, str(x), "a finite number")
+
+
 def _plain(value: Any, key: str = "") -> Any:
     """numpy scalars and arrays as plain Python values (for JSON). JSON has no NaN or infinity,
     so a non-finite number is refused here, by its dotted key, as the library refuses it."""
     if isinstance(value, np.ndarray):
+        if value.dtype.kind in "fiu":
+            # Numbers: checked and converted in numpy, not element by element in Python (a
+            # 10⁶-knot torque schedule takes milliseconds).
+            _check_finite(value, key)
+            return value.tolist()
         return _plain(value.tolist(), key)
     if isinstance(value, np.generic):
         return _plain(value.item(), key)
     if isinstance(value, Mapping):
         return {k: _plain(v, f"{key}.{k}" if key else str(k)) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
+        if value and all(type(v) is float or type(v) is int for v in value):
+            _check_finite(np.asarray(value, dtype=np.float64), key)
+            return list(value)
         return [_plain(v, f"{key}[{i}]") for i, v in enumerate(value)]
     if isinstance(value, float) and not math.isfinite(value):
         raise ScenarioError(
@@ -371,7 +389,8 @@ class Simulation:
         turn: Optional[float] = None,
     ) -> bool:
         """One control period; returns whether the run has ended (after the end, a step does
-        nothing)."""
+        nothing). A NaN or infinite torque, heading or turn raises ``ValueError`` naming it (it
+        would otherwise act as a value nobody chose)."""
         tq = None if torques is None else tuple(float(x) for x in torques)
         if tq is not None and len(tq) != 2:
             raise ValueError(f"torques are two numbers (τ1, τ2), not {len(tq)}")

@@ -58,6 +58,14 @@ OBSERVATION_FIELDS = MEASUREMENT_FIELDS + ("ex_body", "ey_body")
 EVADER_OBSERVATION_FIELDS = ("t", "ex", "ey", "px", "py", "phi", "forward_speed", "lateral_speed", "yaw_rate")
 
 
+
+def _finite(name: str, a: np.ndarray) -> np.ndarray:
+    """An action must be finite: NaN or infinity raises ``ValueError`` naming it (it would
+    otherwise act as some torque or heading the agent never chose)."""
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {a.tolist()}")
+    return a
+
 def evader_in_body_frame(measurement: np.ndarray, evader: np.ndarray) -> np.ndarray:
     """The evader's position in the pursuer's body frame (forward, left), m."""
     dx, dy = evader[0] - measurement[1], evader[1] - measurement[2]
@@ -237,7 +245,7 @@ class SlipPursuitEnv(gym.Env):
         return self._chase.pursuer_observation(), {"distance": self._chase.sim.distance()}
 
     def step(self, action):
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
+        a = np.clip(_finite("action", np.asarray(action, dtype=np.float64).reshape(2)), -1.0, 1.0)
         elapsed, terminated, truncated, info = self._chase.advance(a * self._chase.torque_limit, None)
         reward = -elapsed + (self.capture_bonus if info.get("captured") else 0.0)
         return self._chase.pursuer_observation(), float(reward), terminated, truncated, info
@@ -325,11 +333,11 @@ if ParallelEnv is not None:
                 raise RuntimeError("the episode has ended: call reset()")
             torques = None
             if "pursuer" in actions:
-                a = np.clip(np.asarray(actions["pursuer"], dtype=np.float64).reshape(2), -1.0, 1.0)
+                a = np.clip(_finite('actions["pursuer"]', np.asarray(actions["pursuer"], dtype=np.float64).reshape(2)), -1.0, 1.0)
                 torques = a * self._chase.torque_limit
             heading = None
             if "evader" in actions:
-                heading = float(np.asarray(actions["evader"], dtype=np.float64).reshape(1)[0])
+                heading = float(_finite('actions["evader"]', np.asarray(actions["evader"], dtype=np.float64).reshape(1))[0])
             elapsed, terminated, truncated, info = self._chase.advance(torques, heading)
             r = -elapsed + (self.capture_bonus if info.get("captured") else 0.0)
             agents = self.agents
