@@ -676,6 +676,11 @@ mod tests {
         let ctx = minijinja::context! {
             made_by => HOSTILE,
             s1 => minijinja::context! { description => HOSTILE },
+            s2 => minijinja::context! { description => HOSTILE },
+            s3 => minijinja::context! { description => HOSTILE },
+            mf => minijinja::context! {},
+            io => minijinja::context! {},
+            no => minijinja::context! {},
             scenarios => vec![ScenarioText { name: HOSTILE.into(), toml: format!("name = \"{HOSTILE}\"") }],
         };
         let html = render_report(ctx).unwrap();

@@ -88,7 +88,7 @@ fn wrong_type_is_refused_naming_the_key() {
 #[test]
 fn non_finite_and_out_of_range_values_are_refused() {
     refused(&format!("[surface]\nmu = nan\n{SCHEDULE}"), &["surface.mu", "NaN"]);
-    refused(&format!("[surface]\nmu = 2.5\n{SCHEDULE}"), &["surface.mu", "(0, 2]"]);
+    refused(&format!("[surface]\nmu = 2.5\n{SCHEDULE}"), &["surface.mu", "[0.01, 2]"]);
     refused(&format!("[numerics]\nplant_step = 0.0003\n{SCHEDULE}"), &["numerics.plant_step", "whole fraction"]);
     refused("[pursuer]\nkind = \"open-loop\"\n", &["pursuer.schedule"]);
     refused(
@@ -221,9 +221,18 @@ fn value_command_writes_a_readable_grid() {
     assert!(stderr(&o).contains("--w2: 3"), "{}", stderr(&o));
     assert!(!tmp.path().join("bad").exists());
     // --at's error estimate needs two coarser grids: refused before the solve.
-    let o = chauffeur(&["value", "--at=-1,0", "--nodes", "11", "--out", tmp.path().join("bad").to_str().unwrap()]);
+    let o = chauffeur(&["value", "--at=-1,0", "--nodes", "33", "--out", tmp.path().join("bad").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--nodes 11"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--nodes 33"), "{}", stderr(&o));
+    // A grid too coarse for the capture circle, and a turning radius out of its range.
+    let o = chauffeur(&["value", "--nodes", "11", "--out", tmp.path().join("bad").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--nodes: 11") && stderr(&o).contains("capture"), "{}", stderr(&o));
+    for r in ["1e-300", "1e300"] {
+        let o = chauffeur(&["value", "--R", r, "--out", tmp.path().join("bad").to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(stderr(&o).contains("--R") && stderr(&o).contains("[0.001, 1000]"), "{}", stderr(&o));
+    }
     assert!(!stderr(&o).contains("solved"), "refused before solving: {}", stderr(&o));
 }
 
@@ -498,4 +507,29 @@ fn a_saved_game_replaces_the_solve_and_numpy_reads_it() {
         }
         None => eprintln!("no Python with numpy here: the .npz was checked by its zip signature only"),
     }
+}
+
+#[test]
+fn a_run_too_large_to_write_is_refused_before_it_starts_and_names_print_escaped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("huge.toml");
+    std::fs::write(
+        &file,
+        format!("[numerics]\ncontrol_period = 1e-5\nplant_step = 1e-5\n[game]\ntime_limit = 3600.0\n{SCHEDULE}"),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = chauffeur(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--max-output-mb") && stderr(&o).contains("MB"), "{}", stderr(&o));
+    assert!(!out.exists(), "nothing written");
+    // A name with terminal control sequences and a bidirectional override is printed escaped.
+    let named = tmp.path().join("named.toml");
+    std::fs::write(&named, format!("name = \"x\\u001b[2J\\u202eevil\"\n[game]\ntime_limit = 0.05\n{SCHEDULE}"))
+        .unwrap();
+    let o = chauffeur(&["run", named.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(!said.contains('\u{1b}') && !said.contains('\u{202e}'), "{said:?}");
+    assert!(said.contains("x\\u{1b}[2J\\u{202e}evil"), "{said}");
 }

@@ -106,7 +106,7 @@ fn bad_studies_are_refused_before_any_run_naming_the_key() {
     );
     refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = []\n", &["surface.mu", "empty"]);
     refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [\"ice\"]\n", &["surface.mu", "string"]);
-    refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [3.0]\n", &["surface.mu", "(0, 2]"]);
+    refused("base = \"feedback\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [3.0]\n", &["surface.mu", "[0.01, 2]"]);
     refused("base = \"nowhere\"\n[[vary]]\nkey = \"surface.mu\"\nvalues = [0.3]\n", &["nowhere"]);
 }
 

@@ -117,3 +117,42 @@ fn the_replay_plays_moves_the_markers_along_the_recorded_path_and_seeks() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     eprintln!("screenshot: {}", shot.display());
 }
+
+#[test]
+fn a_hostile_scenario_name_shows_as_text_and_runs_no_code_in_the_browser() {
+    let Some(browser) = chromium() else {
+        eprintln!("skipped: no Chromium found (install Debian's `chromium`, or set CHAUFFEUR_CHROMIUM)");
+        return;
+    };
+    // Each string would run code if it reached the page as markup: an inline handler, a script
+    // element after closing the data block, a comment that swallows the page's own script.
+    let hostile = r#"<img src=x onerror="document.body.dataset.injected='img'"></script><script>document.body.dataset.injected='script'</script><!--<script>"#;
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = tmp.path().join("s.toml");
+    let name = serde_json::to_string(hostile).unwrap();
+    std::fs::write(
+        &scenario,
+        format!("name = {name}\ndescription = {name}\n[pursuer]\nkind = \"classical\"\n[evader]\npolicy = \"optimal\"\n[solver]\nnodes = 201\n[game]\ntime_limit = 2.0\n"),
+    )
+    .unwrap();
+    let out = tmp.path().join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_chauffeur"))
+        .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let page = out.join("view.html");
+    let url = format!("file://{}#probe", page.display());
+    let dom = headless(&browser, &["--virtual-time-budget=3000", "--dump-dom", &url]);
+    // The page's own script ran (its probe wrote its readings) ...
+    let start = dom.find("<pre id=\"probe\">").expect("the page has its probe") + "<pre id=\"probe\">".len();
+    let end = start + dom[start..].find("</pre>").unwrap();
+    let probe: serde_json::Value = serde_json::from_str(&dom[start..end]).expect("the page's own script ran");
+    assert!(probe["T"].as_f64().unwrap() > 0.0);
+    // ... and no injected code did: no element of the name's, no side effect on the body.
+    assert!(!dom.contains("data-injected"), "injected code ran: {dom}");
+    assert!(!dom.contains("<img"), "the name became an element");
+    // The name is on the page as text: in the title, the heading and the legend.
+    let shown = hostile.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    assert!(dom.matches(&shown).count() >= 3, "the name is shown as text in the title, heading and legend: {dom}");
+}

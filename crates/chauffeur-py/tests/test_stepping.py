@@ -81,18 +81,6 @@ def test_reset_starts_over(game):
     assert sim.time == 0.0
 
 
-def test_a_non_finite_outside_input_ends_the_run_as_non_finite(game):
-    # No NaN leaves the library as a position: the run ends, and says why.
-    sim = pursuit.Simulation("near-optimal", game)
-    assert sim.step(evader_heading=float("nan"))
-    s = sim.summary()
-    assert not s["captured"] and s["failure"] == "non-finite state"
-    sim = pursuit.Simulation("near-optimal", game)
-    # The plant clips torques to the bound, so an infinite torque is the bound: still finite.
-    assert not sim.step(torques=(float("inf"), 0.0))
-    assert np.all(np.isfinite(sim.measurement()))
-
-
 def test_non_finite_torques_headings_and_turns_are_refused_by_name(coarse_game):
     import math
 

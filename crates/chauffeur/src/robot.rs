@@ -55,7 +55,7 @@ pub struct RobotParams {
     pub half_track: f64,
     /// Distance from `Pc` back to `P0`, `d`, m (≥ 0). Default 0.047.
     pub axle_offset: f64,
-    /// Fraction of the weight carried by the two drive wheels, in (0, 1]; the rest rests on a
+    /// Fraction of the weight carried by the two drive wheels, in [0.01, 1]; the rest rests on a
     /// frictionless caster. Default 1.
     pub drive_load_fraction: f64,
     /// Gravitational acceleration `g`, m/s² (> 0). Default 9.81.
@@ -96,7 +96,7 @@ impl RobotParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Surface {
-    /// Friction coefficient μ, in (0, 2]. Default 0.3 (the paper's slippery surface).
+    /// Friction coefficient μ, in [0.01, 2]. Default 0.3 (the paper's slippery surface).
     pub mu: f64,
     /// Lateral Magic-Formula coefficients (argument: slip angle, rad); a coefficient left out
     /// of the file takes its default.

@@ -332,5 +332,6 @@ fn every_ranges_edges_run_finitely_and_one_ulp_beyond_is_refused() {
         }
     }
     // Every preset has dozens of bounded keys.
+    eprintln!("{edges} range edges checked (each run at the edge, refused one ulp beyond)");
     assert!(edges > 150, "only {edges} edges found");
 }

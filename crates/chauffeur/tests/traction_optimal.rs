@@ -50,12 +50,15 @@ fn another_evader_policy_is_caught_too() {
 
 #[test]
 fn a_surface_it_cannot_turn_on_is_refused_or_escapes_without_a_hang() {
-    // μ = 0.005: a_max = 0.05 m/s², the game's grid stays valid, the evader 1 m behind escapes
-    // it: the run ends at the time limit, uncaptured.
-    let mut s = on("traction-optimal", 0.005);
+    // μ = 0.01, the lowest surface allowed: a_max = 0.1 m/s², the game's grid stays valid, the
+    // evader 1 m behind escapes it: the run ends at the time limit, uncaptured.
+    let mut s = on("traction-optimal", 0.01);
     s.game.time_limit = 5.0;
     let r = run_scenario(&s, None, &mut ()).unwrap();
     assert!(r.capture_time.is_none());
+    // Below it, refused by the key.
+    let e = run_scenario(&on("traction-optimal", 0.005), None, &mut ()).unwrap_err();
+    assert_eq!(e.key, "surface.mu");
 }
 
 #[test]

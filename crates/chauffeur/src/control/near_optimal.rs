@@ -180,7 +180,7 @@ pub struct NearOptimalGains {
     /// minus the measured one) to extra yaw rate on a curve's entry, 1/s. Default 10.
     pub entry_slip_gain: f64,
     /// Braking into a curve (beyond the paper, module docs): the speed aimed at while the
-    /// extremum seeking holds the peak, as a fraction `κ` of the game's speed in (0, 1], where
+    /// extremum seeking holds the peak, as a fraction `κ` of the game's speed in [0.01, 1], where
     /// [`NearOptimalGains::curve_speed_target`] finds that slowing pays. `None` (the paper's
     /// Stage 3): the game's speed throughout.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -318,7 +318,12 @@ impl TractionObserver {
         };
         // With the axle centre at the centre of mass (d = 0) F3 has no yaw moment and cannot be
         // observed from the yaw rate: the estimate stays 0 (the pursuer then keeps Stage 2's
-        // law on curves, as the hand-over never comes), rather than 0/0.
+        // law on curves, as the hand-over never comes), rather than 0/0. Just above 0 it is
+        // observable only in principle: its moment d·F3 is a few per cent of the drive's yaw
+        // moment, so the estimate carries the model's errors of the drive, the hand-over comes
+        // at the wrong time and the seeking climbs a wrong signal. From the paper's start on
+        // μ = 0.3 the capture takes 9.31 s at d = 0 (Stage 2's law), about 19.5 s for d from
+        // 10⁻⁶ to 5 mm, and 7.62 s at 1 cm (7.58 s at the robot's 4.7 cm).
         self.v = if self.layer > 0.0 { -self.gain * ((zeta - zeta_hat) / self.layer).clamp(-1.0, 1.0) } else { 0.0 };
         self.zeta_hat = Some(zeta_hat);
         self.estimate += self.filter_weight * (self.v - self.estimate);

@@ -660,6 +660,34 @@ mod tests {
     }
 
     #[test]
+    fn a_damaged_byte_anywhere_is_refused_or_harmless() {
+        // Seeded single-byte damage at random places of a saved game: the reader never panics,
+        // and whatever it still accepts reads back as the game that was saved (the byte was in
+        // a part no array depends on, such as a zip field the reader does not use).
+        use rand::{Rng, SeedableRng};
+        let v = small();
+        let good = v.to_npz().unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let (mut refused, mut harmless) = (0, 0);
+        for _ in 0..300 {
+            let mut bad = good.clone();
+            let k = rng.random_range(0..bad.len());
+            bad[k] ^= rng.random_range(1..=255u8);
+            match ValueFunction::from_npz(&bad) {
+                Err(_) => refused += 1,
+                Ok(back) => {
+                    let same = back.capture_time.iter().zip(&v.capture_time).all(|(a, b)| a.to_bits() == b.to_bits())
+                        && back.snapshots == v.snapshots
+                        && (back.game, back.settings) == (v.game, v.settings);
+                    assert!(same, "a damaged byte at {k} was accepted as another game");
+                    harmless += 1;
+                }
+            }
+        }
+        assert!(refused > 250, "{refused} refused, {harmless} harmless");
+    }
+
+    #[test]
     fn an_edited_traction_game_is_refused() {
         let good = small_traction(Variant::InstantTurn).to_npz().unwrap();
         TractionValue::from_npz(&good).unwrap();
