@@ -23,6 +23,19 @@ fn headless(browser: &Path, args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// `chauffeur run` of a scenario file's text in `dir`; the run folder.
+fn run(dir: &Path, scenario: &str) -> PathBuf {
+    let file = dir.join("s.toml");
+    std::fs::write(&file, scenario).unwrap();
+    let out = dir.join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_chauffeur"))
+        .args(["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
 fn rows(csv_path: &Path) -> Vec<[f64; 5]> {
     let mut r = csv::Reader::from_path(csv_path).unwrap();
     let h = r.headers().unwrap().clone();
@@ -44,15 +57,10 @@ fn the_replay_plays_moves_the_markers_along_the_recorded_path_and_seeks() {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
-    let scenario = tmp.path().join("s.toml");
-    std::fs::write(&scenario, "name = \"stage3\"\n[pursuer]\nkind = \"near-optimal\"\n[evader]\npolicy = \"optimal\"\n[solver]\nnodes = 201\n")
-        .unwrap();
-    let out = tmp.path().join("run");
-    let o = Command::new(env!("CARGO_BIN_EXE_chauffeur"))
-        .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = run(
+        tmp.path(),
+        "name = \"stage3\"\n[pursuer]\nkind = \"near-optimal\"\n[evader]\npolicy = \"optimal\"\n[solver]\nnodes = 201\n",
+    );
     let page = out.join("view.html");
     let html = std::fs::read_to_string(&page).unwrap();
     // Self-contained: nothing to fetch, and the policy forbids fetching anyway.
@@ -128,19 +136,13 @@ fn a_hostile_scenario_name_shows_as_text_and_runs_no_code_in_the_browser() {
     // element after closing the data block, a comment that swallows the page's own script.
     let hostile = r#"<img src=x onerror="document.body.dataset.injected='img'"></script><script>document.body.dataset.injected='script'</script><!--<script>"#;
     let tmp = tempfile::tempdir().unwrap();
-    let scenario = tmp.path().join("s.toml");
     let name = serde_json::to_string(hostile).unwrap();
-    std::fs::write(
-        &scenario,
-        format!("name = {name}\ndescription = {name}\n[pursuer]\nkind = \"classical\"\n[evader]\npolicy = \"optimal\"\n[solver]\nnodes = 201\n[game]\ntime_limit = 2.0\n"),
-    )
-    .unwrap();
-    let out = tmp.path().join("run");
-    let o = Command::new(env!("CARGO_BIN_EXE_chauffeur"))
-        .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = run(
+        tmp.path(),
+        &format!(
+            "name = {name}\ndescription = {name}\n[pursuer]\nkind = \"classical\"\n[evader]\npolicy = \"optimal\"\n[solver]\nnodes = 201\n[game]\ntime_limit = 2.0\n"
+        ),
+    );
     let page = out.join("view.html");
     let url = format!("file://{}#probe", page.display());
     let dom = headless(&browser, &["--virtual-time-budget=3000", "--dump-dom", &url]);

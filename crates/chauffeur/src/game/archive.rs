@@ -134,6 +134,15 @@ fn check_members(zip: &zip::ZipArchive<Cursor<&[u8]>>, bytes: &[u8], names: &[&s
     Ok(())
 }
 
+/// A one-dimensional `f64` member of `n` values (with room for its `.npy` header).
+fn read_axis(zip: &mut zip::ZipArchive<Cursor<&[u8]>>, name: &str, n: usize) -> Result<Vec<f64>, ArchiveError> {
+    let f = read_member(zip, name, n as u64 * 8 + 4096)?;
+    if f.shape() != [n as u64] {
+        return Err(content(format!("`{name}` has shape {:?}, not [{n}]", f.shape())));
+    }
+    f.into_vec().map_err(|e| content(format!("`{name}`: {e}")))
+}
+
 /// A stored coordinate array is the grid's, to a rounding of the last bits.
 fn check_axis(name: &str, stored: &[f64], grid: impl Fn(usize) -> f64) -> Result<(), ArchiveError> {
     for (i, v) in stored.iter().enumerate() {
@@ -313,17 +322,10 @@ impl TractionValue {
             p.x(i) * p.x(i) + p.y(j) * p.y(j) < r2 * (1.0 - 1e-9)
         })?;
         check_checksum(&header.checksum, checksum(&[&f64_bytes(&t)]))?;
-        let axis = |zip: &mut zip::ZipArchive<Cursor<&[u8]>>, name: &str, n: usize| -> Result<Vec<f64>, ArchiveError> {
-            let f = read_member(zip, name, n as u64 * 8 + 4096)?;
-            if f.shape() != [n as u64] {
-                return Err(content(format!("`{name}` has shape {:?}, not [{n}]", f.shape())));
-            }
-            f.into_vec().map_err(|e| content(format!("`{name}`: {e}")))
-        };
-        check_axis("x", &axis(&mut zip, "x", p.nx)?, |i| p.x(i))?;
-        check_axis("y", &axis(&mut zip, "y", p.ny)?, |j| p.y(j))?;
-        check_axis("speed", &axis(&mut zip, "speed", g.nv)?, |m| g.v(m))?;
-        check_axis("q", &axis(&mut zip, "q", g.nw)?, |l| if g.nw == 1 { 0.0 } else { -1.0 + l as f64 * g.dq })?;
+        check_axis("x", &read_axis(&mut zip, "x", p.nx)?, |i| p.x(i))?;
+        check_axis("y", &read_axis(&mut zip, "y", p.ny)?, |j| p.y(j))?;
+        check_axis("speed", &read_axis(&mut zip, "speed", g.nv)?, |m| g.v(m))?;
+        check_axis("q", &read_axis(&mut zip, "q", g.nw)?, |l| if g.nw == 1 { 0.0 } else { -1.0 + l as f64 * g.dq })?;
         if !(header.time_step.is_finite() && header.time_step > 0.0 && header.final_time.is_finite()) {
             return Err(content("the header's time step or final time is not a positive finite number"));
         }
@@ -462,23 +464,11 @@ impl ValueFunction {
         })?;
         check_checksum(&header.checksum, checksum(&[&f64_bytes(&capture_time), &f32_bytes(&phi)]))?;
         let k = shape[0] as usize;
-        let times_file = member("snapshot_times", k as u64 * 8 + slack)?;
-        if times_file.shape() != [k as u64] {
-            return Err(content(format!("`snapshot_times` has shape {:?}, not [{k}]", times_file.shape())));
-        }
-        let times: Vec<f64> = times_file.into_vec().map_err(|e| content(format!("`snapshot_times`: {e}")))?;
-        check_axis("snapshot_times", &times, |i| i as f64 * header.settings.snapshot_interval)?;
-        let axis = |zip: &mut zip::ZipArchive<Cursor<&[u8]>>, name: &str, n: usize| -> Result<Vec<f64>, ArchiveError> {
-            let f = read_member(zip, name, n as u64 * 8 + slack)?;
-            if f.shape() != [n as u64] {
-                return Err(content(format!("`{name}` has shape {:?}, not [{n}]", f.shape())));
-            }
-            f.into_vec().map_err(|e| content(format!("`{name}`: {e}")))
-        };
-        check_axis("x", &axis(&mut zip, "x", nx)?, |i| grid.x(i))?;
-        check_axis("y", &axis(&mut zip, "y", rows)?, |j| {
-            grid.y(j.abs_diff(ny - 1)) * if j < ny - 1 { -1.0 } else { 1.0 }
-        })?;
+        let interval = header.settings.snapshot_interval;
+        check_axis("snapshot_times", &read_axis(&mut zip, "snapshot_times", k)?, |i| i as f64 * interval)?;
+        check_axis("x", &read_axis(&mut zip, "x", nx)?, |i| grid.x(i))?;
+        let y = |j: usize| grid.y(j.abs_diff(ny - 1)) * if j < ny - 1 { -1.0 } else { 1.0 };
+        check_axis("y", &read_axis(&mut zip, "y", rows)?, y)?;
         let snapshots = phi.chunks(ny * nx).map(<[f32]>::to_vec).collect();
         Ok(Self {
             game: header.game,
