@@ -79,6 +79,8 @@ pub const SWEEP_LOCK: &str = ".chauffeur-sweep.lock";
 /// (on this host, Linux: no `/proc/<pid>`) was left by a killed sweep and is taken over; elsewhere
 /// the message says to remove it by hand if no sweep runs. Dropped, it removes the lock, and the
 /// folder too if this sweep created it and left it empty (a refused study leaves nothing).
+/// Two sweeps taking over one stale lock at the same instant could both remove it and both
+/// proceed; the lock guards against a second sweep started by hand, not against that race.
 pub struct SweepLock {
     path: PathBuf,
     folder: Option<PathBuf>,
@@ -134,7 +136,7 @@ impl SweepLock {
                     if gone {
                         eprintln!(
                             "{}: a stale lock ({}) of a sweep that is gone, taken over",
-                            path.display(),
+                            crate::terminal::shown(path.display()),
                             crate::terminal::shown(holder.trim())
                         );
                         let _ = fs::remove_file(&path);
