@@ -488,10 +488,14 @@ fn a_saved_game_replaces_the_solve_and_numpy_reads_it() {
     assert_eq!(&bytes[..4], b"PK\x03\x04");
     match python_with_numpy() {
         Some(py) => {
-            let script = "import json, sys, numpy as np\n\
+            // The header's checksum is the CRC-32 of the half grid's T (rows y ≥ 0) and the
+            // snapshots, as little-endian bytes: any tool can check it.
+            let script = "import json, sys, zlib, numpy as np\n\
                 d = np.load(sys.argv[1])\n\
                 h = json.loads(d['header'].tobytes())\n\
-                assert h['format'] == 'chauffeur-game' and h['version'] == 1, h\n\
+                assert h['format'] == 'chauffeur-game' and h['version'] == 2, h\n\
+                half = d['T'][h['ny'] - 1:].astype('<f8').tobytes() + d['phi_snapshots'].astype('<f4').tobytes()\n\
+                assert h['checksum'] == 'crc32:%08x' % zlib.crc32(half), h['checksum']\n\
                 x, y, T = d['x'], d['y'], d['T']\n\
                 assert T.shape == (y.size, x.size) == (201, 201), T.shape\n\
                 assert np.array_equal(T, T[::-1, :])\n\
