@@ -157,7 +157,7 @@ fn check_axis(name: &str, stored: &[f64], grid: impl Fn(usize) -> f64) -> Result
 /// The checks of `T` common to both games: no NaN, no negative time, zero inside the capture
 /// circle (`inside(k)` for the k-th value).
 fn check_capture_time(t: &[f64], inside: impl Fn(usize) -> bool) -> Result<(), ArchiveError> {
-    if let Some(k) = t.iter().position(|v| v.is_nan() || *v < 0.0 || *v == f64::NEG_INFINITY) {
+    if let Some(k) = t.iter().position(|v| v.is_nan() || *v < 0.0) {
         return Err(content(format!("`T` holds {} (entry {k}): a capture time is ≥ 0 or inf", t[k])));
     }
     if let Some(k) = (0..t.len()).find(|&k| inside(k) && t[k] != 0.0) {
