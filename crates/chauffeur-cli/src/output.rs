@@ -384,7 +384,7 @@ pub fn with_provenance<T: Serialize>(value: &T) -> Result<serde_json::Value, Str
 /// The content of `summary.json`: the run's summary fields, its details and the scenario.
 #[derive(Serialize)]
 pub struct SummaryFile<'a, X: Serialize> {
-    /// `captured`, `capture_time`, `final_distance`, `min_distance`, `end_time`, `failure`.
+    /// `outcome`, `captured`, `capture_time`, `final_distance`, `min_distance`, `end_time`.
     #[serde(flatten)]
     pub summary: &'a RunSummary,
     /// Extra figures of the run (pursuer-specific).

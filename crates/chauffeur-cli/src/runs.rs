@@ -140,7 +140,7 @@ pub fn run(spec: &str, out: &Path, game: Option<&Path>, max_output_mb: f64) -> R
         None => println!(
             "{}: not captured ({}), final distance {:.3} m; outputs in {}",
             crate::terminal::shown(&scenario.name),
-            summary.failure.unwrap_or("time limit"),
+            summary.outcome.failure().unwrap_or("time limit"),
             summary.final_distance,
             crate::terminal::shown(target.display())
         ),

@@ -279,7 +279,7 @@ pub fn sweep(a: &SweepArgs) -> Result<(), Failure> {
     let at = header.len() - chauffeur::study::RESULT_COLUMNS.len();
     // This sweep's runs (a shard's, where the file holds other shards' rows too).
     let mine: Vec<&Vec<String>> = jobs.iter().filter_map(|j| done.get(&j.index)).collect();
-    let captured = mine.iter().filter(|r| r.get(at).map(String::as_str) == Some("true")).count();
+    let captured = mine.iter().filter(|r| r.get(at).and_then(|x| x.parse::<bool>().ok()) == Some(true)).count();
     let others = done.len() - mine.len();
     let also = if others > 0 { format!(" (the file holds {others} rows of other shards too)") } else { String::new() };
     println!(

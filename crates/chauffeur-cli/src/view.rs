@@ -53,7 +53,7 @@ fn run_data(k: usize, r: &ViewRun) -> Value {
     let peak = slipping.then(|| chauffeur::robot::SlipRobot::new(s.robot, s.surface).lateral_peak());
     let outcome = match r.summary.capture_time {
         Some(t) => format!("captured at {t:.3} s"),
-        None => format!("not captured ({})", r.summary.failure.unwrap_or("time limit")),
+        None => format!("not captured ({})", r.summary.outcome.failure().unwrap_or("time limit")),
     };
     let segment: Vec<u8> = rows
         .iter()
@@ -123,20 +123,7 @@ fn read_run(dir: &Path) -> Result<(Scenario, RunSummary, Vec<TrajectoryRow>), St
     let text = crate::input::read_text(&dir.join("summary.json"), crate::input::MAX_TEXT_FILE)?;
     let j: Value = serde_json::from_str(&text).map_err(|e| what(&e))?;
     let scenario = chauffeur::scenario::from_tree(j["scenario"].clone()).map_err(|e| what(&e))?;
-    let f = |k: &str| j[k].as_f64();
-    let failure = match j["failure"].as_str() {
-        Some("time limit") => Some("time limit"),
-        Some(_) => Some("non-finite state"),
-        None => None,
-    };
-    let summary = RunSummary {
-        captured: j["captured"].as_bool().unwrap_or(false),
-        capture_time: f("capture_time"),
-        final_distance: f("final_distance").unwrap_or(f64::NAN),
-        min_distance: f("min_distance").unwrap_or(f64::NAN),
-        end_time: f("end_time").unwrap_or(0.0),
-        failure,
-    };
+    let summary: RunSummary = serde_json::from_value(j.clone()).map_err(|e| what(&e))?;
     let mut r = csv::Reader::from_path(dir.join("trajectory.csv")).map_err(|e| what(&e))?;
     let header: Vec<String> = r.headers().map_err(|e| what(&e))?.iter().map(String::from).collect();
     let col = |name: &str| header.iter().position(|h| h == name);
@@ -209,12 +196,12 @@ mod tests {
         let mut s = chauffeur::scenario::preset("classical").unwrap();
         s.name = hostile.into();
         let summary = RunSummary {
+            outcome: chauffeur::sim::Ending::TimeLimit,
             captured: false,
             capture_time: None,
             final_distance: 1.0,
             min_distance: 1.0,
             end_time: 0.0,
-            failure: None,
         };
         let rows = vec![TrajectoryRow::default(); 3];
         let run = ViewRun { name: s.name.clone(), scenario: &s, summary: &summary, rows: &rows };

@@ -87,7 +87,7 @@ def test_truncated_at_the_time_limit(game):
         steps += 1
         if term or trunc:
             break
-    assert trunc and not term and info["failure"] == "time limit"
+    assert trunc and not term and info["outcome"] is pursuit.Outcome.TIME_LIMIT
     assert steps == 50
 
 

@@ -26,7 +26,8 @@ def program_run(cli, tmp_path_factory):
 def test_near_optimal_capture_time_is_the_program_s_to_the_last_digit(program_run, game):
     summary, _ = program_run
     r = pursuit.run("near-optimal", game)
-    assert r.captured
+    assert r.captured and r.outcome is pursuit.Outcome.CAPTURED and r.failure is None
+    assert summary["outcome"] == r.outcome == "captured"
     # Both are the library's f64 printed at full precision: equal, not close.
     assert r.capture_time == summary["capture_time"]
     assert r.final_distance == summary["final_distance"]

@@ -8,7 +8,7 @@ use chauffeur::sim::{SimulationSettings, SlipPlant, Vehicle, simulate};
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 
 fn derivative(c: &mut Criterion) {
-    let p = SlipPlant { model: SlipRobot::default(), torque_limit: 1.24 };
+    let p = SlipPlant::new(SlipRobot::default(), 1.24);
     let s = RobotState { vx: 1.9, vy: 0.3, phi: 0.4, phidot: 1.1, omega1: 22.0, omega2: 19.0, ..Default::default() }
         .to_array();
     let tau = Torques { tau1: 1.0, tau2: 0.4 };
@@ -16,7 +16,7 @@ fn derivative(c: &mut Criterion) {
 }
 
 fn open_loop_run(c: &mut Criterion) {
-    let p = SlipPlant { model: SlipRobot::default(), torque_limit: 1.24 };
+    let p = SlipPlant::new(SlipRobot::default(), 1.24);
     let table = TorqueTable {
         t: vec![0.0, 2.0, 2.0, 2.9, 2.9, 10.0],
         tau1: vec![0.8, 0.8, 1.24, 1.24, 0.3, 0.3],

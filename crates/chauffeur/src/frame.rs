@@ -70,34 +70,13 @@ pub fn lateral_unit(phi: f64) -> [f64; 2] {
 /// Body-frame components `(u, w)` of a world vector `(ax, ay)`: `u` along `e_long`, `w` along
 /// `e_lat`.
 pub fn to_body(phi: f64, ax: f64, ay: f64) -> (f64, f64) {
-    to_body_trig(heading_sin_cos(phi), ax, ay)
+    to_body_trig(phi.sin_cos(), ax, ay)
 }
 
 /// [`to_body`] with `(sin φ, cos φ)` already at hand (an integrator's stages have it).
 #[inline]
 pub fn to_body_trig((s, c): (f64, f64), ax: f64, ay: f64) -> (f64, f64) {
     (ax * c + ay * s, -ax * s + ay * c)
-}
-
-/// `(sin φ, cos φ)`, the same bits as `phi.sin_cos()`, remembered for the last `φ` asked on this
-/// thread. A control sample asks for its heading's three times — the plant's measurement, the
-/// guidance's reduced frame and the integrator's first stage — and the library routine is a few
-/// per cent of a run (issue 16); the memo turns the second and third into a comparison. Keyed by
-/// the bits (so `−0` and `+0` are apart); it starts at a NaN, whose answer is NaN for any NaN.
-#[inline]
-pub fn heading_sin_cos(phi: f64) -> (f64, f64) {
-    thread_local! {
-        static LAST: std::cell::Cell<(u64, f64, f64)> = const { std::cell::Cell::new((u64::MAX, f64::NAN, f64::NAN)) };
-    }
-    LAST.with(|last| {
-        let (bits, s, c) = last.get();
-        if bits == phi.to_bits() {
-            return (s, c);
-        }
-        let (s, c) = phi.sin_cos();
-        last.set((phi.to_bits(), s, c));
-        (s, c)
-    })
 }
 
 /// World components of a body-frame vector `(u, w)` (inverse of [`to_body`]).
@@ -172,18 +151,6 @@ impl Turn {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-
-    #[test]
-    fn the_remembered_heading_trig_is_the_librarys_to_the_bit() {
-        // Repeats (the memo's hits), a change after a repeat, both zeros, large and non-finite
-        // headings.
-        let headings = [0.3, 0.3, 0.3, -2.0, 0.3, 0.0, -0.0, -0.0, 1e9, f64::NAN, f64::NAN, f64::INFINITY, 0.3];
-        for phi in headings {
-            let (s, c) = heading_sin_cos(phi);
-            let (ws, wc) = phi.sin_cos();
-            assert_eq!((s.to_bits(), c.to_bits()), (ws.to_bits(), wc.to_bits()), "{phi}");
-        }
-    }
 
     #[test]
     fn body_frame_round_trip_and_orthonormal_axes() {

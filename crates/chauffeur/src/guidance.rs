@@ -51,7 +51,7 @@ impl Guidance {
 
     /// The advice for a pursuer at `pose` against an evader at `evader`.
     pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
-        let (s, c) = crate::frame::heading_sin_cos(pose.heading);
+        let (s, c) = pose.heading.sin_cos();
         let z = crate::game::reduced_trig(pose, (s, c), evader);
         let play = self.value.play(z, &self.settings);
         let [dx, dy] = play.evader_direction;

@@ -369,15 +369,15 @@ impl SlipRobot {
     /// [`SlipRobot::derivative_with_contact`] with `(sin φ, cos φ)` of the state's heading given
     /// (an integrator's stages can get them cheaply from the step's start).
     #[inline]
-    pub fn derivative_with_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> (RobotState, Contact) {
+    pub(crate) fn derivative_with_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> (RobotState, Contact) {
         let c = self.contact_with(s, (sin, cos));
         (self.dynamics(s, tau, (sin, cos), &c.forces), c)
     }
 
     /// The time derivative alone, with `(sin φ, cos φ)` given: the forces without the slopes (an
     /// integrator's later stages need no more).
-    #[inline]
-    pub fn derivative_at_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> RobotState {
+    #[cfg(test)]
+    pub(crate) fn derivative_at_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> RobotState {
         let (u, w) = crate::frame::to_body_trig((sin, cos), s.vx, s.vy);
         let kinematics = self.params.geometry().kinematics_body(u, w, s.phidot);
         let forces = self.forces(&self.slip(&kinematics, s.omega1, s.omega2));
@@ -385,9 +385,9 @@ impl SlipRobot {
     }
 
     /// [`SlipRobot::derivative_at_trig`] with the lateral curve read from its [`ShapeTable`](crate::tire::ShapeTable)
-    /// (the same function to `3·10⁻¹³` of the peak; issue 16): the integrator's later stages.
+    /// (the same function to `3·10⁻¹³` of the peak): the integrator's later stages.
     #[inline]
-    pub fn derivative_at_trig_tabled(
+    pub(crate) fn derivative_at_trig_tabled(
         &self,
         s: &RobotState,
         tau: Torques,
@@ -405,11 +405,11 @@ impl SlipRobot {
     }
 
     /// [`SlipRobot::derivative_with_trig`] with the lateral curve's value and slope read from its
-    /// [`ShapeTable`](crate::tire::ShapeTable) ([`SlipRobot::contact_body_tabled`]; issue 16):
+    /// [`ShapeTable`](crate::tire::ShapeTable) ([`SlipRobot::contact_body_tabled`]):
     /// the first stage of an exponential step, whose contact gives the wheel-spin rates and the
     /// sample's record.
     #[inline]
-    pub fn derivative_with_contact_tabled(
+    pub(crate) fn derivative_with_contact_tabled(
         &self,
         s: &RobotState,
         tau: Torques,
@@ -422,11 +422,11 @@ impl SlipRobot {
     }
 
     /// [`SlipRobot::contact_body`] with the lateral curve's value and slope read from its
-    /// [`ShapeTable`](crate::tire::ShapeTable) (issue 16): the same kinematics and slips, the
+    /// [`ShapeTable`](crate::tire::ShapeTable): the same kinematics and slips, the
     /// forces to `3·10⁻¹³` of the peak and the lateral slope to `3·10⁻¹⁰` of the peak slope
     /// (tests); the slip angle is `atan q` as there.
     #[inline]
-    pub fn contact_body_tabled(
+    pub(crate) fn contact_body_tabled(
         &self,
         u: f64,
         w: f64,
@@ -487,7 +487,7 @@ impl SlipRobot {
 
     /// [`SlipRobot::stiffness_bound`] from the forward speed `u` of `Pc` and the yaw rate (body
     /// frame: what [`SlipRobot::stiffness_bound`] rotates the state's velocity into).
-    pub fn stiffness_bound_body(&self, u: f64, phidot: f64) -> f64 {
+    pub(crate) fn stiffness_bound_body(&self, u: f64, phidot: f64) -> f64 {
         let (cx, wheel_divisor, lateral) = self.stiffness_parts(u, phidot);
         let p = &self.params;
         cx * (p.wheel_radius * p.wheel_radius / p.wheel_inertia + 2.0 / p.mass) / wheel_divisor + lateral
@@ -509,7 +509,7 @@ impl SlipRobot {
     /// The wheel-spin modes' rates `λi = ki·rw²/(Iw·D(vi))`, s⁻¹, at a contact already computed,
     /// with `ki` the longitudinal slope at the current slip (negative beyond the peak, where the
     /// mode grows).
-    pub fn wheel_spin_rates_at(&self, c: &Contact) -> [f64; 2] {
+    pub(crate) fn wheel_spin_rates_at(&self, c: &Contact) -> [f64; 2] {
         let p = &self.params;
         let eps = p.slip_speed_epsilon;
         let rate = |k: f64, v: f64| k * p.wheel_radius * p.wheel_radius / (p.wheel_inertia * slip_divisor(v, eps));
@@ -526,7 +526,7 @@ impl SlipRobot {
 
     /// [`SlipRobot::explicit_stiffness_bound`] from the forward speed `u` of `Pc` and the yaw
     /// rate.
-    pub fn explicit_stiffness_bound_body(&self, u: f64, phidot: f64) -> f64 {
+    pub(crate) fn explicit_stiffness_bound_body(&self, u: f64, phidot: f64) -> f64 {
         let (cx, wheel_divisor, lateral) = self.stiffness_parts(u, phidot);
         let p = &self.params;
         let coupling = cx * p.wheel_radius * (2.0 / (p.wheel_inertia * p.mass)).sqrt();
@@ -631,7 +631,7 @@ mod tests {
         fn the_tabled_derivative_is_the_formulas_to_round_off_of_the_peak_forces(
             v in prop::array::uniform8(-30.0f64..30.0), combined in any::<bool>(), sv in -2.0f64..2.0,
         ) {
-            // The integrator's later stages (issue 16): the same slips, the lateral curve from its
+            // The integrator's later stages: the same slips, the lateral curve from its
             // table (within 3·10⁻¹³ of the peak, tire's test), with the vertical shift and the
             // friction circle applied as in the formula's path.
             let paper = robot();

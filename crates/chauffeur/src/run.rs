@@ -10,7 +10,7 @@ use crate::guidance::{Guidance, GuidedPursuer, OptimalEvasion, OptimalPlay};
 use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
 use crate::sim::{
-    EvaderPolicy, Outcome, Pair, Players, Pursuer, Recorder, RunResult, Sample, Simulation, SimulationSettings,
+    Ending, EvaderPolicy, Outcome, Pair, Players, Pursuer, Recorder, RunResult, Sample, Simulation, SimulationSettings,
     SlipPlant, SlipRecord, Unicycle, UnicycleRecord,
 };
 use crate::trajectory::{RowRecorder, Rows, TrajectoryRow};
@@ -104,9 +104,12 @@ pub fn game_value_at_start(s: &Scenario, value: &ValueFunction) -> Option<f64> {
 }
 
 /// What a run reports, beside its trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunSummary {
-    /// Whether `|PE| ≤ l` happened within the time limit.
+    /// How it ended.
+    pub outcome: Ending,
+    /// Whether `|PE| ≤ l` happened within the time limit (`outcome` is [`Ending::Captured`]; kept
+    /// as a field for the JSON and table readers).
     pub captured: bool,
     /// Capture time, s.
     pub capture_time: Option<f64>,
@@ -116,23 +119,17 @@ pub struct RunSummary {
     pub min_distance: f64,
     /// Time the run stopped, s.
     pub end_time: f64,
-    /// Why the run failed, if the state diverged.
-    pub failure: Option<&'static str>,
 }
 
 impl<S> From<&RunResult<S>> for RunSummary {
     fn from(r: &RunResult<S>) -> Self {
         Self {
+            outcome: r.outcome.ending(),
             captured: matches!(r.outcome, Outcome::Captured(_)),
             capture_time: r.capture_time(),
             final_distance: r.final_distance,
             min_distance: r.min_distance,
             end_time: r.end_time,
-            failure: match r.outcome {
-                Outcome::Diverged(_) => Some("non-finite state"),
-                Outcome::TimeLimit => Some("time limit"),
-                Outcome::Captured(_) => None,
-            },
         }
     }
 }
@@ -142,7 +139,7 @@ pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
     let model = SlipRobot::new(s.robot, s.surface);
     let st = &s.start;
     let x0 = RobotState::rolling(st.pursuer[0], st.pursuer[1], st.heading, st.speed, s.robot.wheel_radius);
-    (SlipPlant { model, torque_limit: s.pursuer.torque_limit }, x0)
+    (SlipPlant::new(model, s.pursuer.torque_limit), x0)
 }
 
 /// The scenario's own pursuer controller on the slip model, alone (no plant, no evader): what a

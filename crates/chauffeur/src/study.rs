@@ -513,7 +513,10 @@ pub struct StudyResult {
     pub peak_traction_ratio: Option<f64>,
     /// Time with a torque at its bound, s.
     pub saturation_time: Option<f64>,
-    /// Why the run did not capture (`time limit`, `non-finite state`, or the scenario's error).
+    /// How the run ended (`None` if the scenario could not be built).
+    pub outcome: Option<crate::sim::Ending>,
+    /// Why the run did not capture ([`Ending::failure`](crate::sim::Ending::failure), or the
+    /// scenario's error).
     pub failure: Option<String>,
 }
 
@@ -551,7 +554,8 @@ pub fn run_job(job: &Job, games: &Games) -> StudyResult {
             final_distance: Some(r.final_distance),
             peak_traction_ratio: Some(stats.peak_traction_ratio),
             saturation_time: Some(stats.saturation_time),
-            failure: r.failure.map(str::to_string),
+            outcome: Some(r.outcome),
+            failure: r.outcome.failure().map(str::to_string),
         },
         Err(e) => StudyResult {
             captured: false,
@@ -559,6 +563,7 @@ pub fn run_job(job: &Job, games: &Games) -> StudyResult {
             final_distance: None,
             peak_traction_ratio: None,
             saturation_time: None,
+            outcome: None,
             failure: Some(e.to_string()),
         },
     }

@@ -112,7 +112,7 @@ impl MagicFormula {
     ///
     /// For `C = 3/2` (the default longitudinal shape) this is computed exactly by identities,
     /// with two square roots and a division instead of an arctangent and a `sin_cos` (which are
-    /// most of a run's cost, issue 16): with `θ = atan z ∈ (−π/2, π/2)`, `cos θ = 1/√(1 + z²)`,
+    /// most of a run's cost): with `θ = atan z ∈ (−π/2, π/2)`, `cos θ = 1/√(1 + z²)`,
     /// `sin θ = z·cos θ`; the half angle lies in `(−π/4, π/4)`, so `cos(θ/2) = √((1 + cos θ)/2)`
     /// and `sin(θ/2) = sin θ/(2·cos(θ/2))` (no cancellation at small `z`); then
     /// `sin(3θ/2) = sin θ·cos(θ/2) + cos θ·sin(θ/2)` and
@@ -199,37 +199,6 @@ impl MagicFormula {
         d + self.sv
     }
 
-    /// This curve's [`ShapeTable`], built on first use and kept for the process (a memo of at
-    /// most [`SHAPE_TABLES`] curves; `None` beyond, and the caller evaluates the formula).
-    pub fn shape_table(&self) -> Option<&'static ShapeTable> {
-        thread_local! {
-            static LAST: std::cell::Cell<Option<&'static ShapeTable>> = const { std::cell::Cell::new(None) };
-        }
-        if let Some(t) = LAST.with(|l| l.get()).filter(|t| t.curve.same_bits(self)) {
-            return Some(t);
-        }
-        let mut tables = TABLES.lock().unwrap_or_else(|e| e.into_inner());
-        let found = match tables.iter().find(|t| t.curve.same_bits(self)) {
-            Some(t) => Some(*t),
-            None if tables.len() < SHAPE_TABLES => {
-                let t: &'static ShapeTable = Box::leak(Box::new(ShapeTable::new(self)));
-                tables.push(t);
-                Some(t)
-            }
-            None => None,
-        };
-        drop(tables);
-        if found.is_some() {
-            LAST.with(|l| l.set(found));
-        }
-        found
-    }
-
-    /// The same coefficients to the bit (a NaN-free key: scenario validation admits finite ones).
-    fn same_bits(&self, o: &Self) -> bool {
-        [self.b, self.c, self.e, self.sv].map(f64::to_bits) == [o.b, o.c, o.e, o.sv].map(f64::to_bits)
-    }
-
     /// The inverse on the stable (rising) branch: the slip `S` in `[−S*, S*]` with
     /// `F(S) = f`. `None` if `|f − Sv|` exceeds the peak `d` (the force is unreachable).
     pub fn inverse_stable(&self, f: f64, d: f64) -> Option<f64> {
@@ -243,16 +212,10 @@ impl MagicFormula {
     }
 }
 
-/// The most curves whose [`ShapeTable`] the process keeps (128 KB each).
-pub const SHAPE_TABLES: usize = 64;
-
-/// The kept tables (leaked on purpose: a bounded memo that lives as long as the process).
-static TABLES: std::sync::Mutex<Vec<&'static ShapeTable>> = std::sync::Mutex::new(Vec::new());
-
 /// A lateral curve's shape `sin(C·atan z(atan q))` as a function of `q = tan(sa)`, the slip
 /// angle's tangent (what the plant computes first: `η̇/D(v)`), by piecewise cubic Hermite
 /// interpolation: the same function as [`MagicFormula::force`] of `atan q`, without its two
-/// arctangents and its sine (issue 16: three of a model evaluation's four transcendental calls).
+/// arctangents and its sine (three of a model evaluation's four transcendental calls).
 ///
 /// The argument is mapped onto `s = κq/(1 + κ|q|) ∈ (−1, 1)` with `κ = B` (no transcendental
 /// call; the curve's bend, `q ≈ 1/B`, falls near `|s| = 1/2`; `q = ±∞` is `s = ±1`, the
@@ -390,7 +353,6 @@ mod tests {
             assert!(worst < 5e-12, "{curve:?}: {worst:e}");
             if curve == MagicFormula::LATERAL {
                 assert!(worst < 3e-13, "the default lateral curve: {worst:e}");
-                assert!(std::ptr::eq(curve.shape_table().unwrap(), curve.shape_table().unwrap()), "built once");
             }
             assert!(table.shape(f64::NAN).is_nan());
             assert_eq!(table.shape(0.0), 0.0);

@@ -24,7 +24,7 @@ impl Pursuer<Torques> for Fixed {
 /// Runs the exact model (controller model = plant) with the bound lifted from `x0`.
 fn track(reference: Reference, x0: RobotState, t_end: f64) -> Vec<Sample> {
     let model = SlipRobot::default();
-    let plant = SlipPlant { model, torque_limit: f64::INFINITY };
+    let plant = SlipPlant::new(model, f64::INFINITY);
     let ctrl = IoController { model, gains: IoGains::default(), torque_limit: f64::INFINITY };
     // The default 1 ms control period: the law compensates the fast wheel modes' response over the
     // hold, and what remains of the zero-order hold is O(p·Δ) at most (1 % for p = 10 rad/s).

@@ -17,6 +17,7 @@
 //! (default 1 000 per preset, 4 presets in the suite; `FUZZ_CASES=5000` for a campaign).
 
 use chauffeur::scenario::{self, Scenario, keys};
+use chauffeur::sim::Ending;
 use chauffeur::trajectory::TrajectoryRow;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
@@ -185,11 +186,11 @@ fn outcome(
             return Ok("refused when built");
         }
     };
-    prop_assert!(summary.final_distance.is_finite() || summary.failure == Some("non-finite state"));
+    prop_assert!(summary.final_distance.is_finite() || summary.outcome == Ending::Diverged);
     // The engine runs whole control periods up to the first sample at or after the limit.
     let last_sample = s.game.time_limit + s.numerics.control_period;
     prop_assert!(summary.end_time < last_sample, "{key} = {m:?}: ran past its limit");
-    if summary.failure != Some("non-finite state") {
+    if summary.outcome != Ending::Diverged {
         prop_assert!(rows.iter().all(finite_row), "{preset}: {key} = {m:?}: a non-finite value in a row");
     }
     prop_assert_eq!(summary.captured, summary.capture_time.is_some());

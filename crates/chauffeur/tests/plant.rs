@@ -9,7 +9,7 @@ use chauffeur::sim::{SimulationSettings, SlipPlant, simulate};
 use chauffeur::trajectory::TrajectoryRow as Sample;
 
 fn plant() -> SlipPlant {
-    SlipPlant { model: SlipRobot::default(), torque_limit: 1.24 }
+    SlipPlant::new(SlipRobot::default(), 1.24)
 }
 
 fn settings(time_limit: f64) -> SimulationSettings {
@@ -104,7 +104,7 @@ fn with_no_torque_the_robot_slows_and_its_kinetic_energy_never_rises() {
             omega2: r.omega2.unwrap(),
             ..Default::default()
         };
-        p.model.kinetic_energy(&s)
+        p.model().kinetic_energy(&s)
     };
     let e0 = ke(&rows[0]);
     for w in rows.windows(2) {
@@ -140,7 +140,7 @@ fn rk4_on_the_plant_converges_at_fourth_order() {
 fn recorded_forces_satisfy_newton_against_finite_differences() {
     let p = plant();
     let rows = run(&p, turn_table(), RobotState::rolling(0.0, 0.0, 0.0, 0.0, 0.095), 6.0);
-    let m = &p.model.params;
+    let m = &p.model().params;
     let dt = 1e-3;
     let mut checked = 0;
     let mut last_change = 0.0;
@@ -183,22 +183,23 @@ fn slip_stays_finite_from_standstill_with_full_torque() {
 }
 
 fn slip_from_standstill(mu: f64) {
-    let mut p = plant();
-    p.model.surface.mu = mu;
+    let mut model = SlipRobot::default();
+    model.surface.mu = mu;
+    let p = SlipPlant::new(model, 1.24);
     for (t1, t2) in [(1.24, 1.24), (-1.24, -1.24), (1.24, -1.24), (1.24, 0.0)] {
         let rows = run(&p, table(&[0.0], &[t1], &[t2]), RobotState::default(), 1.0);
         for r in &rows {
             for x in [r.sr1, r.sr2, r.sa, r.f1, r.f2, r.f3, r.omega1, r.v] {
                 assert!(x.unwrap().is_finite());
             }
-            assert!(r.f1.unwrap().abs() <= p.model.wheel_peak() + 1e-9);
+            assert!(r.f1.unwrap().abs() <= p.model().wheel_peak() + 1e-9);
         }
         // The wheel spins up past the traction peak iff the torque asks for more than the peak:
         // τ/r = 13 N against μ·Fz = 4.2 N on μ = 0.05 (spins), 25 N on μ = 0.3 (grips).
         let last = rows.last().unwrap();
-        let spins = last.sr1.unwrap().abs() > p.model.surface.longitudinal.peak_slip();
+        let spins = last.sr1.unwrap().abs() > p.model().surface.longitudinal.peak_slip();
         if t1 == t2 {
-            assert_eq!(spins, 1.24 / 0.095 > p.model.wheel_peak(), "mu = {mu}");
+            assert_eq!(spins, 1.24 / 0.095 > p.model().wheel_peak(), "mu = {mu}");
         }
     }
 }

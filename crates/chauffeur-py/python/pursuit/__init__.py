@@ -22,6 +22,7 @@ for the paper's pursuers and the optimal evader as policies.
 
 from __future__ import annotations
 
+import enum
 import json
 import math
 import os
@@ -37,6 +38,7 @@ from .errors import ScenarioError
 __all__ = [
     "MEASUREMENT_FIELDS",
     "Game",
+    "Outcome",
     "RunResult",
     "Scenario",
     "ScenarioError",
@@ -48,6 +50,26 @@ __all__ = [
 ]
 
 __version__: str = _native.version()
+
+
+class Outcome(str, enum.Enum):
+    """How a run ended: the library's ``Ending``, as summary.json's ``"outcome"`` writes it.
+
+    A ``str`` enum, so ``Outcome.TIME_LIMIT == "time_limit"`` holds and JSON and pandas read it
+    as text.
+    """
+
+    #: The evader came within the capture radius before the time limit.
+    CAPTURED = "captured"
+    #: The time limit came first.
+    TIME_LIMIT = "time_limit"
+    #: The state became non-finite (never expected; reported rather than hidden).
+    DIVERGED = "diverged"
+
+    @property
+    def failure(self) -> Optional[str]:
+        """Why the run did not capture, as a study's ``failure`` column writes it."""
+        return {Outcome.CAPTURED: None, Outcome.TIME_LIMIT: "time limit", Outcome.DIVERGED: "non-finite state"}[self]
 
 #: The entries of a measurement (``Simulation.measurement()``), in order, with their units:
 #: time (s), the pursuer's reference point (m) and heading (rad), its forward and lateral speed
@@ -318,6 +340,8 @@ class RunResult:
 
     def __init__(self, summary: Dict[str, Any], trajectory: Dict[str, np.ndarray]) -> None:
         s = summary["summary"]
+        #: How the run ended.
+        self.outcome: Outcome = Outcome(s["outcome"])
         #: Whether the evader came within the capture radius before the time limit.
         self.captured: bool = s["captured"]
         #: Capture time, s (``None`` if not captured).
@@ -329,7 +353,7 @@ class RunResult:
         #: Time the run stopped, s.
         self.end_time: float = s["end_time"]
         #: Why it did not capture (``"time limit"``, ``"non-finite state"``) or ``None``.
-        self.failure: Optional[str] = s["failure"]
+        self.failure: Optional[str] = self.outcome.failure
         #: The run's details (phases, the game's value at the start, …), as in summary.json.
         self.details: Dict[str, Any] = summary["details"]
         #: The classical game's value at the start, s, when the run used the game.

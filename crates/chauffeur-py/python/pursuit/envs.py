@@ -10,7 +10,7 @@
   evader's position in the pursuer's body frame (``ex_body`` forward, ``ey_body`` to the left);
 * **reward** -- ``-Δt`` per step (the simulated time the step took, s) and ``capture_bonus``
   (default 10) at capture, so the return is ``capture_bonus - T`` for a capture at ``T``;
-* **terminated** at capture (or when the state stops being finite, ``info["failure"]``);
+* **terminated** at capture (or when the state stops being finite, ``info["outcome"]`` is ``Outcome.DIVERGED``);
   **truncated** at the scenario's time limit;
 * the **evader** is the scenario's (by default the optimal evader of the classical game);
 * ``render_mode="rgb_array"`` draws both paths so far, the capture circle and the markers.
@@ -34,7 +34,7 @@ from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
-from . import MEASUREMENT_FIELDS, Game, Scenario, ScenarioLike, Simulation
+from . import MEASUREMENT_FIELDS, Game, Outcome, Scenario, ScenarioLike, Simulation
 
 try:
     import gymnasium as gym
@@ -137,11 +137,12 @@ class _Chase:
         terminated = truncated = False
         if summary is not None:
             info.update(summary)
-            if summary["captured"]:
+            info["outcome"] = outcome = Outcome(summary["outcome"])
+            if outcome is Outcome.CAPTURED:
                 terminated = True
                 elapsed = summary["capture_time"] - t0
             else:
-                terminated = summary["failure"] == "non-finite state"
+                terminated = outcome is Outcome.DIVERGED
                 truncated = not terminated
                 elapsed = summary["end_time"] - t0
         else:

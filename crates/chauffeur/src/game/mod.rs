@@ -106,7 +106,7 @@ impl GameParams {
 
 /// The evader's position in the pursuer's reduced frame.
 pub fn reduced(pursuer: &Pose, evader: Point) -> [f64; 2] {
-    reduced_trig(pursuer, crate::frame::heading_sin_cos(pursuer.heading), evader)
+    reduced_trig(pursuer, pursuer.heading.sin_cos(), evader)
 }
 
 /// [`reduced`] with `(sin φ, cos φ)` of the pursuer's heading at hand.

@@ -443,6 +443,41 @@ pub enum Outcome {
     Diverged(f64),
 }
 
+impl Outcome {
+    /// How it ended, without the time.
+    pub fn ending(&self) -> Ending {
+        match self {
+            Self::Captured(_) => Ending::Captured,
+            Self::TimeLimit => Ending::TimeLimit,
+            Self::Diverged(_) => Ending::Diverged,
+        }
+    }
+}
+
+/// How a run ended, without its time: what a run's summary, summary.json (`"outcome"`: `captured`,
+/// `time_limit` or `diverged`) and the Python binding (`pursuit.Outcome`) report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ending {
+    /// `|PE| ≤ l` within the time limit.
+    Captured,
+    /// The time limit came first.
+    TimeLimit,
+    /// The state became non-finite (never expected; reported rather than hidden).
+    Diverged,
+}
+
+impl Ending {
+    /// Why the run did not capture, as a study's `failure` column writes it (`None` for a capture).
+    pub fn failure(self) -> Option<&'static str> {
+        match self {
+            Self::Captured => None,
+            Self::TimeLimit => Some("time limit"),
+            Self::Diverged => Some("non-finite state"),
+        }
+    }
+}
+
 /// The result of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunResult<S> {

@@ -3,7 +3,9 @@
 use super::engine::{Measurement, Vehicle};
 use crate::frame::{Point, Pose, to_body};
 use crate::robot::{RobotState, SlipRobot, Torques};
+use crate::tire::ShapeTable;
 use serde::Serialize;
+use std::sync::Arc;
 
 /// What the slip plant records at a control sample: its velocities, wheel spins, the torques
 /// applied, the traction forces, the slips and the axle's speeds (signs as in [`crate::frame`]).
@@ -46,12 +48,44 @@ pub struct SlipRecord {
 }
 
 /// The slipping robot with its actuators: the true plant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// It owns its lateral curve's [`ShapeTable`], built once by [`SlipPlant::new`] (about 0.5 ms)
+/// and shared by its clones, from which every integrator stage reads the lateral force (the same
+/// function as the formula to `3·10⁻¹³` of the peak, [`ShapeTable`]'s tests). A plant's physics
+/// is its model's: [`SlipPlant::record`](Vehicle::record) and [`SlipRobot::contact`] evaluate the
+/// formula itself.
+#[derive(Debug, Clone)]
 pub struct SlipPlant {
+    model: SlipRobot,
+    torque_limit: f64,
+    lateral: Arc<ShapeTable>,
+}
+
+impl PartialEq for SlipPlant {
+    /// Two plants are equal when their models and bounds are (the table is a function of the
+    /// model).
+    fn eq(&self, other: &Self) -> bool {
+        self.model == other.model && self.torque_limit.to_bits() == other.torque_limit.to_bits()
+    }
+}
+
+impl SlipPlant {
+    /// The plant of a model (robot and surface) with the actuator bound `|τi| ≤ torque_limit`,
+    /// N·m (∞: unbounded).
+    pub fn new(model: SlipRobot, torque_limit: f64) -> Self {
+        let lateral = Arc::new(ShapeTable::new(&model.surface.lateral));
+        Self { model, torque_limit, lateral }
+    }
+
     /// The true model (robot and surface).
-    pub model: SlipRobot,
-    /// Actuator bound `|τi| ≤ torque_limit`, N·m (∞: unbounded).
-    pub torque_limit: f64,
+    pub fn model(&self) -> &SlipRobot {
+        &self.model
+    }
+
+    /// The actuator bound, N·m.
+    pub fn torque_limit(&self) -> f64 {
+        self.torque_limit
+    }
 }
 
 /// `(sin δ, cos δ)` of a small turn: the Taylor series to `δ⁷` and `δ⁶` for `|δ| < 0.01` (the
@@ -175,17 +209,13 @@ impl SlipPlant {
         h: f64,
     ) -> ([f64; 8], crate::robot::Contact) {
         // The first stage's evaluation also gives the slips for the rates. Every stage reads the
-        // lateral curve from its table (two arctangents and a `sin_cos` fewer each; the first
-        // stage keeps the slip angle's own arctangent for the record); without one (the memo
-        // full) they evaluate the formula.
+        // lateral curve from the plant's table (two arctangents and a `sin_cos` fewer each; the
+        // first stage keeps the slip angle's own arctangent for the record).
         let phi0 = state[2];
-        let (s0, c0) = crate::frame::heading_sin_cos(phi0);
-        let table = self.model.surface.lateral.shape_table();
+        let (s0, c0) = phi0.sin_cos();
+        let table = &*self.lateral;
         let y0 = RobotState::from_array(state);
-        let (d0, contact) = match table {
-            Some(t) => self.model.derivative_with_contact_tabled(&y0, *input, (s0, c0), t),
-            None => self.model.derivative_with_trig(&y0, *input, (s0, c0)),
-        };
+        let (d0, contact) = self.model.derivative_with_contact_tabled(&y0, *input, (s0, c0), table);
         let rates = self.model.wheel_spin_rates_at(&contact);
         let mut first = Some(d0.to_array());
         let mut f = |y: &[f64; 8]| match first.take() {
@@ -195,11 +225,7 @@ impl SlipPlant {
                 let (sd, cd) = small_turn_sin_cos(y[2] - phi0);
                 let trig = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
                 let y = RobotState::from_array(y);
-                match table {
-                    Some(t) => self.model.derivative_at_trig_tabled(&y, *input, trig, t),
-                    None => self.model.derivative_at_trig(&y, *input, trig),
-                }
-                .to_array()
+                self.model.derivative_at_trig_tabled(&y, *input, trig, table).to_array()
             }
         };
         let mut diag = [0.0; 8];
