@@ -1,16 +1,12 @@
 //! The program's commands.
 
-use crate::Failure;
+use crate::error::{Failure, runtime};
 use crate::figures::{Chart, Series, Stroke, palette};
 use crate::output::OutputDir;
 use chauffeur::robot::SlipRobot;
 use chauffeur::scenario;
 use chauffeur::tire::MagicFormula;
 use std::path::Path;
-
-pub fn runtime(e: String) -> Failure {
-    Failure::Runtime(e)
-}
 
 /// `chauffeur scenario`.
 pub fn print_scenario(name: Option<&str>, list: bool) -> Result<(), Failure> {

@@ -2,6 +2,7 @@
 //! library and writes files and figures.
 
 mod commands;
+mod error;
 mod figures;
 mod html;
 mod input;
@@ -17,6 +18,7 @@ mod value_cmd;
 mod view;
 
 use clap::{Parser, Subcommand};
+use error::Failure;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -127,14 +129,6 @@ fn parse_megabytes(s: &str) -> Result<f64, String> {
     }
 }
 
-/// A failure and its exit code: 2 for bad input, 1 for anything else.
-pub enum Failure {
-    /// Bad input (scenario, arguments): exit 2.
-    Input(String),
-    /// A failure while running or writing: exit 1.
-    Runtime(String),
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     output::set_replace(cli.replace);
@@ -145,6 +139,7 @@ fn main() -> ExitCode {
             runs::run(&scenario, &out, game.as_deref(), max_output_mb)
         }
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
+        Command::Value(a) if a.game == value_cmd::GameArg::Traction => traction_cmd::value(&a),
         Command::Value(a) => value_cmd::value(&a),
         Command::Sweep(a) => sweep::sweep(&a),
         Command::Region(a) => region::region(&a),

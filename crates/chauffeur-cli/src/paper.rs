@@ -3,11 +3,13 @@
 //! in a caption, table or sentence comes from the reproduction's data; the report's prose is a
 //! template (`report.html.j2`) filled from it.
 
-use crate::Failure;
-use crate::commands::{runtime, traction_figure};
+use crate::commands::traction_figure;
+use crate::error::Failure;
+use crate::error::runtime;
 use crate::output::OutputDir;
+use crate::run_figures::paths_figure_name;
 use crate::run_figures::{paths_figure, stage3_figures};
-use crate::runs::{paths_figure_name, write_run};
+use crate::runs::write_run;
 use base64::Engine;
 use chauffeur::control::feedback::BIAS_TIME_CONSTANT;
 use chauffeur::control::near_optimal::{ALPHA_FRACTION, F3_BOUND_FACTOR};

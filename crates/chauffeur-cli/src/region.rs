@@ -1,8 +1,8 @@
 //! `chauffeur region`: the capture time of a pursuer from a grid of evader starts in its frame,
 //! on a surface, drawn over the classical game's iso-time contours.
 
-use crate::Failure;
-use crate::commands::runtime;
+use crate::error::Failure;
+use crate::error::runtime;
 use crate::figures::{HeatMap, Series, Stroke, contour_segments, palette};
 use crate::input::load_scenario;
 use crate::output::OutputDir;

@@ -4,7 +4,7 @@
 use crate::figures::{Chart, Series, Stroke, palette};
 use chauffeur::robot::SlipRobot;
 use chauffeur::run::{RecordedRun, curve_window};
-use chauffeur::scenario::Scenario;
+use chauffeur::scenario::{PursuerKind, Scenario};
 use chauffeur::trajectory::TrajectoryRow as Sample;
 
 /// The paths of both players in the plane, with the start and the ends of each phase marked,
@@ -169,14 +169,27 @@ mod tests {
         // The curve window in the titles is the run's own.
         let (a, b) = curve_window(&near.samples).unwrap();
         assert!(chart("fig6_lateral_traction").title.contains(&format!("{a:.2}–{b:.2} s")));
-        let (_, title) = crate::runs::paths_figure_name(&near.scenario);
+        let (_, title) = paths_figure_name(&near.scenario);
         assert!(title.contains("μ = 0.7"), "{title}");
         let mut fb = near.scenario.clone();
         fb.name = "feedback".into();
         fb.pursuer.kind = chauffeur::scenario::PursuerKind::Feedback;
-        assert_eq!(
-            crate::runs::paths_figure_name(&fb).1,
-            "Fig. 4: paths, pursuer on μ = 0.7 by feedback linearization (Stage 2)"
-        );
+        assert_eq!(paths_figure_name(&fb).1, "Fig. 4: paths, pursuer on μ = 0.7 by feedback linearization (Stage 2)");
+    }
+}
+
+/// The figure name and title of a run's paths, from its scenario: the paper's figure numbers
+/// for the Stage 1 and 2 presets, the pursuer and the surface for any run.
+pub fn paths_figure_name(scenario: &Scenario) -> (&'static str, String) {
+    let surface = format!("pursuer on μ = {}", scenario.surface.mu);
+    match (scenario.name.as_str(), scenario.pursuer.kind) {
+        ("classical", PursuerKind::Classical) => {
+            ("fig1_paths", "Fig. 1: classical pursuit–evasion paths (Stage 1)".into())
+        }
+        ("feedback", PursuerKind::Feedback) => {
+            ("fig4_paths", format!("Fig. 4: paths, {surface} by feedback linearization (Stage 2)"))
+        }
+        (name, PursuerKind::Classical) => ("paths", format!("Paths: {name} (kinematic pursuer)")),
+        (name, _) => ("paths", format!("Paths: {name}, {surface}")),
     }
 }

@@ -1,10 +1,9 @@
 //! `chauffeur run`: a scenario's run and the files written about it.
 
-use crate::Failure;
-use crate::commands::runtime;
+use crate::error::{Failure, runtime};
 use crate::input::{SavedGame, load_any_game, load_scenario};
 use crate::output::{OutputDir, TrajectoryCsv, write_summary, write_trajectory};
-use crate::run_figures::paths_figure;
+use crate::run_figures::{paths_figure, paths_figure_name};
 use chauffeur::game::solver::ValueFunction;
 use chauffeur::run::{Counterparts, FIGURE_ROWS, RecordedRun, record_streaming};
 use chauffeur::scenario::{PursuerKind, Scenario};
@@ -43,22 +42,6 @@ fn streamed(
     let run = record(&mut csv).map_err(|e| Failure::Input(e.to_string()))?;
     csv.finish().map_err(runtime)?;
     Ok(run)
-}
-
-/// The figure name and title of a run's paths, from its scenario: the paper's figure numbers
-/// for the Stage 1 and 2 presets, the pursuer and the surface for any run.
-pub fn paths_figure_name(scenario: &Scenario) -> (&'static str, String) {
-    let surface = format!("pursuer on μ = {}", scenario.surface.mu);
-    match (scenario.name.as_str(), scenario.pursuer.kind) {
-        ("classical", PursuerKind::Classical) => {
-            ("fig1_paths", "Fig. 1: classical pursuit–evasion paths (Stage 1)".into())
-        }
-        ("feedback", PursuerKind::Feedback) => {
-            ("fig4_paths", format!("Fig. 4: paths, {surface} by feedback linearization (Stage 2)"))
-        }
-        (name, PursuerKind::Classical) => ("paths", format!("Paths: {name} (kinematic pursuer)")),
-        (name, _) => ("paths", format!("Paths: {name}, {surface}")),
-    }
 }
 
 /// Writes a run's files into `dir`: trajectory.csv, summary.json, the paths figure (with the

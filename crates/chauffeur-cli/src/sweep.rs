@@ -7,8 +7,8 @@
 //! (atomically), so its content does not depend on the number of threads or the order of
 //! completion. `--shard k/n` runs the indices `i` with `i mod n = k − 1`.
 
-use crate::Failure;
-use crate::commands::runtime;
+use crate::error::Failure;
+use crate::error::runtime;
 use crate::input::load_scenario;
 use chauffeur::study::{Games, Job, Study, header, row, run_job};
 use indicatif::{ProgressBar, ProgressStyle};

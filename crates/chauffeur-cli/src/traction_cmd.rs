@@ -3,11 +3,11 @@
 //! `T*(x, y, v)` at three speeds (CSV and heat maps), the optimal play from the state and its
 //! speed profile (CSV and a chart), value.json.
 
-use crate::Failure;
-use crate::commands::runtime;
+use crate::error::Failure;
+use crate::error::runtime;
 use crate::figures::{Chart, HeatMap, Series, Stroke, palette};
 use crate::output::OutputDir;
-use crate::value_cmd::{AccuracyArg, ValueArgs, add_contours_and_capture_circle};
+use crate::value_cmd::{AccuracyArg, ValueArgs, VariantArg, add_contours_and_capture_circle};
 use chauffeur::game::solver::RichardsonEstimate;
 use chauffeur::game::traction::{
     TractionAccuracy, TractionLimits, TractionPlayPoint, TractionSettings, TractionValue, Variant,
@@ -16,15 +16,6 @@ use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
-
-/// The variants on the command line.
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum VariantArg {
-    /// Variant A: states (x, y, v), the yaw rate chosen instantly within the friction ellipse.
-    InstantTurn,
-    /// Variant B: states (x, y, v, ω), the two wheel forces as controls.
-    WheelForces,
-}
 
 #[derive(Serialize)]
 struct TractionSummary {
@@ -67,7 +58,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         }
         scenario.validate().map_err(|e| Failure::Input(format!("--mu {mu}: {e}")))?;
     }
-    let limits = TractionLimits::from_scenario(&scenario, variant);
+    let limits = scenario.traction_limits(variant);
     let preset = match a.accuracy {
         AccuracyArg::Coarse => TractionAccuracy::Coarse,
         AccuracyArg::Standard => TractionAccuracy::Standard,

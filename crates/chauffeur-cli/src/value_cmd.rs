@@ -1,13 +1,14 @@
 //! `chauffeur value`: the classical game's value function on its grid, as CSV and a heat map.
 
-use crate::Failure;
-use crate::commands::runtime;
+use crate::error::Failure;
+use crate::error::runtime;
 use crate::figures::{HeatMap, Series, Stroke, contour_segments, palette};
 use crate::output::OutputDir;
+use chauffeur::control::classical::play_out;
 use chauffeur::game::GameParams;
 use chauffeur::game::solver::{Accuracy, RichardsonEstimate, SolverSettings, ValueFunction};
 use chauffeur::game::strategy::StrategySettings;
-use chauffeur::guidance::{Guidance, play_out};
+use chauffeur::guidance::Guidance;
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
@@ -77,7 +78,14 @@ pub enum GameArg {
     Traction,
 }
 
-pub use crate::traction_cmd::VariantArg;
+/// The variants on the command line.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum VariantArg {
+    /// Variant A: states (x, y, v), the yaw rate chosen instantly within the friction ellipse.
+    InstantTurn,
+    /// Variant B: states (x, y, v, ω), the two wheel forces as controls.
+    WheelForces,
+}
 
 /// Accuracy presets on the command line.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -142,9 +150,6 @@ fn flag_error(e: &chauffeur::game::solver::SolverError, a: &ValueArgs) -> String
 
 /// `chauffeur value`.
 pub fn value(a: &ValueArgs) -> Result<(), Failure> {
-    if a.game == GameArg::Traction {
-        return crate::traction_cmd::value(a);
-    }
     let game = GameParams { pursuer_speed: a.w1, evader_speed: a.w2, capture_radius: a.l, turn_radius: a.r };
     let preset = match a.accuracy {
         AccuracyArg::Coarse => Accuracy::Coarse,

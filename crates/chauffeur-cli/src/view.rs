@@ -5,8 +5,8 @@
 //! own script and styles (`crate::html`). `chauffeur view RUN_DIR…` writes it
 //! from run folders; `run` and `reproduce` write it beside their other files.
 
-use crate::Failure;
-use crate::commands::runtime;
+use crate::error::Failure;
+use crate::error::runtime;
 use chauffeur::run::RunSummary;
 use chauffeur::scenario::Scenario;
 use chauffeur::trajectory::TrajectoryRow;

@@ -17,9 +17,9 @@ fn solve(c: &mut Criterion) {
 }
 
 fn traction(c: &mut Criterion) {
-    use chauffeur::game::traction::{TractionAccuracy, TractionLimits, TractionSettings, TractionValue, Variant};
+    use chauffeur::game::traction::{TractionAccuracy, TractionSettings, TractionValue, Variant};
     let s = chauffeur::scenario::preset("near-optimal").expect("preset");
-    let limits = TractionLimits::from_scenario(&s, Variant::InstantTurn);
+    let limits = s.traction_limits(Variant::InstantTurn);
     let settings = TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse);
     let mut g = c.benchmark_group("traction_solve");
     g.sample_size(10);

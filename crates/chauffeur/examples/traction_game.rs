@@ -8,7 +8,7 @@ fn main() {
     let variant = if var("VARIANT", "a") == "b" { Variant::WheelForces } else { Variant::InstantTurn };
     let mut s = chauffeur::scenario::preset("near-optimal").expect("preset");
     s.surface.mu = var("MU", "0.3").parse().expect("MU");
-    let mut limits = TractionLimits::from_scenario(&s, variant);
+    let mut limits = s.traction_limits(variant);
     limits.wheel_force *= var("FORCE_FACTOR", "1").parse::<f64>().expect("FORCE_FACTOR");
     limits.min_speed = var("VMIN", &limits.min_speed.to_string()).parse().expect("VMIN");
     let mut set = TractionSettings::preset(variant, TractionAccuracy::Standard);

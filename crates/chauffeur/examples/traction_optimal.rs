@@ -16,7 +16,7 @@ fn main() {
     s.pursuer.gains.yaw_rate_pole = env("YAW_POLE", s.pursuer.gains.yaw_rate_pole);
     let variant =
         if std::env::var("VARIANT").as_deref() == Ok("b") { Variant::WheelForces } else { Variant::InstantTurn };
-    let limits = TractionLimits::from_scenario(&s, variant);
+    let limits = s.traction_limits(variant);
     let mut set = TractionSettings::preset(variant, TractionAccuracy::Coarse);
     set.nodes = env("NODES", set.nodes as f64) as usize;
     set.speed_nodes = env("SPEEDS", set.speed_nodes as f64) as usize;

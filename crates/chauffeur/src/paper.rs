@@ -142,11 +142,11 @@ pub const TOP_SPEED_PLANE: (f64, usize) = (8.0, 135);
 /// game's instant turn on that band; B builds the yaw rate up, but without slip-angle dynamics (its
 /// lateral force follows the turn at once), so it is the pursuer's reference, not a strict bound.
 pub fn top_speed_games(s: &Scenario, least_speed: f64) -> Result<TopSpeedGames, ScenarioError> {
-    use crate::game::traction::{TractionAccuracy, TractionLimits, TractionSettings, TractionValue, Variant as Game};
+    use crate::game::traction::{TractionAccuracy, TractionSettings, TractionValue, Variant as Game};
     let z = crate::run::reduced_start(s);
     let band_low = least_speed.clamp(0.0, 0.99 * s.game.pursuer_speed);
     let one = |game: Game| -> Result<RichardsonEstimate, ScenarioError> {
-        let mut limits = TractionLimits::from_scenario(s, game);
+        let mut limits = s.traction_limits(game);
         limits.min_speed = band_low;
         let (extent, nodes) = TOP_SPEED_PLANE;
         let settings = TractionSettings {
@@ -388,14 +388,14 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
 /// Variants A's and B's optimum from Stage 3's start on each surface (the solver runs its rows
 /// in parallel; the surfaces one after another).
 fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
-    use crate::game::traction::{TractionLimits, TractionSettings, TractionValue, Variant as Game};
+    use crate::game::traction::{TractionSettings, TractionValue, Variant as Game};
     let z = crate::run::reduced_start(stage3);
     SURFACES
         .iter()
         .map(|&mu| {
             let mut s = stage3.clone();
             s.surface.mu = mu;
-            let limits = TractionLimits::from_scenario(&s, Game::InstantTurn);
+            let limits = s.traction_limits(Game::InstantTurn);
             let speed = s.start.speed.clamp(limits.min_speed, limits.top_speed);
             let settings = TractionSettings::preset(Game::InstantTurn, OPTIMUM_ACCURACY);
             let v = TractionValue::solve(Game::InstantTurn, &limits, &settings)?;
@@ -407,7 +407,7 @@ fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
             pursuer.surface.mu = mu;
             let mut sim = crate::run::traction_optimal_simulation_with(&pursuer, Arc::new(v))?;
             let pursuer_capture = sim.run(&mut ()).capture_time;
-            let limits_b = TractionLimits::from_scenario(&s, Game::WheelForces);
+            let limits_b = s.traction_limits(Game::WheelForces);
             let speed_b = s.start.speed.clamp(limits_b.min_speed, limits_b.top_speed);
             let b = TractionValue::solve(
                 Game::WheelForces,

@@ -369,7 +369,12 @@ impl SlipRobot {
     /// [`SlipRobot::derivative_with_contact`] with `(sin φ, cos φ)` of the state's heading given
     /// (an integrator's stages can get them cheaply from the step's start).
     #[inline]
-    pub(crate) fn derivative_with_trig(&self, s: &RobotState, tau: Torques, (sin, cos): (f64, f64)) -> (RobotState, Contact) {
+    pub(crate) fn derivative_with_trig(
+        &self,
+        s: &RobotState,
+        tau: Torques,
+        (sin, cos): (f64, f64),
+    ) -> (RobotState, Contact) {
         let c = self.contact_with(s, (sin, cos));
         (self.dynamics(s, tau, (sin, cos), &c.forces), c)
     }

@@ -197,36 +197,25 @@ where
     }
 }
 
-/// The grid of the traction-optimal pursuer's game (variant A: the coarse preset's 12-cm spacing
-/// and 33 speeds on a ±8 m plane, 135² nodes, about 7 s on 2 cores).
-pub fn traction_settings() -> crate::game::traction::TractionSettings {
-    use crate::game::traction::{TractionAccuracy, TractionSettings, Variant};
-    // The coarse preset's spacing (12 cm) on a wider plane, ±8 m, so that the optimal play
-    // covers the starts of a study (within ±4 m of the pursuer) and the edge's clamped values
-    // stay away from them.
-    TractionSettings {
-        extent: 8.0,
-        nodes: 135,
-        ..TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse)
-    }
-}
-
 /// Solves the game under the traction limit the traction-optimal pursuer plays (variant A, the
-/// controller's model's limits, [`traction_settings`]).
+/// controller's model's limits, [`TractionSettings::traction_optimal`](crate::game::traction::TractionSettings::traction_optimal)).
 pub fn solve_traction_game(s: &Scenario) -> Result<Arc<crate::game::traction::TractionValue>, ScenarioError> {
-    use crate::game::traction::{TractionLimits, TractionValue, Variant};
-    let limits = TractionLimits::from_scenario(s, Variant::InstantTurn);
-    Ok(Arc::new(TractionValue::solve(Variant::InstantTurn, &limits, &traction_settings())?))
+    use crate::game::traction::{TractionValue, Variant};
+    let limits = s.traction_limits(Variant::InstantTurn);
+    Ok(Arc::new(TractionValue::solve(
+        Variant::InstantTurn,
+        &limits,
+        &crate::game::traction::TractionSettings::traction_optimal(),
+    )?))
 }
 
 /// Checks that a saved game under the traction limit is one a scenario's traction-optimal
 /// pursuer can play: either variant, for the limits its controller's model gives
-/// ([`crate::game::traction::TractionLimits::from_scenario`]); the grid may be any. (The pursuer
+/// ([`Scenario::traction_limits`]); the grid may be any. (The pursuer
 /// plays variant A's yaw rate or variant B's yaw acceleration,
 /// [`crate::control::traction_optimal`].) The error names the scenario key behind the first limit
 /// that differs.
 pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionValue) -> Result<(), ScenarioError> {
-    use crate::game::traction::TractionLimits;
     if s.pursuer.kind != PursuerKind::TractionOptimal {
         return Err(ScenarioError {
             key: "pursuer.kind".into(),
@@ -234,7 +223,7 @@ pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionV
             allowed: "\"traction-optimal\" for a saved game under the traction limit".into(),
         });
     }
-    let want = TractionLimits::from_scenario(s, game.variant);
+    let want = s.traction_limits(game.variant);
     let g = game.limits;
     // Each limit and the scenario keys it comes from.
     let checks: [(f64, f64, &str); 11] = [

@@ -388,15 +388,15 @@ fn needed(s: &Scenario) -> Vec<GameParams> {
 pub struct Games(HashMap<String, Arc<ValueFunction>>, HashMap<String, Arc<TractionValue>>);
 
 /// The key of a traction-optimal run's game: its limits (the game's grid is fixed,
-/// [`crate::run::traction_settings`]); `None` for another pursuer.
+/// [`TractionSettings::traction_optimal`](crate::game::traction::TractionSettings::traction_optimal)); `None` for another pursuer.
 fn traction_key(s: &Scenario) -> Option<String> {
     (s.pursuer.kind == crate::scenario::PursuerKind::TractionOptimal).then(|| {
-        let limits = TractionLimits::from_scenario(s, TractionVariant::InstantTurn);
+        let limits = s.traction_limits(TractionVariant::InstantTurn);
         serde_json::to_string(&limits).expect("limits serialize")
     })
 }
 
-use crate::game::traction::{TractionLimits, TractionValue, Variant as TractionVariant};
+use crate::game::traction::{TractionValue, Variant as TractionVariant};
 
 impl Games {
     /// The distinct games the runs need that are not here yet.

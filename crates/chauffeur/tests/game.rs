@@ -1,10 +1,11 @@
 //! The classical Homicidal Chauffeur game: value function, strategies, game of kind (issue 3).
 
+use chauffeur::control::classical::{PlayOut, play_out};
 use chauffeur::game::GameParams;
 use chauffeur::game::kind::{capture_guaranteed, critical_capture_ratio};
 use chauffeur::game::solver::{SolverSettings, ValueFunction, richardson};
 use chauffeur::game::strategy::StrategySettings;
-use chauffeur::guidance::{Guidance, PlayOut, play_out};
+use chauffeur::guidance::Guidance;
 use chauffeur::run::run_scenario;
 use chauffeur::scenario::preset;
 use std::sync::{Arc, OnceLock};

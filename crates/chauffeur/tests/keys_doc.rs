@@ -1,7 +1,7 @@
-//! docs/scenario-keys.md is the table the code makes (`scenario::keys::ranges_markdown`):
+//! docs/scenario-keys.md is the table the code makes (`scenario::ranges::ranges_markdown`):
 //! regenerate it with `CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc`.
 
-use chauffeur::scenario::keys::{ranges, ranges_markdown};
+use chauffeur::scenario::ranges::{ranges, ranges_markdown};
 
 #[test]
 fn the_keys_table_in_the_docs_is_the_code_s() {

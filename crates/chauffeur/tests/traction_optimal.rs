@@ -1,7 +1,7 @@
 //! The traction-optimal pursuer (issue 13, item 3): the slip robot playing the optimal play of
 //! the game under the traction limit, against that game's optimal evader.
 
-use chauffeur::game::traction::{TractionLimits, Variant};
+use chauffeur::game::traction::Variant;
 use chauffeur::run::{run_scenario, solve_game, solve_traction_game};
 use chauffeur::scenario::{EvaderPolicyKind, Scenario, preset};
 use chauffeur::trajectory::TrajectoryRow;
@@ -27,7 +27,7 @@ fn it_brakes_to_turn_and_captures_sooner_than_every_pursuer_of_the_classical_gam
         assert!(t >= 0.95 * t_star && t <= 1.5 * t_star, "μ = {mu}: {t} against T* = {t_star}");
         // It brakes well below the top speed, as the optimal play does.
         let slowest = rows.iter().map(|r| r.vx.hypot(r.vy)).fold(f64::INFINITY, f64::min);
-        let top = TractionLimits::from_scenario(&s, Variant::InstantTurn).top_speed;
+        let top = s.traction_limits(Variant::InstantTurn).top_speed;
         assert!(slowest < 0.75 * top, "μ = {mu}: slowest {slowest}");
         // Sooner than the traction-aware pursuer (the best of the classical game's), on its own
         // faced evader.
@@ -107,7 +107,7 @@ fn given_a_variant_b_game_it_plays_its_yaw_acceleration_and_captures() {
     // grid: the pursuer feeds its measured yaw rate into the game and tracks the play's yaw
     // acceleration, the evader answers B's optimal evasion at that yaw rate.
     let s = on("traction-optimal", 0.3);
-    let limits = TractionLimits::from_scenario(&s, Variant::WheelForces);
+    let limits = s.traction_limits(Variant::WheelForces);
     let settings = TractionSettings::preset(Variant::WheelForces, TractionAccuracy::Coarse);
     let game = Arc::new(TractionValue::solve(Variant::WheelForces, &limits, &settings).unwrap());
     let t_star = game.value(chauffeur::run::reduced_start(&s), s.start.speed, 0.0);

@@ -78,7 +78,7 @@ impl IoController {
 
     /// [`IoController::torques_with_bias`], with the torques fitted into the bound either each
     /// on its own (`yaw_first = false`, Stage 2) or keeping their difference — the yaw moment —
-    /// first ([`crate::control::near_optimal::allocate`]).
+    /// first ([`crate::control::io_linearization::allocate`]).
     pub fn torques_allocated(
         &self,
         m: &Measurement,
@@ -101,7 +101,7 @@ impl IoController {
         let hold = od.hold(m.period);
         let wanted = od.torques_for(&self.model, [nu_v, nu_r], &hold);
         let tau = if yaw_first {
-            super::near_optimal::allocate(wanted.tau1, wanted.tau2, self.torque_limit)
+            super::io_linearization::allocate(wanted.tau1, wanted.tau2, self.torque_limit)
         } else {
             saturate(wanted, self.torque_limit)
         };

@@ -284,3 +284,30 @@ pub fn second_order(p: f64, y: f64, y_dot: f64, y_ref: f64) -> f64 {
 pub fn third_order(p: f64, e: f64, e_dot: f64, e_ddot: f64) -> f64 {
     -3.0 * p * e_ddot - 3.0 * p * p * e_dot - p * p * p * e
 }
+/// Fits `(τ1, τ2)` in `±limit`, keeping the difference first: the yaw
+/// moment, which steers, before the common force, which only changes the speed
+/// ([`crate::control::near_optimal`]'s docs). A NaN request (a
+/// law divided by a vanishing gain) gives no torque in that part, never a NaN or a panic.
+pub fn allocate(tau1: f64, tau2: f64, limit: f64) -> Torques {
+    let defined = |x: f64| if x.is_nan() { 0.0 } else { x };
+    let diff = defined(tau1 - tau2).clamp(-2.0 * limit, 2.0 * limit);
+    let room = limit - 0.5 * diff.abs();
+    let common = defined(0.5 * (tau1 + tau2)).clamp(-room, room);
+    Torques { tau1: common + 0.5 * diff, tau2: common - 0.5 * diff }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn allocation_keeps_the_difference_and_respects_the_bound() {
+        let t = allocate(1.5, 0.2, 1.24);
+        assert!((t.tau1 - t.tau2 - 1.3).abs() < 1e-12 && t.tau1 <= 1.24 && t.tau2 >= -1.24);
+        let t = allocate(3.0, -3.0, 1.24);
+        assert_eq!((t.tau1, t.tau2), (1.24, -1.24));
+        // Feasible requests pass unchanged (to round-off of the sum/difference split).
+        let t = allocate(0.3, 0.1, 1.24);
+        assert!((t.tau1 - 0.3).abs() < 1e-15 && (t.tau2 - 0.1).abs() < 1e-15);
+    }
+}

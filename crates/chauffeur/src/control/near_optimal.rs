@@ -111,7 +111,7 @@
 //! traction-aware pursuer on μ = 0.3 still captures sooner with it than without (README).
 
 use super::feedback::{HeadingHold, IoController, Reference, guided_reference};
-use super::io_linearization::{Hold, OutputDynamics, WheelForceBias};
+use super::io_linearization::{Hold, OutputDynamics, WheelForceBias, allocate};
 use crate::frame::Point;
 use crate::guidance::{Advice, Guidance, GuidedPursuer, impl_pursuer_by_guidance};
 use crate::robot::{SlipRobot, Torques};
@@ -389,16 +389,6 @@ pub fn force_tracking(
     allocate(tau(0), tau(1), limit)
 }
 
-/// Fits `(τ1, τ2)` in `±limit`, keeping the difference first (module docs). A NaN request (a
-/// law divided by a vanishing gain) gives no torque in that part, never a NaN or a panic.
-pub fn allocate(tau1: f64, tau2: f64, limit: f64) -> Torques {
-    let defined = |x: f64| if x.is_nan() { 0.0 } else { x };
-    let diff = defined(tau1 - tau2).clamp(-2.0 * limit, 2.0 * limit);
-    let room = limit - 0.5 * diff.abs();
-    let common = defined(0.5 * (tau1 + tau2)).clamp(-room, room);
-    Torques { tau1: common + 0.5 * diff, tau2: common - 0.5 * diff }
-}
-
 /// The near-optimal pursuer of Stage 3.
 #[derive(Debug, Clone)]
 pub struct NearOptimalPursuer {
@@ -606,16 +596,5 @@ mod tests {
         assert!((even - 2.534).abs() < 0.01, "break-even at {even} rad");
         // 45° on μ = 0.3: not worth braking for (module docs).
         assert_eq!(gains.curve_speed_target(&model(0.3), 1.24, 2.0, std::f64::consts::FRAC_PI_4), 2.0);
-    }
-
-    #[test]
-    fn allocation_keeps_the_difference_and_respects_the_bound() {
-        let t = allocate(1.5, 0.2, 1.24);
-        assert!((t.tau1 - t.tau2 - 1.3).abs() < 1e-12 && t.tau1 <= 1.24 && t.tau2 >= -1.24);
-        let t = allocate(3.0, -3.0, 1.24);
-        assert_eq!((t.tau1, t.tau2), (1.24, -1.24));
-        // Feasible requests pass unchanged (to round-off of the sum/difference split).
-        let t = allocate(0.3, 0.1, 1.24);
-        assert!((t.tau1 - 0.3).abs() < 1e-15 && (t.tau2 - 0.1).abs() < 1e-15);
     }
 }

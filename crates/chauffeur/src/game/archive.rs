@@ -692,7 +692,7 @@ mod tests {
     fn small_traction(variant: Variant) -> TractionValue {
         use super::super::traction::TractionAccuracy;
         let scenario = crate::scenario::preset("traction-optimal").unwrap();
-        let limits = TractionLimits::from_scenario(&scenario, variant);
+        let limits = scenario.traction_limits(variant);
         let settings = TractionSettings {
             nodes: 31,
             speed_nodes: 5,

@@ -68,7 +68,6 @@
 
 use super::grid::HalfGrid;
 use super::solver::{RichardsonEstimate, SolverError, check, richardson};
-use crate::scenario::Scenario;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -130,35 +129,6 @@ pub struct TractionLimits {
 pub const YAW_RATE_BOUND_SPEED: f64 = 0.3;
 
 impl TractionLimits {
-    /// The limits a scenario's pursuer believes in: its controller's model of the robot and the
-    /// surface (`a_max = μ·(F_z,1 + F_z,2)/M`, the lateral peak per unit mass), its torque bound
-    /// (`F_w = min(τ_max/r, μ·F_z)`), the game's speeds and capture radius. `v_min` is variant A's
-    /// 0.3 m/s or variant B's 0.
-    pub fn from_scenario(s: &Scenario, variant: Variant) -> Self {
-        let model = s.controller_model();
-        let p = &model.params;
-        let traction_accel = model.lateral_peak() / p.mass;
-        Self {
-            top_speed: s.game.pursuer_speed,
-            min_speed: match variant {
-                Variant::InstantTurn => YAW_RATE_BOUND_SPEED,
-                Variant::WheelForces => 0.0,
-            },
-            evader_speed: s.evader.speed,
-            capture_radius: s.game.capture_radius,
-            traction_accel,
-            wheel_force: (s.pursuer.torque_limit / p.wheel_radius).min(model.wheel_peak()),
-            max_yaw_rate: traction_accel / YAW_RATE_BOUND_SPEED,
-            mass: p.mass,
-            yaw_inertia: p.yaw_inertia,
-            half_track: p.half_track,
-            axle_offset: match variant {
-                Variant::InstantTurn => 0.0,
-                Variant::WheelForces => p.axle_offset,
-            },
-        }
-    }
-
     /// Bound on the tangential acceleration from the wheel forces, `a_τ = 2·F_w/M`, m/s².
     pub fn tangential_accel(&self) -> f64 {
         2.0 * self.wheel_force / self.mass
@@ -212,6 +182,14 @@ pub enum TractionAccuracy {
 }
 
 impl TractionSettings {
+    /// The grid of the traction-optimal pursuer's game: variant A at the coarse preset's 12-cm
+    /// spacing and 33 speeds on a ±8 m plane (135² nodes, about 7 s on 2 cores). The plane is
+    /// wider than the preset's so that the optimal play covers the starts of a study (within ±4 m
+    /// of the pursuer) and the edge's clamped values stay away from them.
+    pub fn traction_optimal() -> Self {
+        Self { extent: 8.0, nodes: 135, ..Self::preset(Variant::InstantTurn, TractionAccuracy::Coarse) }
+    }
+
     /// The settings of a preset for a variant.
     pub fn preset(variant: Variant, a: TractionAccuracy) -> Self {
         let level = match a {
@@ -769,7 +747,7 @@ impl TractionValue {
     ///
     /// ```
     /// use chauffeur::game::traction::*;
-    /// let limits = TractionLimits::from_scenario(&chauffeur::scenario::preset("near-optimal").unwrap(), Variant::InstantTurn);
+    /// let limits = chauffeur::scenario::preset("near-optimal").unwrap().traction_limits(Variant::InstantTurn);
     /// let mut s = TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse);
     /// s.nodes = 61;
     /// let v = TractionValue::solve(Variant::InstantTurn, &limits, &s).unwrap();

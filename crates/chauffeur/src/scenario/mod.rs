@@ -10,76 +10,27 @@
 //! * this module: the schema (the structure, its defaults and its documentation);
 //! * [`keys`]: the dotted key of every value, read off the schema itself — the one list that
 //!   validation messages and study keys are checked against;
-//! * `validate`: range checks ([`Scenario::validate`]);
+//! * `shape` and `parse`: the text's shape checked against the schema, then deserialized
+//!   ([`from_toml`], [`from_tree`], [`to_toml`]);
+//! * `validate`: range checks ([`Scenario::validate`]); [`ranges`]: the range of every numeric
+//!   key, read off those checks (docs/scenario-keys.md);
 //! * `presets`: the named scenarios of the paper ([`preset`], [`PRESETS`]).
 
 pub mod keys;
+mod parse;
 mod presets;
+pub mod ranges;
 mod shape;
 mod validate;
 
+pub use parse::{from_toml, from_tree, parse_toml, to_toml};
 pub use presets::{PRESETS, preset};
-
-/// Parses a scenario from TOML text (not validated: call [`Scenario::validate`]). An error names
-/// the dotted key of the offending value (`key `surface.mu`: invalid type: …`).
-///
-/// ```
-/// let s = chauffeur::scenario::from_toml("[surface]\nmu = 0.5\n").unwrap();
-/// assert_eq!(s.surface.mu, 0.5);
-/// let e = chauffeur::scenario::from_toml("[surface]\nmu = \"wet\"\n").unwrap_err();
-/// assert!(e.contains("surface.mu"), "{e}");
-/// ```
-pub fn from_toml(text: &str) -> Result<Scenario, String> {
-    let tree: toml::Value = parse_toml(text)?;
-    shape::check(&shape::from_toml(&tree), &shape::schema(), "")?;
-    parse_toml(text)
-}
-
-/// A scenario from a tree (JSON-like values, as any serde front end gives: a Python dict, a
-/// study's base with its varied keys set), its errors naming the dotted key. Not validated.
-pub fn from_tree(tree: serde_json::Value) -> Result<Scenario, String> {
-    shape::check(&tree, &shape::schema(), "")?;
-    serde_path_to_error::deserialize(tree).map_err(|e| {
-        let path = e.path().to_string();
-        let msg = e.into_inner().to_string();
-        if path == "." || path.is_empty() { msg } else { format!("key `{path}`: {msg}") }
-    })
-}
-
-/// Line and column (both from 1) of a byte offset in `text`.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
-}
-
-/// Any serde structure from TOML text, its errors naming the dotted key (scenarios, studies).
-pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, String> {
-    let de = toml::Deserializer::new(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        let mut msg = inner.message().trim().replace('\n', " ");
-        if msg.is_empty() {
-            // The parser says nothing when the text ends where a value must come (`key =`).
-            msg = "a value is missing here".to_string();
-        }
-        let at = inner.span().map(|r| line_column(text, r.start));
-        let at = at.map(|(l, c)| format!("line {l}, column {c}: ")).unwrap_or_default();
-        if path == "." || path.is_empty() { format!("{at}{msg}") } else { format!("{at}key `{path}`: {msg}") }
-    })
-}
-
-/// A scenario as TOML text (the structure of a scenario file; [`from_toml`] reads it back equal).
-pub fn to_toml(s: &Scenario) -> Result<String, String> {
-    toml::to_string(s).map_err(|e| e.to_string())
-}
 
 use crate::control::{IoGains, NearOptimalGains, TorqueTable};
 use crate::game::GameParams;
 use crate::game::solver::SolverSettings;
 use crate::game::strategy::StrategySettings;
+use crate::game::traction::{TractionLimits, Variant};
 use crate::robot::SlipRobot;
 use crate::robot::{RobotParams, Surface};
 use serde::{Deserialize, Serialize};
@@ -193,6 +144,36 @@ impl Scenario {
             self.pursuer.model.robot.unwrap_or(self.robot),
             self.pursuer.model.surface.unwrap_or(self.surface),
         )
+    }
+
+    /// The limits of the game under the traction limit that this scenario's pursuer believes in: its controller's model of the robot and the
+    /// surface (`a_max = μ·(F_z,1 + F_z,2)/M`, the lateral peak per unit mass), its torque bound
+    /// (`F_w = min(τ_max/r, μ·F_z)`), the game's speeds and capture radius. `v_min` is variant A's
+    /// 0.3 m/s or variant B's 0.
+    pub fn traction_limits(&self, variant: Variant) -> TractionLimits {
+        let s = self;
+        let model = s.controller_model();
+        let p = &model.params;
+        let traction_accel = model.lateral_peak() / p.mass;
+        TractionLimits {
+            top_speed: s.game.pursuer_speed,
+            min_speed: match variant {
+                Variant::InstantTurn => crate::game::traction::YAW_RATE_BOUND_SPEED,
+                Variant::WheelForces => 0.0,
+            },
+            evader_speed: s.evader.speed,
+            capture_radius: s.game.capture_radius,
+            traction_accel,
+            wheel_force: (s.pursuer.torque_limit / p.wheel_radius).min(model.wheel_peak()),
+            max_yaw_rate: traction_accel / crate::game::traction::YAW_RATE_BOUND_SPEED,
+            mass: p.mass,
+            yaw_inertia: p.yaw_inertia,
+            half_track: p.half_track,
+            axle_offset: match variant {
+                Variant::InstantTurn => 0.0,
+                Variant::WheelForces => p.axle_offset,
+            },
+        }
     }
 
     /// Whether a run needs the solved game (guidance or optimal evasion).

@@ -289,11 +289,11 @@ impl Scenario {
                         "below game.pursuer_speed (the game needs w2 < w1)",
                     ));
                 }
-                use crate::game::traction::{TractionLimits, Variant, validate};
+                use crate::game::traction::{TractionSettings, Variant, validate};
                 validate(
                     Variant::InstantTurn,
-                    &TractionLimits::from_scenario(self, Variant::InstantTurn),
-                    &crate::run::traction_settings(),
+                    &self.traction_limits(Variant::InstantTurn),
+                    &TractionSettings::traction_optimal(),
                 )?;
                 Ok(())
             }

@@ -6,8 +6,8 @@ pub mod ode;
 pub mod plant;
 
 pub use engine::{
-    Action, Control, Diagnostics, Ending, EvaderPolicy, F3_HAT, Integrator, Measurement, Outcome, Pair, Players, Pursuer,
-    Recorder, RunResult, Sample, Segment, Simulation, SimulationSettings, TURN, Vehicle, simulate,
+    Action, Control, Diagnostics, Ending, EvaderPolicy, F3_HAT, Integrator, Measurement, Outcome, Pair, Players,
+    Pursuer, Recorder, RunResult, Sample, Segment, Simulation, SimulationSettings, TURN, Vehicle, simulate,
 };
 pub use kinematic::{Unicycle, UnicycleRecord};
 pub use plant::{SlipPlant, SlipRecord};
