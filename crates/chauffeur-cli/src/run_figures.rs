@@ -141,6 +141,22 @@ pub fn climb_figure(a: &RecordedRun, b: &RecordedRun) -> Chart {
     ))
 }
 
+/// The figure name and title of a run's paths, from its scenario: the paper's figure numbers
+/// for the Stage 1 and 2 presets, the pursuer and the surface for any run.
+pub fn paths_figure_name(scenario: &Scenario) -> (&'static str, String) {
+    let surface = format!("pursuer on μ = {}", scenario.surface.mu);
+    match (scenario.name.as_str(), scenario.pursuer.kind) {
+        ("classical", PursuerKind::Classical) => {
+            ("fig1_paths", "Fig. 1: classical pursuit–evasion paths (Stage 1)".into())
+        }
+        ("feedback", PursuerKind::Feedback) => {
+            ("fig4_paths", format!("Fig. 4: paths, {surface} by feedback linearization (Stage 2)"))
+        }
+        (name, PursuerKind::Classical) => ("paths", format!("Paths: {name} (kinematic pursuer)")),
+        (name, _) => ("paths", format!("Paths: {name}, {surface}")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,21 +191,5 @@ mod tests {
         fb.name = "feedback".into();
         fb.pursuer.kind = chauffeur::scenario::PursuerKind::Feedback;
         assert_eq!(paths_figure_name(&fb).1, "Fig. 4: paths, pursuer on μ = 0.7 by feedback linearization (Stage 2)");
-    }
-}
-
-/// The figure name and title of a run's paths, from its scenario: the paper's figure numbers
-/// for the Stage 1 and 2 presets, the pursuer and the surface for any run.
-pub fn paths_figure_name(scenario: &Scenario) -> (&'static str, String) {
-    let surface = format!("pursuer on μ = {}", scenario.surface.mu);
-    match (scenario.name.as_str(), scenario.pursuer.kind) {
-        ("classical", PursuerKind::Classical) => {
-            ("fig1_paths", "Fig. 1: classical pursuit–evasion paths (Stage 1)".into())
-        }
-        ("feedback", PursuerKind::Feedback) => {
-            ("fig4_paths", format!("Fig. 4: paths, {surface} by feedback linearization (Stage 2)"))
-        }
-        (name, PursuerKind::Classical) => ("paths", format!("Paths: {name} (kinematic pursuer)")),
-        (name, _) => ("paths", format!("Paths: {name}, {surface}")),
     }
 }

@@ -50,11 +50,13 @@ pub mod evader;
 pub mod frame;
 pub mod game;
 pub mod guidance;
+#[cfg(feature = "study")]
 pub mod paper;
 pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod sim;
+#[cfg(feature = "study")]
 pub mod study;
 pub mod tire;
 pub mod trajectory;

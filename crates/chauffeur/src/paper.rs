@@ -244,7 +244,7 @@ impl Reproduction {
     /// Stage 1 for the slipping pursuers, Stage 2 for Stage 3.
     pub fn counterparts(&self, preset: &str) -> Counterparts {
         let kind = self.stage(preset).map(|r| r.scenario.pursuer.kind);
-        let slipping = matches!(kind, Some(PursuerKind::Feedback | PursuerKind::NearOptimal));
+        let slipping = kind.is_some_and(PursuerKind::is_guided_slip);
         Counterparts {
             classical: if slipping { self.stage("classical").cloned() } else { None },
             feedback: if kind == Some(PursuerKind::NearOptimal) { self.stage("feedback").cloned() } else { None },

@@ -174,7 +174,7 @@ pub fn slip_pursuer(
         kind => {
             return Err(ScenarioError {
                 key: "pursuer.kind".into(),
-                value: serde_json::to_string(&kind).unwrap_or_default(),
+                value: format!("\"{}\"", kind.name()),
                 allowed: "open-loop, feedback or near-optimal for a pursuer on its own (a slip-model controller)"
                     .into(),
             });
@@ -219,7 +219,7 @@ pub fn check_traction_game(s: &Scenario, game: &crate::game::traction::TractionV
     if s.pursuer.kind != PursuerKind::TractionOptimal {
         return Err(ScenarioError {
             key: "pursuer.kind".into(),
-            value: serde_json::to_string(&s.pursuer.kind).unwrap_or_default(),
+            value: format!("\"{}\"", s.pursuer.kind.name()),
             allowed: "\"traction-optimal\" for a saved game under the traction limit".into(),
         });
     }
@@ -713,7 +713,7 @@ impl Counterparts {
     /// The counterparts a run's figures need, computed.
     pub fn of(run: &RecordedRun) -> Result<Self, ScenarioError> {
         let kind = run.scenario.pursuer.kind;
-        let slipping = matches!(kind, PursuerKind::Feedback | PursuerKind::NearOptimal);
+        let slipping = kind.is_guided_slip();
         Ok(Self {
             classical: if slipping { counterpart(run, PursuerKind::Classical)? } else { None },
             feedback: if kind == PursuerKind::NearOptimal { counterpart(run, PursuerKind::Feedback)? } else { None },

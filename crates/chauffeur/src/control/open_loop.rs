@@ -21,6 +21,7 @@ pub struct TorqueTable {
 }
 
 impl TorqueTable {
+    #[cfg(feature = "files")]
     /// Parses a torque schedule from CSV text with the columns `t,tau1,tau2` (any order, other
     /// columns ignored; a file's reading is the front end's). An error names the row and column.
     ///

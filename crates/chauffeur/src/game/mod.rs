@@ -28,6 +28,7 @@
 //! The solver ([`solver`]) computes the capture-time tube and `T`; [`strategy`] turns it into
 //! feedback for both players; [`kind`] is Isaacs' game of kind.
 
+#[cfg(feature = "archive")]
 pub mod archive;
 pub mod grid;
 pub mod kind;

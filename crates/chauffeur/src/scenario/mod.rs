@@ -16,13 +16,18 @@
 //!   key, read off those checks (docs/scenario-keys.md);
 //! * `presets`: the named scenarios of the paper ([`preset`], [`PRESETS`]).
 
+#[cfg(feature = "files")]
 pub mod keys;
+#[cfg(feature = "files")]
 mod parse;
 mod presets;
+#[cfg(feature = "files")]
 pub mod ranges;
+#[cfg(feature = "files")]
 mod shape;
 mod validate;
 
+#[cfg(feature = "files")]
 pub use parse::{from_toml, from_tree, parse_toml, to_toml};
 pub use presets::{PRESETS, preset};
 
@@ -188,7 +193,7 @@ impl Scenario {
     /// Whether the optimal evader plays another game than the pursuer's guidance (a second solve).
     pub fn evader_needs_own_game(&self) -> bool {
         self.evader.policy == EvaderPolicyKind::Optimal
-            && !matches!(self.pursuer.kind, PursuerKind::OpenLoop | PursuerKind::TractionOptimal)
+            && self.pursuer.kind.follows_classical_game()
             && self.evader_game_params() != self.game_params()
     }
 }
@@ -232,6 +237,39 @@ pub enum PursuerKind {
     /// limit (variant A, [`crate::control::traction_optimal`]), tracked by Stage 2's controller;
     /// the optimal evader plays that game too. The classical game is not used.
     TractionOptimal,
+}
+
+impl PursuerKind {
+    /// Every kind, in the order of the docs.
+    pub const ALL: [Self; 5] = [Self::OpenLoop, Self::Classical, Self::Feedback, Self::NearOptimal, Self::TractionOptimal];
+
+    /// The name a scenario file gives it (`pursuer.kind`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::OpenLoop => "open-loop",
+            Self::Classical => "classical",
+            Self::Feedback => "feedback",
+            Self::NearOptimal => "near-optimal",
+            Self::TractionOptimal => "traction-optimal",
+        }
+    }
+
+    /// Whether it drives the slip plant (every kind but the kinematic Stage 1 pursuer).
+    pub fn drives_slip_plant(self) -> bool {
+        self != Self::Classical
+    }
+
+    /// Whether it is a slip-plant pursuer guided by the classical game (Stages 2 and 3): the
+    /// kinds whose guidance may be the matched game and whose figures compare with Stage 1's.
+    pub fn is_guided_slip(self) -> bool {
+        matches!(self, Self::Feedback | Self::NearOptimal)
+    }
+
+    /// Whether it plays the classical game's strategy (Stages 1–3), so that the optimal evader
+    /// may play the same solved game.
+    pub fn follows_classical_game(self) -> bool {
+        matches!(self, Self::Classical | Self::Feedback | Self::NearOptimal)
+    }
 }
 
 /// Which classical game guides a slipping pursuer.

@@ -146,7 +146,7 @@ impl Scenario {
                 ));
             }
             if self.pursuer.guidance == GuidanceGame::Matched
-                && !matches!(self.pursuer.kind, PursuerKind::Feedback | PursuerKind::NearOptimal)
+                && !self.pursuer.kind.is_guided_slip()
             {
                 return Err(err(
                     "pursuer.guidance",
@@ -468,6 +468,17 @@ mod tests {
         // The same from a tree (the Python package's dicts, a study's runs).
         let e = from_tree(serde_json::json!({"start": {"evader": [1.0, 2.0, 3.0]}})).unwrap_err();
         assert!(e.contains("start.evader"), "{e}");
+    }
+
+    #[test]
+    fn a_pursuer_kinds_name_is_the_files() {
+        for kind in PursuerKind::ALL {
+            assert_eq!(serde_json::to_value(kind).unwrap(), kind.name(), "{kind:?}");
+            // Only the kinematic pursuer leaves the slip plant; Stages 2 and 3 are the guided
+            // slip pursuers, and with Stage 1 they follow the classical game.
+            assert_eq!(kind.drives_slip_plant(), kind != PursuerKind::Classical);
+            assert!(!kind.is_guided_slip() || (kind.drives_slip_plant() && kind.follows_classical_game()));
+        }
     }
 
     #[test]
