@@ -420,7 +420,7 @@ impl ValueFunction {
         if nx != header.settings.nodes || ny != (nx - 1) / 2 + 1 {
             return Err(content(format!("grid {nx} × {ny} does not match {} nodes a side", header.settings.nodes)));
         }
-        let grid = HalfGrid { nx, ny, dx: header.settings.spacing(), extent: header.settings.extent };
+        let grid = HalfGrid::new(nx, header.settings.extent, super::grid::Rounding::Divide);
         if header.dx.to_bits() != grid.dx.to_bits() || header.extent.to_bits() != grid.extent.to_bits() {
             return Err(content(format!(
                 "the header's spacing {} m and extent {} m are not the settings' {} m and {} m",

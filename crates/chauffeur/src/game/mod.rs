@@ -35,6 +35,7 @@ pub mod kind;
 pub mod solver;
 pub mod strategy;
 pub mod traction;
+mod tube;
 
 use crate::frame::{Point, Pose};
 use serde::{Deserialize, Serialize};

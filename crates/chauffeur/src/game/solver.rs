@@ -41,7 +41,8 @@
 //! side (`h ∝ Δx`).
 
 use super::GameParams;
-use rayon::prelude::*;
+use super::grid::{Rounding, Slabs};
+use super::tube::{Step, TubeGame, march};
 use serde::{Deserialize, Serialize};
 
 /// Numerical settings of the solver.
@@ -266,55 +267,32 @@ impl ValueFunction {
     /// ```
     pub fn solve(game: &GameParams, settings: &SolverSettings) -> Result<Self, SolverError> {
         validate(game, settings)?;
-        let nx = settings.nodes;
-        let ny = (nx - 1) / 2 + 1;
-        let dx = settings.spacing();
-        let grid = HalfGrid { nx, ny, dx, extent: settings.extent };
-        let (w1, l) = (game.pursuer_speed, game.capture_radius);
-        let mut phi = vec![0.0f64; nx * ny];
-        let mut t = vec![f64::INFINITY; nx * ny];
-        for j in 0..ny {
-            for i in 0..nx {
-                let k = grid.index(i, j);
-                phi[k] = grid.x(i).hypot(grid.y(j)) - l;
-                if phi[k] <= 0.0 {
-                    t[k] = 0.0;
-                }
-            }
-        }
-        let dt_target = settings.sl_courant * dx / w1;
+        let grid = HalfGrid::new(settings.nodes, settings.extent, Rounding::Divide);
+        let w1 = game.pursuer_speed;
+        let dt_target = settings.sl_courant * grid.dx / w1;
         let per_snapshot = (settings.snapshot_interval / dt_target).ceil().max(1.0) as usize;
         let dt = settings.snapshot_interval / per_snapshot as f64;
-        let mut snapshots = vec![phi.iter().map(|&v| v as f32).collect::<Vec<f32>>()];
-        let mut next = phi.clone();
-        let mut tau = 0.0;
-        let mut steps = 0usize;
         let max_steps = (settings.t_max / dt).ceil() as usize;
-        loop {
-            let (changed, unreached) = sl_step(&grid, game, dt, tau, &phi, &mut next, &mut t);
-            std::mem::swap(&mut phi, &mut next);
-            steps += 1;
-            tau = steps as f64 * dt;
+        let tube = ClassicalTube::new(grid, game, dt);
+        let mut snapshots: Vec<Vec<f32>> = Vec::new();
+        let front = march(&tube, game.capture_radius, dt, max_steps, |steps, phi| {
             if steps % per_snapshot == 0 {
                 snapshots.push(phi.iter().map(|&v| v as f32).collect());
             }
-            if unreached == 0 || !changed || steps >= max_steps {
-                break;
-            }
-        }
+        });
         // Keep one snapshot past the end so every finite T has a bracketing snapshot.
-        if steps % per_snapshot != 0 {
-            snapshots.push(phi.iter().map(|&v| v as f32).collect());
+        if front.steps % per_snapshot != 0 {
+            snapshots.push(front.phi.iter().map(|&v| v as f32).collect());
         }
         Ok(Self {
             game: *game,
             settings: *settings,
             grid,
-            capture_time: t,
+            capture_time: front.capture_time,
             snapshots,
             time_step: dt,
-            steps,
-            final_time: tau,
+            steps: front.steps,
+            final_time: front.steps as f64 * dt,
         })
     }
 
@@ -347,7 +325,7 @@ impl ValueFunction {
             // differences come from one 4×4 patch with one set of bilinear weights (the same
             // values as below, to round-off).
             let s = &self.snapshots[k.min(self.snapshots.len() - 1)];
-            let super::grid::Cell { k: c, a, b } = g.cell(z);
+            let super::grid::Cell { k: c, a, b, .. } = g.cell(z);
             // The patch's rows j − 1 … j + 2 from column i − 1; on the first row (j = 0, near
             // the axis: the tail chase ahead, the dispersal band behind) row −1 is row 1.
             let below = if c < g.nx { c + g.nx } else { c - g.nx };
@@ -409,94 +387,52 @@ impl ValueFunction {
     }
 }
 
-/// Value and gradient of the bilinear interpolant of a half-grid field at `z` (mirrored for
-/// `y < 0`, clamped to the grid).
-#[inline(always)]
-fn interp_with_gradient(grid: &HalfGrid, f: &[f64], z: [f64; 2]) -> (f64, [f64; 2]) {
-    let mirror = if z[1] < 0.0 { -1.0 } else { 1.0 };
-    // Beyond the edges the edge value holds (clamped). Linear extrapolation was tried: it lets
-    // decreasing edge values run negative outside, a spurious front enters from the boundary and
-    // fills the escape region of the game of kind.
-    let super::grid::Cell { k, a, b } = grid.cell(z);
-    let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + grid.nx], f[k + grid.nx + 1]);
-    let v = (1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11);
-    let gx = ((1.0 - b) * (f10 - f00) + b * (f11 - f01)) / grid.dx;
-    let gy = ((1.0 - a) * (f01 - f00) + a * (f11 - f10)) / grid.dx * mirror;
-    (v, [gx, gy])
+/// The classical game as a tube ([`super::tube`]): one plane, and the pursuer's three controls
+/// `u ∈ {−1, 0, 1}` held over the step — the exact image of its frame after driving `h` at
+/// constant curvature `u/R` (`u = 0` makes the straight singular arcs exact).
+struct ClassicalTube {
+    grid: HalfGrid,
+    steps: [Step; 3],
+    stencils: [[Slabs; 2]; 3],
+    reach: f64,
 }
 
-/// One semi-Lagrangian step of the tube,
-/// `φⁿ⁺¹(z) = min(φⁿ(z), min_u max_{|e| ≤ 1} φⁿ(Z_u(z) + h·w2·e))`, where `Z_u` is the exact
-/// reduced-frame image of `z` after the pursuer drives `h` with constant `u ∈ {−1, 0, 1}`
-/// (rotation and translation of its frame). The evader's maximum over the disc of radius `h·w2`
-/// is taken at the point along the unit gradient of the interpolant at `Z_u(z)` (exact to
-/// `O((h·w2)²·Δψ²)` for a smooth `φ`). Bilinear interpolation has non-negative weights, so the
-/// pursuer part is monotone.
-fn sl_step(
-    grid: &HalfGrid,
-    game: &GameParams,
-    h: f64,
-    tau: f64,
-    phi: &[f64],
-    next: &mut [f64],
-    t: &mut [f64],
-) -> (bool, usize) {
-    let nx = grid.nx;
-    let (w1, w2) = (game.pursuer_speed, game.evader_speed);
-    let om = game.max_turn_rate();
-    // Pursuer's displacement P and rotation θ over h, for u = −1, 0, 1 (in its initial frame).
-    let motions: [(f64, f64, f64, f64); 3] = [-1.0, 0.0, 1.0].map(|u: f64| {
-        let theta = om * u * h;
-        let (px, py) = if u == 0.0 {
-            (w1 * h, 0.0)
-        } else {
-            let rho = w1 / (om * u);
-            (rho * theta.sin(), rho * (1.0 - theta.cos()))
-        };
-        let (s, c) = theta.sin_cos();
-        (px, py, c, s)
-    });
-    let reach = h * w2;
-    next.par_chunks_mut(nx)
-        .zip(t.par_chunks_mut(nx))
-        .enumerate()
-        .map(|(j, (out, trow))| {
-            let y = grid.y(j);
-            let mut changed = false;
-            let mut unreached = 0usize;
-            for i in 0..nx {
-                let x = grid.x(i);
-                let c0 = phi[j * nx + i];
-                let mut best = c0;
-                for &(px, py, c, s) in &motions {
-                    // Rot(−θ)(z − P).
-                    let (dx, dy) = (x - px, y - py);
-                    let foot = [c * dx + s * dy, -s * dx + c * dy];
-                    let (v, g) = interp_with_gradient(grid, phi, foot);
-                    let gn = g[0].hypot(g[1]);
-                    let cand = if gn > 0.0 {
-                        let q = [foot[0] + reach * g[0] / gn, foot[1] + reach * g[1] / gn];
-                        interp_with_gradient(grid, phi, q).0.max(v)
-                    } else {
-                        v
-                    };
-                    best = best.min(cand);
-                }
-                out[i] = best;
-                if best < c0 {
-                    changed = true;
-                }
-                if trow[i].is_infinite() {
-                    if best <= 0.0 {
-                        trow[i] = tau + h * c0 / (c0 - best);
-                    } else {
-                        unreached += 1;
-                    }
-                }
-            }
-            (changed, unreached)
-        })
-        .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1))
+impl ClassicalTube {
+    fn new(grid: HalfGrid, game: &GameParams, h: f64) -> Self {
+        let (w1, om) = (game.pursuer_speed, game.max_turn_rate());
+        // The pursuer's displacement P and rotation θ over h, in its initial frame.
+        let steps = [-1.0, 0.0, 1.0].map(|u: f64| {
+            let theta = om * u * h;
+            let (px, py) = if u == 0.0 {
+                (w1 * h, 0.0)
+            } else {
+                let rho = w1 / (om * u);
+                (rho * theta.sin(), rho * (1.0 - theta.cos()))
+            };
+            let (s, c) = theta.sin_cos();
+            Step { px, py, c, s }
+        });
+        Self { grid, steps, stencils: [[Slabs::PLANE; 2]; 3], reach: h * game.evader_speed }
+    }
+}
+
+impl TubeGame for ClassicalTube {
+    fn plane(&self) -> &HalfGrid {
+        &self.grid
+    }
+    fn slabs(&self) -> usize {
+        1
+    }
+    fn controls(&self, _slab: usize) -> (&[Step], &[[Slabs; 2]]) {
+        (&self.steps, &self.stencils)
+    }
+    fn evader_reach(&self) -> f64 {
+        self.reach
+    }
+    #[inline(always)]
+    fn gradient_norm(g: [f64; 2]) -> f64 {
+        g[0].hypot(g[1])
+    }
 }
 
 /// A value at a point from two or three grids, with its Richardson error estimate.

@@ -66,9 +66,9 @@
 //! the evader climbs its gradient, the pursuer takes the control whose one-step image, after the
 //! evader's best reply, has the least `T`.
 
-use super::grid::HalfGrid;
+use super::grid::{Cell, HalfGrid, Rounding, Slabs};
+use super::tube::{Step, TubeGame, march};
 use super::solver::{RichardsonEstimate, SolverError, check, richardson};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Which game under the traction limit.
@@ -362,7 +362,6 @@ pub struct TractionGrid {
     pub a_max: f64,
     /// Spacing of `q` (0 in variant A).
     pub dq: f64,
-    inv_dx: f64,
     inv_dv: f64,
 }
 
@@ -379,7 +378,7 @@ impl TractionGrid {
     /// The grid of a variant's game for its limits and settings.
     pub(crate) fn new(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> Self {
         let nx = s.nodes;
-        let plane = HalfGrid { nx, ny: (nx - 1) / 2 + 1, dx: s.spacing(), extent: s.extent };
+        let plane = HalfGrid::new(nx, s.extent, Rounding::Reciprocal);
         let nv = s.speed_nodes;
         let dv = (g.top_speed - g.min_speed) / (nv - 1) as f64;
         let (nw, dq) = match variant {
@@ -387,7 +386,7 @@ impl TractionGrid {
             Variant::WheelForces => (s.yaw_nodes, 2.0 / (s.yaw_nodes - 1) as f64),
         };
         let (w_max, a_max) = (g.max_yaw_rate, g.traction_accel);
-        Self { plane, nv, v_min: g.min_speed, dv, nw, w_max, a_max, dq, inv_dx: 1.0 / plane.dx, inv_dv: 1.0 / dv }
+        Self { plane, nv, v_min: g.min_speed, dv, nw, w_max, a_max, dq, inv_dv: 1.0 / dv }
     }
 
     /// Nodes of one speed–yaw-rate slab (the half plane).
@@ -421,42 +420,26 @@ impl TractionGrid {
         self.len() == 0
     }
 
-    /// The multilinear stencil at a state: the lower-left plane node in each of the (up to
-    /// four) speed–yaw-rate slabs around it, their weights, the plane offsets `(a, b)` and the
-    /// sign of `∂/∂y` (−1 where the point is mirrored from `y < 0`); the number of slabs used
-    /// (2 in variant A). Clamped to the grid like [`HalfGrid`]'s cells, with the spacings'
-    /// inverses (no division in the solver's inner loop).
+    /// The multilinear stencil at a state: its plane cell and the slabs around its speed and yaw
+    /// rate (the yaw rate's sign turned where the point is mirrored from `y < 0`).
     #[inline(always)]
-    fn stencil(&self, z: [f64; 2], v: f64, w: f64) -> ([usize; 4], [f64; 4], [f64; 2], f64, usize) {
-        let (k, ab, mirror) = self.plane_cell(z);
-        let slabs = self.slab_stencil(v, if mirror { -w } else { w });
-        let o = slabs.offsets;
-        ([o[0] + k, o[1] + k, o[2] + k, o[3] + k], slabs.weights, ab, if mirror { -1.0 } else { 1.0 }, slabs.used)
-    }
-
-    /// The plane part of a stencil: the lower-left node's index in a slab, the offsets `(a, b)`
-    /// in its cell, and whether the point is mirrored from `y < 0`.
-    #[inline(always)]
-    fn plane_cell(&self, z: [f64; 2]) -> (usize, [f64; 2], bool) {
-        let p = &self.plane;
-        let fx = ((z[0] + p.extent) * self.inv_dx).clamp(0.0, (p.nx - 1) as f64);
-        let fy = (z[1].abs() * self.inv_dx).clamp(0.0, (p.ny - 1) as f64);
-        let (i, j) = ((fx as usize).min(p.nx - 2), (fy as usize).min(p.ny - 2));
-        (j * p.nx + i, [fx - i as f64, fy - j as f64], z[1] < 0.0)
+    fn stencil(&self, z: [f64; 2], v: f64, w: f64) -> (Cell, Slabs) {
+        let cell = self.plane.cell(z);
+        (cell, self.slab_stencil(v, if cell.mirrored { -w } else { w }))
     }
 
     /// The speed–yaw-rate part of a stencil at speed `v` and yaw rate `w` (already mirrored
     /// where the point is): it does not depend on the plane, so the solver computes it once per
     /// control and slab instead of once per node (two divisions fewer per interpolation).
     #[inline(always)]
-    fn slab_stencil(&self, v: f64, w: f64) -> SlabStencil {
+    pub(crate) fn slab_stencil(&self, v: f64, w: f64) -> Slabs {
         let slab = self.slab();
         let fv = ((v - self.v_min) * self.inv_dv).clamp(0.0, (self.nv - 1) as f64);
         let m = (fv as usize).min(self.nv - 2);
         let c = fv - m as f64;
         let base = |l: usize, m: usize| (l * self.nv + m) * slab;
         if self.nw == 1 {
-            return SlabStencil {
+            return Slabs {
                 offsets: [base(0, m), base(0, m + 1), 0, 0],
                 weights: [1.0 - c, c, 0.0, 0.0],
                 used: 2,
@@ -464,7 +447,7 @@ impl TractionGrid {
         }
         let vc = self.v_min + fv * self.dv;
         let (l, d) = axis(w / self.yaw_bound(vc), -1.0, self.dq, self.nw);
-        SlabStencil {
+        Slabs {
             offsets: [base(l, m), base(l, m + 1), base(l + 1, m), base(l + 1, m + 1)],
             weights: [(1.0 - c) * (1.0 - d), c * (1.0 - d), (1.0 - c) * d, c * d],
             used: 4,
@@ -474,54 +457,9 @@ impl TractionGrid {
     /// Value and plane gradient of the multilinear interpolant of `f` at a state.
     #[inline(always)]
     fn interp(&self, f: &[f64], z: [f64; 2], v: f64, w: f64) -> (f64, [f64; 2]) {
-        let cell = self.plane_cell(z);
-        let slabs = self.slab_stencil(v, if cell.2 { -w } else { w });
-        (self.value_cell(f, cell, &slabs), self.gradient_cell(f, cell, &slabs))
+        let (cell, slabs) = self.stencil(z, v, w);
+        (self.plane.value(f, cell, &slabs), self.plane.gradient(f, cell, &slabs))
     }
-
-    /// The interpolant's value in a plane cell ([`TractionGrid::plane_cell`]) with the slab
-    /// stencil of the state's speed and yaw rate (mirrored where the cell is). Apart from the
-    /// gradient ([`TractionGrid::gradient_cell`]): the solver rejects most controls on the value.
-    #[inline(always)]
-    fn value_cell(&self, f: &[f64], (k, [a, b], _): (usize, [f64; 2], bool), slabs: &SlabStencil) -> f64 {
-        let nx = self.plane.nx;
-        let one = |o: usize, wt: f64| {
-            let k = o + k;
-            let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
-            wt * ((1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11))
-        };
-        let (o, w) = (&slabs.offsets, &slabs.weights);
-        // The slab count fixed in each arm, so that the sum unrolls.
-        if slabs.used == 2 {
-            0.0 + one(o[0], w[0]) + one(o[1], w[1])
-        } else {
-            0.0 + one(o[0], w[0]) + one(o[1], w[1]) + one(o[2], w[2]) + one(o[3], w[3])
-        }
-    }
-
-    /// The interpolant's plane gradient in a cell, as [`TractionGrid::value_cell`] (`∂/∂y`
-    /// negated where the cell is mirrored).
-    #[inline(always)]
-    fn gradient_cell(&self, f: &[f64], (k, [a, b], mirror): (usize, [f64; 2], bool), slabs: &SlabStencil) -> [f64; 2] {
-        let nx = self.plane.nx;
-        let (mut gx, mut gy) = (0.0, 0.0);
-        for (&o, &wt) in slabs.offsets[..slabs.used].iter().zip(&slabs.weights[..slabs.used]) {
-            let k = o + k;
-            let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
-            gx += wt * ((1.0 - b) * (f10 - f00) + b * (f11 - f01));
-            gy += wt * ((1.0 - a) * (f01 - f00) + a * (f11 - f10));
-        }
-        [gx * self.inv_dx, gy * self.inv_dx * if mirror { -1.0 } else { 1.0 }]
-    }
-}
-
-/// The speed–yaw-rate part of a multilinear stencil ([`TractionGrid::slab_stencil`]): each
-/// slab's first index and weight, and how many slabs are used (2 in variant A, 4 in B).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct SlabStencil {
-    offsets: [usize; 4],
-    weights: [f64; 4],
-    used: usize,
 }
 
 /// One control held over a step, and what it does: the pursuer's displacement `(px, py)` and
@@ -529,10 +467,7 @@ struct SlabStencil {
 /// end.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Motion {
-    px: f64,
-    py: f64,
-    c: f64,
-    s: f64,
+    step: Step,
     v1: f64,
     w1: f64,
     /// The control: tangential acceleration, m/s².
@@ -592,8 +527,8 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
         };
         let (px, py, th) = motion(h, v, w0, a, alpha);
         let (sn, cs) = th.sin_cos();
-        let m = Motion { px, py, c: cs, s: sn, v1, w1, accel: a, turn };
-        if !out.iter().any(|o| o.px == m.px && o.py == m.py && o.c == m.c && o.v1 == m.v1 && o.w1 == m.w1) {
+        let m = Motion { step: Step { px, py, c: cs, s: sn }, v1, w1, accel: a, turn };
+        if !out.iter().any(|o| o.step.px == px && o.step.py == py && o.step.c == cs && o.v1 == m.v1 && o.w1 == m.w1) {
             out.push(m);
         }
     };
@@ -685,6 +620,30 @@ fn motions(variant: Variant, g: &TractionLimits, s: &TractionSettings, h: f64, v
     out
 }
 
+/// The game under the traction limit as a tube ([`super::tube`]): a slab per speed (and yaw-rate)
+/// node, each with the controls available there.
+struct TractionTube {
+    grid: TractionGrid,
+    steps: Vec<Vec<Step>>,
+    stencils: Vec<Vec<[Slabs; 2]>>,
+    reach: f64,
+}
+
+impl TubeGame for TractionTube {
+    fn plane(&self) -> &HalfGrid {
+        &self.grid.plane
+    }
+    fn slabs(&self) -> usize {
+        self.grid.nv * self.grid.nw
+    }
+    fn controls(&self, slab: usize) -> (&[Step], &[[Slabs; 2]]) {
+        (&self.steps[slab], &self.stencils[slab])
+    }
+    fn evader_reach(&self) -> f64 {
+        self.reach
+    }
+}
+
 /// The solved game under the traction limit.
 #[derive(Debug, Clone)]
 pub struct TractionValue {
@@ -757,104 +716,24 @@ impl TractionValue {
     pub fn solve(variant: Variant, limits: &TractionLimits, settings: &TractionSettings) -> Result<Self, SolverError> {
         validate(variant, limits, settings)?;
         let grid = TractionGrid::new(variant, limits, settings);
-        let plane = grid.plane;
-        let (nx, slab) = (plane.nx, grid.slab());
-        let l = limits.capture_radius;
-        let mut phi = vec![0.0f64; grid.len()];
-        let mut t = vec![f64::INFINITY; grid.len()];
-        for (n, (p, tt)) in phi.iter_mut().zip(t.iter_mut()).enumerate() {
-            let k = n % slab;
-            let (i, j) = (k % nx, k / nx);
-            *p = plane.x(i).hypot(plane.y(j)) - l;
-            if *p <= 0.0 {
-                *tt = 0.0;
-            }
-        }
         let h = settings.sl_courant * settings.spacing() / limits.top_speed;
         let slab_motions: Vec<Vec<Motion>> = (0..grid.nv * grid.nw)
             .map(|sl| motions(variant, limits, settings, h, grid.v(sl % grid.nv), grid.w(sl / grid.nv, sl % grid.nv)))
             .collect();
-        // Each control's slab stencils at the speed and yaw rate it ends at, unmirrored and
-        // mirrored: the same for every node of a slab.
-        let slab_stencils: Vec<Vec<[SlabStencil; 2]>> = slab_motions
-            .iter()
-            .map(|ms| ms.iter().map(|m| [grid.slab_stencil(m.v1, m.w1), grid.slab_stencil(m.v1, -m.w1)]).collect())
-            .collect();
-        let mut next = phi.clone();
-        // The index of each node's best control: at most 2·turn_samples + 4 ≤ 252 controls in
-        // variant A, 25 in B.
-        let mut last_best = vec![0u8; grid.len()];
+        let tube = TractionTube {
+            grid,
+            steps: slab_motions.iter().map(|ms| ms.iter().map(|m| m.step).collect()).collect(),
+            // Each control's slab stencils at the speed and yaw rate it ends at, unmirrored and
+            // mirrored: the same for every node of a slab.
+            stencils: slab_motions
+                .iter()
+                .map(|ms| ms.iter().map(|m| [grid.slab_stencil(m.v1, m.w1), grid.slab_stencil(m.v1, -m.w1)]).collect())
+                .collect(),
+            reach: h * limits.evader_speed,
+        };
         let max_steps = (settings.t_max / h).ceil() as usize;
-        let mut steps = 0usize;
-        let reach = h * limits.evader_speed;
-        loop {
-            let tau = steps as f64 * h;
-            let (changed, unreached) = next
-                .par_chunks_mut(nx)
-                .zip(t.par_chunks_mut(nx))
-                .zip(last_best.par_chunks_mut(nx))
-                .enumerate()
-                .map(|(row, ((out, trow), brow))| {
-                    let sl = row / plane.ny;
-                    let j = row % plane.ny;
-                    let y = plane.y(j);
-                    let (ms, stencils) = (&slab_motions[sl], &slab_stencils[sl]);
-                    let mut changed = false;
-                    let mut unreached = 0usize;
-                    for i in 0..nx {
-                        let x = plane.x(i);
-                        let c0 = phi[row * nx + i];
-                        let mut best = c0;
-                        // The last step's best control first: the others are then mostly
-                        // rejected on their first interpolation (the evader's reply only raises
-                        // the value). The result does not depend on the order.
-                        let first = brow[i] as usize;
-                        for n in std::iter::once(first).chain((0..ms.len()).filter(|&n| n != first)) {
-                            let m = &ms[n];
-                            let (dx, dy) = (x - m.px, y - m.py);
-                            let foot = [m.c * dx + m.s * dy, -m.s * dx + m.c * dy];
-                            let cell = grid.plane_cell(foot);
-                            let slabs = &stencils[n][usize::from(cell.2)];
-                            let val = grid.value_cell(&phi, cell, slabs);
-                            if val >= best {
-                                continue;
-                            }
-                            let g = grid.gradient_cell(&phi, cell, slabs);
-                            // No hypot: the norm needs no protection from overflow here.
-                            let gn = (g[0] * g[0] + g[1] * g[1]).sqrt();
-                            let cand = if gn > 0.0 {
-                                let q = [foot[0] + reach * g[0] / gn, foot[1] + reach * g[1] / gn];
-                                let cell = grid.plane_cell(q);
-                                grid.value_cell(&phi, cell, &stencils[n][usize::from(cell.2)]).max(val)
-                            } else {
-                                val
-                            };
-                            if cand < best {
-                                best = cand;
-                                brow[i] = n as u8;
-                            }
-                        }
-                        out[i] = best;
-                        if best < c0 {
-                            changed = true;
-                        }
-                        if trow[i].is_infinite() {
-                            if best <= 0.0 {
-                                trow[i] = tau + h * c0 / (c0 - best);
-                            } else {
-                                unreached += 1;
-                            }
-                        }
-                    }
-                    (changed, unreached)
-                })
-                .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1 + b.1));
-            std::mem::swap(&mut phi, &mut next);
-            steps += 1;
-            if unreached == 0 || !changed || steps >= max_steps {
-                break;
-            }
-        }
+        let front = march(&tube, limits.capture_radius, h, max_steps, |_, _| {});
+        let (t, steps) = (front.capture_time, front.steps);
         let final_time = steps as f64 * h;
         Ok(Self::from_parts(variant, *limits, *settings, t, h, steps, final_time))
     }
@@ -881,11 +760,12 @@ impl TractionValue {
     /// heaviest corner (so `∞` where capture is not guaranteed). States beyond the grid take the
     /// clamped state's value.
     pub fn value(&self, z: [f64; 2], v: f64, w: f64) -> f64 {
-        let (bases, weights, [a, b], _, _) = self.grid.stencil(z, v, w);
+        let (Cell { k: corner, a, b, .. }, slabs) = self.grid.stencil(z, v, w);
         let nx = self.grid.plane.nx;
         let mut sum = 0.0;
         let (mut heaviest, mut hw) = (f64::INFINITY, -1.0);
-        for (&k, &wt) in bases.iter().zip(&weights) {
+        for (&o, &wt) in slabs.offsets[..slabs.used].iter().zip(&slabs.weights[..slabs.used]) {
+            let k = o + corner;
             for (off, pw) in [(0, (1.0 - a) * (1.0 - b)), (1, a * (1.0 - b)), (nx, (1.0 - a) * b), (nx + 1, a * b)] {
                 let (val, weight) = (self.capture_time[k + off], wt * pw);
                 if weight > hw {
@@ -922,7 +802,7 @@ impl TractionValue {
         let reach = h * self.limits.evader_speed;
         let mut best = (f64::INFINITY, 0.0, 0.0);
         for m in motions(self.variant, &self.limits, &self.settings, h, v, w) {
-            let foot = [m.c * (z[0] - m.px) + m.s * (z[1] - m.py), -m.s * (z[0] - m.px) + m.c * (z[1] - m.py)];
+            let foot = m.step.foot(z[0], z[1]);
             let (val, gr) = g.interp(&self.capped, foot, m.v1, m.w1);
             let gn = gr[0].hypot(gr[1]);
             let cand = if gn > 0.0 {
