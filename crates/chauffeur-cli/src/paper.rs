@@ -186,7 +186,7 @@ fn tables(r: &Reproduction) -> Tables {
             ),
         };
         let excess = |t: Option<f64>, over: f64| excess(t, over, 1);
-        let est = |e: &chauffeur::game::solver::RichardsonEstimate| {
+        let est = |e: &chauffeur::game::richardson::RichardsonEstimate| {
             if e.values[2].is_finite() {
                 format!("{:.3} ± {:.3}", e.values[2], e.error)
             } else {
@@ -464,7 +464,8 @@ fn report(
     let t1 = classical.summary.capture_time;
     let rel = t1.map(|t| format!("{:+.2} %", (t - est.values[2]) / est.values[2] * 100.0)).unwrap_or_default();
     let n = r.value.grid.nx;
-    let grids = format!("{}, {} and {n}", ((n - 1) / 4 + 1) | 1, ((n - 1) / 2 + 1) | 1);
+    let coarsened = |k| chauffeur::game::richardson::coarsened_nodes(n, k);
+    let grids = format!("{}, {} and {n}", coarsened(2), coarsened(1));
     // Stage 2.
     let t2 = feedback.summary.capture_time;
     let from_rest = match (r.feedback_from_rest, t2) {

@@ -8,7 +8,7 @@ use crate::error::runtime;
 use crate::figures::{Chart, HeatMap, Series, Stroke, palette};
 use crate::output::OutputDir;
 use crate::value_cmd::{AccuracyArg, ValueArgs, VariantArg, add_contours_and_capture_circle};
-use chauffeur::game::solver::RichardsonEstimate;
+use chauffeur::game::richardson::RichardsonEstimate;
 use chauffeur::game::traction::{
     TractionAccuracy, TractionLimits, TractionPlayPoint, TractionSettings, TractionValue, Variant,
 };

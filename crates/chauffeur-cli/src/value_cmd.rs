@@ -6,7 +6,8 @@ use crate::figures::{HeatMap, Series, Stroke, contour_segments, palette};
 use crate::output::OutputDir;
 use chauffeur::control::classical::play_out;
 use chauffeur::game::GameParams;
-use chauffeur::game::solver::{Accuracy, RichardsonEstimate, SolverSettings, ValueFunction};
+use chauffeur::game::richardson::RichardsonEstimate;
+use chauffeur::game::solver::{Accuracy, SolverSettings, ValueFunction};
 use chauffeur::game::strategy::StrategySettings;
 use chauffeur::guidance::Guidance;
 use serde::Serialize;
@@ -167,9 +168,10 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         if !(z[0].abs() <= settings.extent && z[1].abs() <= settings.extent) {
             return Err(Failure::Input(format!("--at {},{} lies outside the grid ±{} m", z[0], z[1], settings.extent)));
         }
-        // The error estimate solves two coarser grids, (n−1)/2+1 and (n−1)/4+1 nodes: check them
-        // before the solve, not after it.
-        let coarsest = SolverSettings { nodes: ((settings.nodes - 1) / 4 + 1) | 1, ..settings };
+        // The error estimate solves two coarser grids: check the coarsest before the solve, not
+        // after it.
+        let coarsest =
+            SolverSettings { nodes: chauffeur::game::richardson::coarsened_nodes(settings.nodes, 2), ..settings };
         if chauffeur::game::solver::validate(&game, &coarsest).is_err() {
             return Err(Failure::Input(format!(
                 "--at needs two coarser grids for its error estimate: --nodes {} is too few (at least 41)",

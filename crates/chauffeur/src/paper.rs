@@ -6,7 +6,8 @@
 //!
 //! All runs go in parallel on the current rayon pool and share one solved game.
 
-use crate::game::solver::{RichardsonEstimate, ValueFunction};
+use crate::game::richardson::RichardsonEstimate;
+use crate::game::solver::ValueFunction;
 use crate::run::{Counterparts, RecordedRun, RunStats, record, run_scenario};
 use crate::scenario::{PursuerKind, Scenario, ScenarioError, preset};
 use rayon::prelude::*;

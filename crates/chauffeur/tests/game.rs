@@ -3,7 +3,8 @@
 use chauffeur::control::classical::{PlayOut, play_out};
 use chauffeur::game::GameParams;
 use chauffeur::game::kind::{capture_guaranteed, critical_capture_ratio};
-use chauffeur::game::solver::{SolverSettings, ValueFunction, richardson};
+use chauffeur::game::richardson::richardson;
+use chauffeur::game::solver::{SolverSettings, ValueFunction};
 use chauffeur::game::strategy::StrategySettings;
 use chauffeur::guidance::Guidance;
 use chauffeur::run::run_scenario;

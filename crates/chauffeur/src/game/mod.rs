@@ -32,6 +32,7 @@
 pub mod archive;
 pub mod grid;
 pub mod kind;
+pub mod richardson;
 pub mod solver;
 pub mod strategy;
 pub mod traction;
@@ -115,6 +116,23 @@ pub fn reduced(pursuer: &Pose, evader: Point) -> [f64; 2] {
 pub fn reduced_trig(pursuer: &Pose, trig: (f64, f64), evader: Point) -> [f64; 2] {
     let (x, y) = crate::frame::to_body_trig(trig, evader.x - pursuer.position.x, evader.y - pursuer.position.y);
     [x, y]
+}
+
+/// A problem with a game solver's inputs (the classical one's or [`traction`]'s): the key,
+/// the value and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
+pub struct SolverError {
+    /// Dotted key.
+    pub key: &'static str,
+    /// The value.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: &'static str,
+}
+
+pub(crate) fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Result<(), SolverError> {
+    if ok { Ok(()) } else { Err(SolverError { key, value: value.to_string(), allowed }) }
 }
 
 #[cfg(test)]

@@ -41,7 +41,10 @@
 //! side (`h ∝ Δx`).
 
 use super::GameParams;
+pub use super::SolverError;
+use super::check;
 use super::grid::{Rounding, Slabs};
+use super::richardson::{RichardsonEstimate, coarsened_nodes, estimate};
 use super::tube::{Step, TubeGame, march};
 use serde::{Deserialize, Serialize};
 
@@ -96,23 +99,6 @@ impl SolverSettings {
     pub fn spacing(&self) -> f64 {
         2.0 * self.extent / (self.nodes - 1) as f64
     }
-}
-
-/// A problem with a game solver's inputs (the classical one's or [`super::traction`]'s): the key,
-/// the value and what is allowed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
-pub struct SolverError {
-    /// Dotted key.
-    pub key: &'static str,
-    /// The value.
-    pub value: String,
-    /// What is allowed.
-    pub allowed: &'static str,
-}
-
-pub(crate) fn check(ok: bool, key: &'static str, value: f64, allowed: &'static str) -> Result<(), SolverError> {
-    if ok { Ok(()) } else { Err(SolverError { key, value: value.to_string(), allowed }) }
 }
 
 /// Validates game parameters and settings.
@@ -435,43 +421,14 @@ impl TubeGame for ClassicalTube {
     }
 }
 
-/// A value at a point from two or three grids, with its Richardson error estimate.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct RichardsonEstimate {
-    /// The values on the grids, coarsest first.
-    pub values: [f64; 3],
-    /// Spacings of the grids, m.
-    pub spacings: [f64; 3],
-    /// Observed order `log2((T_h − T_h/2)/(T_h/2 − T_h/4))`, or 1 assumed with two grids.
-    pub order: f64,
-    /// Extrapolated value.
-    pub extrapolated: f64,
-    /// Error estimate of the finest value, `|T_fine − T_extrapolated|`.
-    pub error: f64,
-}
-
-/// Richardson extrapolation from values on grids of spacing `h`, `h/2`, `h/4`. The observed order
-/// is clamped to [0.3, 2] (non-asymptotic data would otherwise give nonsense).
-pub fn richardson(values: [f64; 3], spacings: [f64; 3]) -> RichardsonEstimate {
-    let [a, b, c] = values;
-    let ratio = (a - b) / (b - c);
-    let order = if ratio.is_finite() && ratio > 0.0 { ratio.log2().clamp(0.3, 2.0) } else { 1.0 };
-    let extrapolated = c + (c - b) / (2f64.powf(order) - 1.0);
-    RichardsonEstimate { values, spacings, order, extrapolated, error: (c - extrapolated).abs() }
-}
-
 impl ValueFunction {
-    /// `T(z)` with its Richardson error estimate from this grid and two coarser ones with the
-    /// same extent (`(N+1)/2` and `(N+3)/4` nodes a side, made odd), solved here.
+    /// `T(z)` with its Richardson error estimate from this grid and the two coarser ones of
+    /// [`coarsened_nodes`] with the same extent, solved here.
     pub fn richardson_at(&self, z: [f64; 2]) -> Result<RichardsonEstimate, SolverError> {
-        let n = self.settings.nodes;
-        let coarse = |nodes: usize| {
-            let s = SolverSettings { nodes: nodes | 1, ..self.settings };
+        estimate((self.value(z), self.grid.dx), |k| {
+            let s = SolverSettings { nodes: coarsened_nodes(self.settings.nodes, k), ..self.settings };
             ValueFunction::solve(&self.game, &s).map(|v| (v.value(z), v.grid.dx))
-        };
-        let (tq, hq) = coarse((n - 1) / 4 + 1)?;
-        let (tm, hm) = coarse((n - 1) / 2 + 1)?;
-        Ok(richardson([tq, tm, self.value(z)], [hq, hm, self.grid.dx]))
+        })
     }
 
     /// Midpoints of neighbouring node pairs (full plane) across which `T` jumps by more than

@@ -241,7 +241,8 @@ pub enum PursuerKind {
 
 impl PursuerKind {
     /// Every kind, in the order of the docs.
-    pub const ALL: [Self; 5] = [Self::OpenLoop, Self::Classical, Self::Feedback, Self::NearOptimal, Self::TractionOptimal];
+    pub const ALL: [Self; 5] =
+        [Self::OpenLoop, Self::Classical, Self::Feedback, Self::NearOptimal, Self::TractionOptimal];
 
     /// The name a scenario file gives it (`pursuer.kind`).
     pub fn name(self) -> &'static str {

@@ -145,9 +145,7 @@ impl Scenario {
                     "below game.pursuer_speed (the game needs w2 < w1)",
                 ));
             }
-            if self.pursuer.guidance == GuidanceGame::Matched
-                && !self.pursuer.kind.is_guided_slip()
-            {
+            if self.pursuer.guidance == GuidanceGame::Matched && !self.pursuer.kind.is_guided_slip() {
                 return Err(err(
                     "pursuer.guidance",
                     "\"matched\"",
