@@ -11,8 +11,8 @@
 //!   when the run fails, on SIGINT/SIGTERM ([`install_signal_cleanup`]), and, after a `kill -9`,
 //!   by the next run writing beside it (a staging folder whose process is gone).
 
-use chauffeur::run::RunSummary;
 use chauffeur::scenario::Scenario;
+use chauffeur::sim::RunSummary;
 use chauffeur::trajectory::{HEADER, TrajectoryRow};
 use serde::Serialize;
 use std::fs;

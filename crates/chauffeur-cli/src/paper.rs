@@ -17,8 +17,9 @@ use chauffeur::game::solver::ValueFunction;
 use chauffeur::paper::{
     MODEL_MISMATCH, PAPER_LAMBDA_ALPHA, PAPER_TABLE, Reproduction, STAGES, SURFACES, Variant, stage_scenarios,
 };
+use chauffeur::plan::solve_game;
+use chauffeur::recording::{RecordedRun, curve_window};
 use chauffeur::robot::SlipRobot;
-use chauffeur::run::{RecordedRun, curve_window, solve_game};
 use chauffeur::scenario::PursuerKind;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -345,7 +346,7 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let value: Arc<ValueFunction> = match game {
         Some(path) => {
             let v = crate::input::load_game(path).map_err(Failure::Input)?;
-            chauffeur::run::check_game(&scenarios[0], &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
+            chauffeur::plan::check_game(&scenarios[0], &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
             println!(
                 "[1/3] classical game read from {} ({}² nodes)",
                 crate::terminal::shown(path.display()),

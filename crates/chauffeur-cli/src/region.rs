@@ -7,7 +7,7 @@ use crate::figures::{HeatMap, Series, Stroke, contour_segments, palette};
 use crate::input::load_scenario;
 use crate::output::OutputDir;
 use crate::value_cmd::BARRIER_JUMP;
-use chauffeur::run::solve_game;
+use chauffeur::plan::solve_game;
 use chauffeur::study::capture_region;
 use indicatif::ProgressBar;
 use plotters::style::RGBColor;
@@ -57,7 +57,7 @@ pub fn region(a: &RegionArgs) -> Result<(), Failure> {
     let value = match &a.game {
         Some(path) => {
             let v = crate::input::load_game(path).map_err(Failure::Input)?;
-            chauffeur::run::check_game(&base, &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
+            chauffeur::plan::check_game(&base, &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
             v
         }
         None => solve_game(&base).map_err(|e| Failure::Input(e.to_string()))?,

@@ -2,8 +2,8 @@
 //! paper's Figures 5–10. Every title and legend with a number takes it from the runs' data.
 
 use crate::figures::{Chart, Series, Stroke, palette};
+use chauffeur::recording::{RecordedRun, curve_window};
 use chauffeur::robot::SlipRobot;
-use chauffeur::run::{RecordedRun, curve_window};
 use chauffeur::scenario::{PursuerKind, Scenario};
 use chauffeur::trajectory::TrajectoryRow as Sample;
 

@@ -5,7 +5,8 @@ use crate::input::{SavedGame, load_any_game, load_scenario};
 use crate::output::{OutputDir, TrajectoryCsv, write_summary, write_trajectory};
 use crate::run_figures::{paths_figure, paths_figure_name};
 use chauffeur::game::solver::ValueFunction;
-use chauffeur::run::{Counterparts, FIGURE_ROWS, RecordedRun, record_streaming};
+use chauffeur::recording::RecordedRun;
+use chauffeur::run::{Counterparts, FIGURE_ROWS, record_streaming};
 use chauffeur::scenario::{PursuerKind, Scenario};
 use std::path::Path;
 use std::sync::Arc;
@@ -91,7 +92,7 @@ pub fn run(spec: &str, out: &Path, game: Option<&Path>, max_output_mb: f64) -> R
     let (saved, traction) = match saved {
         Some(SavedGame::Classical(v)) => (Some(v), None),
         Some(SavedGame::Traction(v)) => {
-            chauffeur::run::check_traction_game(&scenario, &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
+            chauffeur::plan::check_traction_game(&scenario, &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
             (None, Some(v))
         }
         None => (None, None),

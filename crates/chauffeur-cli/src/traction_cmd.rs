@@ -72,7 +72,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         settings.extent = e;
     }
     chauffeur::game::traction::validate(variant, &limits, &settings).map_err(|e| Failure::Input(e.to_string()))?;
-    let z = a.at.unwrap_or_else(|| chauffeur::run::reduced_start(&scenario));
+    let z = a.at.unwrap_or_else(|| chauffeur::plan::reduced_start(&scenario));
     if !(z[0].abs() <= settings.extent && z[1].abs() <= settings.extent) {
         return Err(Failure::Input(format!("--at {},{} lies outside the grid ±{} m", z[0], z[1], settings.extent)));
     }

@@ -7,8 +7,8 @@
 
 use crate::error::Failure;
 use crate::error::runtime;
-use chauffeur::run::RunSummary;
 use chauffeur::scenario::Scenario;
+use chauffeur::sim::RunSummary;
 use chauffeur::trajectory::TrajectoryRow;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};

@@ -15,12 +15,13 @@
 use chauffeur::control::TorqueTable;
 use chauffeur::frame::{Point, Pose};
 use chauffeur::game::solver::ValueFunction;
+use chauffeur::plan::{ExternalControl, ScenarioSimulation};
 use chauffeur::robot::Torques;
-use chauffeur::run::{ScenarioSimulation, build_simulation};
+use chauffeur::run::build_simulation;
 use chauffeur::scenario::{self, Scenario};
-use chauffeur::sim::{Control, EvaderPolicy, Measurement, Pursuer};
+use chauffeur::sim::{EvaderPolicy, Measurement, Pursuer};
 use chauffeur::study::{Games, Job, Study};
-use chauffeur::trajectory::{Columns, Rows};
+use chauffeur::trajectory::Columns;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -177,13 +178,13 @@ impl PyScenario {
     /// The control period, s.
     #[getter]
     fn control_period(&self) -> f64 {
-        chauffeur::run::settings(&self.inner).control_period
+        chauffeur::plan::settings(&self.inner).control_period
     }
 
     /// The game's time limit, s.
     #[getter]
     fn time_limit(&self) -> f64 {
-        chauffeur::run::settings(&self.inner).time_limit
+        chauffeur::plan::settings(&self.inner).time_limit
     }
 
     /// The bound on each wheel's torque, N·m.
@@ -207,8 +208,8 @@ impl PyScenario {
     /// The classical game's value at the scenario's start, reduced to the pursuer's frame, if
     /// the game `game` is the scenario's; `None` where the start lies outside its grid.
     fn value_at_start(&self, game: &PyGame) -> PyResult<Option<f64>> {
-        chauffeur::run::check_game(&self.inner, &game.inner).map_err(from_scenario_error)?;
-        Ok(chauffeur::run::game_value_at_start(&self.inner, &game.inner))
+        chauffeur::plan::check_game(&self.inner, &game.inner).map_err(from_scenario_error)?;
+        Ok(chauffeur::plan::game_value_at_start(&self.inner, &game.inner))
     }
 
     fn __eq__(&self, other: &Self) -> bool {
@@ -255,7 +256,7 @@ impl PyGame {
     fn solve(py: Python<'_>, scenario: &PyScenario) -> PyResult<Self> {
         guarded(|| {
             let s = scenario.inner.clone();
-            let v = py.detach(move || chauffeur::run::solve_game(&s)).map_err(from_scenario_error)?;
+            let v = py.detach(move || chauffeur::plan::solve_game(&s)).map_err(from_scenario_error)?;
             Ok(Self { inner: v })
         })
     }
@@ -374,7 +375,7 @@ impl PySimulation {
     /// than the slip model (driven by `torques`).
     #[getter]
     fn kinematic(&self) -> PyResult<bool> {
-        Ok(matches!(*lock(&self.sim)?, ScenarioSimulation::Kinematic(_)))
+        Ok(lock(&self.sim)?.is_kinematic())
     }
 
     /// One control period. `torques` (τ1 right, τ2 left, N·m; clipped to the bound by the
@@ -391,7 +392,6 @@ impl PySimulation {
                 Some(c) => c,
                 None => &mut discard,
             };
-            let mut bridge = Rows(recorder);
             if let Some((tau1, tau2)) = torques {
                 finite_arg("torques[0] (tau1)", tau1)?;
                 finite_arg("torques[1] (tau2)", tau2)?;
@@ -402,26 +402,9 @@ impl PySimulation {
             if let Some(k) = turn {
                 finite_arg("turn", k)?;
             }
-            let done = match &mut *sim {
-                ScenarioSimulation::Slip(s) => {
-                    if turn.is_some() {
-                        return Err(PyValueError::new_err(
-                            "`turn` drives a kinematic pursuer; this one takes `torques`",
-                        ));
-                    }
-                    let pursuer = torques.map(|(tau1, tau2)| Torques { tau1, tau2 });
-                    s.step_with(Control { pursuer, evader_heading }, &mut bridge).is_some()
-                }
-                ScenarioSimulation::Kinematic(s) => {
-                    if torques.is_some() {
-                        return Err(PyValueError::new_err(
-                            "`torques` drive a slip-model pursuer; this one takes `turn`",
-                        ));
-                    }
-                    s.step_with(Control { pursuer: turn, evader_heading }, &mut bridge).is_some()
-                }
-            };
-            Ok(done)
+            let control =
+                ExternalControl { torques: torques.map(|(tau1, tau2)| Torques { tau1, tau2 }), turn, evader_heading };
+            sim.step(control, recorder).map_err(|e| PyValueError::new_err(e.to_string()))
         })
     }
 
@@ -446,37 +429,25 @@ impl PySimulation {
     /// Time, s.
     #[getter]
     fn time(&self) -> PyResult<f64> {
-        Ok(match &*lock(&self.sim)? {
-            ScenarioSimulation::Slip(s) => s.time(),
-            ScenarioSimulation::Kinematic(s) => s.time(),
-        })
+        Ok(lock(&self.sim)?.time())
     }
 
     /// The pursuer's sensors: `[t, x, y, φ, forward speed, lateral speed, yaw rate, θ̇1, θ̇2]`
     /// (s, m, m, rad, m/s, m/s, rad/s, rad/s, rad/s; the wheel spins are 0 for a kinematic body).
     fn measurement<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let m = match &*lock(&self.sim)? {
-            ScenarioSimulation::Slip(s) => s.measurement(),
-            ScenarioSimulation::Kinematic(s) => s.measurement(),
-        };
+        let m = lock(&self.sim)?.measurement();
         Ok(PyArray1::from_vec(py, measurement_vec(&m).to_vec()))
     }
 
     /// The evader's position, m.
     fn evader<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let e = match &*lock(&self.sim)? {
-            ScenarioSimulation::Slip(s) => s.evader(),
-            ScenarioSimulation::Kinematic(s) => s.evader(),
-        };
+        let e = lock(&self.sim)?.evader();
         Ok(PyArray1::from_vec(py, vec![e.x, e.y]))
     }
 
     /// The distance between the pursuer and the evader, m.
     fn distance(&self) -> PyResult<f64> {
-        Ok(match &*lock(&self.sim)? {
-            ScenarioSimulation::Slip(s) => s.distance(),
-            ScenarioSimulation::Kinematic(s) => s.distance(),
-        })
+        Ok(lock(&self.sim)?.distance())
     }
 
     /// The summary as JSON text once the run has ended, else `None`.
@@ -563,7 +534,7 @@ impl PyController {
             let s = scenario.inner.clone();
             let value = game.map(|g| g.inner.clone());
             let inner = py.detach(|| chauffeur::run::slip_pursuer(&s, value)).map_err(from_scenario_error)?;
-            Ok(Self { inner: Mutex::new(inner), period: chauffeur::run::settings(&s).control_period })
+            Ok(Self { inner: Mutex::new(inner), period: chauffeur::plan::settings(&s).control_period })
         })
     }
 
@@ -614,13 +585,13 @@ impl PyEvader {
             let s = scenario.inner.clone();
             let value = match game {
                 Some(g) => {
-                    chauffeur::run::check_game(&s, &g.inner).map_err(from_scenario_error)?;
+                    chauffeur::plan::check_game(&s, &g.inner).map_err(from_scenario_error)?;
                     g.inner.clone()
                 }
-                None => py.detach(|| chauffeur::run::solve_game(&s)).map_err(from_scenario_error)?,
+                None => py.detach(|| chauffeur::plan::solve_game(&s)).map_err(from_scenario_error)?,
             };
-            let guidance = chauffeur::run::guidance(&s, value);
-            Ok(Self { inner: Mutex::new(chauffeur::run::evader_policy(&s, Some(&guidance))) })
+            let guidance = chauffeur::plan::guidance(&s, value);
+            Ok(Self { inner: Mutex::new(chauffeur::plan::evader_policy(&s, Some(&guidance))) })
         })
     }
 
@@ -734,7 +705,7 @@ fn reproduce(py: Python<'_>, game: Option<&PyGame>) -> PyResult<String> {
             .detach(|| {
                 let value = match given {
                     Some(v) => v,
-                    None => chauffeur::run::solve_game(&chauffeur::paper::stage_scenarios()[0])?,
+                    None => chauffeur::plan::solve_game(&chauffeur::paper::stage_scenarios()[0])?,
                 };
                 chauffeur::paper::reproduce(value)
             })

@@ -1,7 +1,9 @@
 //! A closed-loop 10-second Stage 3 run (issue 7's speed target): the near-optimal pursuer on
 //! μ = 0.3 against the optimal evader, the game solved once outside the timing.
 
-use chauffeur::run::{run_scenario, solve_game};
+use chauffeur::plan::solve_game;
+
+use chauffeur::run::run_scenario;
 use chauffeur::scenario::preset;
 use chauffeur::sim::Integrator;
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -3,7 +3,8 @@
 //! `cargo run --release -p chauffeur --example profile_stage3`
 
 use chauffeur::frame::{Point, Pose};
-use chauffeur::run::{run_scenario, solve_game};
+use chauffeur::plan::solve_game;
+use chauffeur::run::run_scenario;
 use chauffeur::scenario::preset;
 use std::time::Instant;
 
@@ -30,7 +31,7 @@ fn main() {
         chauffeur::run::record(s.clone(), Some(value.clone())).unwrap();
     }
     println!("{name} 10 s run with its rows (record): {:.2} ms", t0.elapsed().as_secs_f64() * 1e3 / n as f64);
-    let g = chauffeur::run::guidance(&s, value.clone());
+    let g = chauffeur::plan::guidance(&s, value.clone());
     let t0 = Instant::now();
     let mut acc = 0.0;
     for k in 0..100_000 {

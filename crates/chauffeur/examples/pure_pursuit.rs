@@ -19,8 +19,8 @@
 use chauffeur::frame::Point;
 use chauffeur::game::strategy::StrategySettings;
 use chauffeur::guidance::{Guidance, OptimalEvasion};
+use chauffeur::plan::{settings, slip_plant, solve_game};
 use chauffeur::robot::Torques;
-use chauffeur::run::{settings, slip_plant, solve_game};
 use chauffeur::scenario::preset;
 use chauffeur::sim::{Action, Ending, Measurement, Pair, Pursuer, RunResult, Simulation};
 

@@ -28,15 +28,15 @@ fn main() {
         Ok(path) => TractionValue::from_npz(&std::fs::read(path).expect("GAME")).expect("a saved traction game"),
         Err(_) => TractionValue::solve(variant, &limits, &set).expect("solve"),
     };
-    let t_star = v.value(chauffeur::run::reduced_start(&s), 2.0, 0.0);
+    let t_star = v.value(chauffeur::plan::reduced_start(&s), 2.0, 0.0);
     let controller =
         IoController { model: s.controller_model(), gains: s.pursuer.gains, torque_limit: s.pursuer.torque_limit };
     let players = TractionOptimalPlay::new(controller, Arc::new(v), s.start.speed, None);
-    let (plant, x0) = chauffeur::run::slip_plant(&s);
+    let (plant, x0) = chauffeur::plan::slip_plant(&s);
     let mut sim = Simulation::new(
         plant,
         players,
-        chauffeur::run::settings(&s),
+        chauffeur::plan::settings(&s),
         x0.to_array(),
         Point::new(s.start.evader[0], s.start.evader[1]),
     );

@@ -52,6 +52,8 @@ pub mod game;
 pub mod guidance;
 #[cfg(feature = "study")]
 pub mod paper;
+pub mod plan;
+pub mod recording;
 pub mod robot;
 pub mod run;
 pub mod scenario;

@@ -8,7 +8,8 @@
 
 use crate::game::richardson::RichardsonEstimate;
 use crate::game::solver::ValueFunction;
-use crate::run::{Counterparts, RecordedRun, RunStats, record, run_scenario};
+use crate::recording::{RecordedRun, RunStats};
+use crate::run::{Counterparts, record, run_scenario};
 use crate::scenario::{PursuerKind, Scenario, ScenarioError, preset};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -144,7 +145,7 @@ pub const TOP_SPEED_PLANE: (f64, usize) = (8.0, 135);
 /// lateral force follows the turn at once), so it is the pursuer's reference, not a strict bound.
 pub fn top_speed_games(s: &Scenario, least_speed: f64) -> Result<TopSpeedGames, ScenarioError> {
     use crate::game::traction::{TractionAccuracy, TractionSettings, TractionValue, Variant as Game};
-    let z = crate::run::reduced_start(s);
+    let z = crate::plan::reduced_start(s);
     let band_low = least_speed.clamp(0.0, 0.99 * s.game.pursuer_speed);
     let one = |game: Game| -> Result<RichardsonEstimate, ScenarioError> {
         let mut limits = s.traction_limits(game);
@@ -267,7 +268,7 @@ pub fn stage_scenarios() -> Vec<Scenario> {
 pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioError> {
     let scenarios = stage_scenarios();
     for s in &scenarios {
-        crate::run::check_game(s, &value)?;
+        crate::plan::check_game(s, &value)?;
     }
     let base_mu = scenarios[0].surface.mu;
     // Every run of the reproduction, as one parallel batch: the stages with rows, the rest
@@ -340,7 +341,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
             })
         })
         .collect::<Result<_, ScenarioError>>()?;
-    let game_value = value.richardson_at(crate::run::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
+    let game_value = value.richardson_at(crate::plan::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
     let beyond = beyond(&scenarios[2])?;
     let optimum = optimum(&scenarios[2])?;
     let mut out = Reproduction {
@@ -390,7 +391,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
 /// in parallel; the surfaces one after another).
 fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
     use crate::game::traction::{TractionSettings, TractionValue, Variant as Game};
-    let z = crate::run::reduced_start(stage3);
+    let z = crate::plan::reduced_start(stage3);
     SURFACES
         .iter()
         .map(|&mu| {
@@ -456,7 +457,7 @@ fn beyond(stage3: &Scenario) -> Result<Beyond, ScenarioError> {
         .into_par_iter()
         .map(|(variant, s)| {
             let value = games.get(&s).expect("solved above");
-            let game_value = crate::run::value_at_start(&s, &value);
+            let game_value = crate::plan::value_at_start(&s, &value);
             let turn_radius = s.matched_turn_radius();
             let mut stats = RunStats::for_scenario(&s);
             let (recorded, capture_time) = if variant.is_none() {

@@ -31,7 +31,8 @@
 use crate::game::GameParams;
 use crate::game::solver::SolverSettings;
 use crate::game::solver::ValueFunction;
-use crate::run::{RunStats, solve_game};
+use crate::plan::solve_game;
+use crate::recording::RunStats;
 use crate::scenario::{Scenario, ScenarioError};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -432,7 +433,7 @@ impl Games {
         }
         let traction: Vec<(String, Arc<TractionValue>)> = traction
             .into_par_iter()
-            .map(|(k, s)| Ok((k, crate::run::solve_traction_game(s)?)))
+            .map(|(k, s)| Ok((k, crate::plan::solve_traction_game(s)?)))
             .collect::<Result<_, ScenarioError>>()?;
         let n = solved.len() + traction.len();
         self.0.extend(solved);
@@ -458,12 +459,12 @@ impl Games {
     }
 
     /// Adds a saved game under the traction limit for every traction-optimal run it fits
-    /// ([`crate::run::check_traction_game`]); returns how many runs use it.
+    /// ([`crate::plan::check_traction_game`]); returns how many runs use it.
     pub fn offer_traction<'a>(&mut self, game: &Arc<TractionValue>, jobs: impl IntoIterator<Item = &'a Job>) -> usize {
         let mut n = 0;
         for j in jobs {
             if let Some(k) = traction_key(&j.scenario)
-                && crate::run::check_traction_game(&j.scenario, game).is_ok()
+                && crate::plan::check_traction_game(&j.scenario, game).is_ok()
             {
                 self.1.entry(k).or_insert_with(|| game.clone());
                 n += 1;
@@ -645,7 +646,7 @@ pub fn capture_region(
         (true, None) => Some(solve_game(&base).map_err(|e| StudyError::Study(e.to_string()))?),
         (_, v) => v,
     };
-    let evader_value = crate::run::solve_evader_game(&base).map_err(|e| StudyError::Study(e.to_string()))?;
+    let evader_value = crate::plan::solve_evader_game(&base).map_err(|e| StudyError::Study(e.to_string()))?;
     let h = 2.0 * extent / (nodes - 1) as f64;
     let starts: Vec<[f64; 2]> =
         (0..nodes * nodes).map(|k| [-extent + (k % nodes) as f64 * h, -extent + (k / nodes) as f64 * h]).collect();

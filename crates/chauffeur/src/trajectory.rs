@@ -146,7 +146,7 @@ impl RowRecorder for () {
 ///
 /// It keeps every `stride`-th row, doubling the stride whenever more than `capacity` are kept,
 /// and always the first row, the last, and the rows where the segment changes, so that the
-/// phases, the curve window and the turn direction ([`crate::run::RunDetails`]) read off the
+/// phases, the curve window and the turn direction ([`crate::recording::RunDetails`]) read off the
 /// kept rows are those of all rows. A run shorter than `capacity` rows keeps them all. Segment
 /// changes are kept whole up to half the capacity; a run that switches more often than that (a
 /// chattering controller) has its later changes thinned like any row, so memory stays bounded
@@ -331,7 +331,7 @@ mod tests {
         assert_eq!(kept.last().unwrap().t, rows.last().unwrap().t);
         assert!(kept.windows(2).all(|w| w[0].t < w[1].t), "in time order");
         // The phases read off the kept rows are those of all rows.
-        assert_eq!(crate::run::phases(&kept, 100.0), crate::run::phases(&rows, 100.0));
+        assert_eq!(crate::recording::phases(&kept, 100.0), crate::recording::phases(&rows, 100.0));
         // A segment changing at every row (a chattering controller) stays bounded too.
         let mut sink = ();
         let mut t = Thinned::new(&mut sink, 1000);

@@ -3,7 +3,8 @@
 //! is converged far below that on every surface of the Stage 3 study.
 
 use chauffeur::game::solver::ValueFunction;
-use chauffeur::run::{run_scenario, solve_game};
+use chauffeur::plan::solve_game;
+use chauffeur::run::run_scenario;
 use chauffeur::scenario::{Scenario, preset};
 use chauffeur::sim::Integrator;
 use std::sync::Arc;

@@ -1,7 +1,9 @@
 //! Guidance beyond the solved grid (issue 14, item 5): the far field's play captures where
 //! capture is possible, and no game value is reported for a start outside the grid.
 
-use chauffeur::run::{game_value_at_start, record, solve_game};
+use chauffeur::plan::{game_value_at_start, solve_game};
+
+use chauffeur::run::record;
 use chauffeur::scenario::{EvaderPolicyKind, PursuerKind, preset};
 
 #[test]

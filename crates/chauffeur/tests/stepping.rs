@@ -6,9 +6,9 @@ use chauffeur::control::NearOptimalPursuer;
 use chauffeur::control::feedback::IoController;
 use chauffeur::frame::{Point, Pose};
 use chauffeur::guidance::Guidance;
-use chauffeur::run::{
-    RunStats, ScenarioSimulation, build_simulation, guidance, run_scenario, settings, slip_plant, solve_game,
-};
+use chauffeur::plan::{ScenarioSimulation, guidance, settings, slip_plant, solve_game};
+use chauffeur::recording::RunStats;
+use chauffeur::run::{build_simulation, run_scenario};
 use chauffeur::scenario::{Scenario, preset};
 use chauffeur::sim::{Control, EvaderPolicy, Sample, SlipRecord, simulate};
 use chauffeur::trajectory::TrajectoryRow;

@@ -1,7 +1,9 @@
 //! The traction-aware pursuer (issue 12): guidance from the game matched to the turn the
 //! controller believes it can make, and a fast climb to the traction peak.
 
-use chauffeur::run::{run_scenario, solve_game};
+use chauffeur::plan::solve_game;
+
+use chauffeur::run::run_scenario;
 use chauffeur::scenario::{EvaderGame, GuidanceGame, Scenario, preset};
 use chauffeur::sim::Segment;
 use chauffeur::study::{Games, Job};
@@ -180,7 +182,8 @@ fn an_evader_of_the_papers_game_needs_a_second_solve_and_is_caught_too() {
 
 #[test]
 fn no_turn_is_reversed_inside_a_curve_segment_on_any_surface() {
-    use chauffeur::run::{ScenarioSimulation, build_simulation};
+    use chauffeur::plan::ScenarioSimulation;
+    use chauffeur::run::build_simulation;
     use chauffeur::sim::{SlipRecord, TURN};
     for mu in [0.2, 0.3, 0.5, 0.7, 1.0] {
         let s = traction_aware(mu);
@@ -233,7 +236,7 @@ fn with_the_friction_circle_no_wheel_exceeds_mu_fz_and_both_stage_3_pursuers_sti
 
 #[test]
 fn braking_into_a_traction_limited_curve_brings_mu_0_5_within_10_percent_of_the_matched_game() {
-    use chauffeur::run::value_at_start;
+    use chauffeur::plan::value_at_start;
     // μ = 0.5: the issue's target, within 10 % of the matched game's value T_R at the start.
     // Measured on this 201² game: 3.005 s against T_R = 2.809 s (+7.0 %); holding the game's speed
     // (the paper's Stage 3 speed loop) it was 3.172 s (+12.9 %).

@@ -2,7 +2,8 @@
 //! the game under the traction limit, against that game's optimal evader.
 
 use chauffeur::game::traction::Variant;
-use chauffeur::run::{run_scenario, solve_game, solve_traction_game};
+use chauffeur::plan::{solve_game, solve_traction_game};
+use chauffeur::run::run_scenario;
 use chauffeur::scenario::{EvaderPolicyKind, Scenario, preset};
 use chauffeur::trajectory::TrajectoryRow;
 
@@ -18,7 +19,7 @@ fn it_brakes_to_turn_and_captures_sooner_than_every_pursuer_of_the_classical_gam
         let s = on("traction-optimal", mu);
         assert!(!s.needs_game(), "the classical game is not used");
         let game = solve_traction_game(&s).unwrap();
-        let t_star = game.value(chauffeur::run::reduced_start(&s), s.start.speed, 0.0);
+        let t_star = game.value(chauffeur::plan::reduced_start(&s), s.start.speed, 0.0);
         let mut rows: Vec<TrajectoryRow> = Vec::new();
         let t = run_scenario(&s, None, &mut rows).unwrap().capture_time.expect("captured");
         // The game is a lower bound up to its own assumptions (instant turns, no slip-angle
@@ -101,7 +102,8 @@ fn from_beyond_the_games_plane_it_closes_in_and_captures() {
 #[test]
 fn given_a_variant_b_game_it_plays_its_yaw_acceleration_and_captures() {
     use chauffeur::game::traction::{TractionAccuracy, TractionSettings, TractionValue};
-    use chauffeur::run::{ScenarioSimulation, traction_optimal_simulation_with};
+    use chauffeur::plan::ScenarioSimulation;
+    use chauffeur::run::traction_optimal_simulation_with;
     use std::sync::Arc;
     // Variant B (yaw rate a state, built up by the wheels' differential force) on its coarse
     // grid: the pursuer feeds its measured yaw rate into the game and tracks the play's yaw
@@ -110,16 +112,16 @@ fn given_a_variant_b_game_it_plays_its_yaw_acceleration_and_captures() {
     let limits = s.traction_limits(Variant::WheelForces);
     let settings = TractionSettings::preset(Variant::WheelForces, TractionAccuracy::Coarse);
     let game = Arc::new(TractionValue::solve(Variant::WheelForces, &limits, &settings).unwrap());
-    let t_star = game.value(chauffeur::run::reduced_start(&s), s.start.speed, 0.0);
+    let t_star = game.value(chauffeur::plan::reduced_start(&s), s.start.speed, 0.0);
     // A saved B game is the scenario's (run --game takes it), and another surface's is refused
     // naming the key.
-    assert!(chauffeur::run::check_traction_game(&s, &game).is_ok());
-    let e = chauffeur::run::check_traction_game(&on("traction-optimal", 0.5), &game).unwrap_err();
+    assert!(chauffeur::plan::check_traction_game(&s, &game).is_ok());
+    let e = chauffeur::plan::check_traction_game(&on("traction-optimal", 0.5), &game).unwrap_err();
     assert_eq!(e.key, "surface.mu", "{e}");
     // B's yaw rate depends on the lateral force's moment, so on the axle offset too.
     let mut offset = s.clone();
     offset.robot.axle_offset = 0.0;
-    let e = chauffeur::run::check_traction_game(&offset, &game).unwrap_err();
+    let e = chauffeur::plan::check_traction_game(&offset, &game).unwrap_err();
     assert_eq!(e.key, "robot.axle_offset", "{e}");
     let ScenarioSimulation::Slip(mut sim) = traction_optimal_simulation_with(&s, game).unwrap() else {
         panic!("the traction-optimal pursuer drives the slip plant")

@@ -21,6 +21,7 @@
 //! built by the vehicle from its state, which has no force fields.
 
 use super::ode::{OdeVector, RK4};
+use super::outcome::{Outcome, RunResult};
 use crate::frame::{Point, Pose};
 use serde::{Deserialize, Serialize};
 
@@ -430,79 +431,6 @@ pub enum Integrator {
     /// Exponential time-differencing RK4 with the wheel-spin modes' rates: the stiff modes are
     /// integrated exactly, so a substep can be as long as the control period.
     Etdrk4,
-}
-
-/// How a run ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Outcome {
-    /// `|PE| ≤ l` at this time, s (located inside the substep).
-    Captured(f64),
-    /// The time limit was reached first.
-    TimeLimit,
-    /// The state became non-finite at this time (never expected; reported rather than hidden).
-    Diverged(f64),
-}
-
-impl Outcome {
-    /// How it ended, without the time.
-    pub fn ending(&self) -> Ending {
-        match self {
-            Self::Captured(_) => Ending::Captured,
-            Self::TimeLimit => Ending::TimeLimit,
-            Self::Diverged(_) => Ending::Diverged,
-        }
-    }
-}
-
-/// How a run ended, without its time: what a run's summary, summary.json (`"outcome"`: `captured`,
-/// `time_limit` or `diverged`) and the Python binding (`pursuit.Outcome`) report.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Ending {
-    /// `|PE| ≤ l` within the time limit.
-    Captured,
-    /// The time limit came first.
-    TimeLimit,
-    /// The state became non-finite (never expected; reported rather than hidden).
-    Diverged,
-}
-
-impl Ending {
-    /// Why the run did not capture, as a study's `failure` column writes it (`None` for a capture).
-    pub fn failure(self) -> Option<&'static str> {
-        match self {
-            Self::Captured => None,
-            Self::TimeLimit => Some("time limit"),
-            Self::Diverged => Some("non-finite state"),
-        }
-    }
-}
-
-/// The result of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RunResult<S> {
-    /// How it ended.
-    pub outcome: Outcome,
-    /// Time at which the run stopped, s.
-    pub end_time: f64,
-    /// Distance `|PE|` at the end, m (`l` at a capture).
-    pub final_distance: f64,
-    /// Smallest distance seen, m.
-    pub min_distance: f64,
-    /// Pursuer state at the end.
-    pub final_state: S,
-    /// Evader position at the end.
-    pub final_evader: Point,
-}
-
-impl<S> RunResult<S> {
-    /// Capture time, s, if captured.
-    pub fn capture_time(&self) -> Option<f64> {
-        match self.outcome {
-            Outcome::Captured(t) => Some(t),
-            _ => None,
-        }
-    }
 }
 
 /// RK4 step budget `h·λ ≤ ρ` for the stiff modes.

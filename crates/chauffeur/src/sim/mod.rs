@@ -3,11 +3,13 @@
 pub mod engine;
 pub mod kinematic;
 pub mod ode;
+pub mod outcome;
 pub mod plant;
 
 pub use engine::{
-    Action, Control, Diagnostics, Ending, EvaderPolicy, F3_HAT, Integrator, Measurement, Outcome, Pair, Players,
-    Pursuer, Recorder, RunResult, Sample, Segment, Simulation, SimulationSettings, TURN, Vehicle, simulate,
+    Action, Control, Diagnostics, EvaderPolicy, F3_HAT, Integrator, Measurement, Pair, Players, Pursuer, Recorder,
+    Sample, Segment, Simulation, SimulationSettings, TURN, Vehicle, simulate,
 };
 pub use kinematic::{Unicycle, UnicycleRecord};
+pub use outcome::{Ending, Outcome, RunResult, RunSummary};
 pub use plant::{SlipPlant, SlipRecord};

@@ -1,8 +1,10 @@
 //! Helpers shared by the whole-run tests of the slipping pursuers.
 
 use chauffeur::game::solver::ValueFunction;
-use chauffeur::run::{RunSummary, run_scenario, solve_game};
+use chauffeur::plan::solve_game;
+use chauffeur::run::run_scenario;
 use chauffeur::scenario::{Scenario, preset};
+use chauffeur::sim::RunSummary;
 use chauffeur::trajectory::TrajectoryRow as Sample;
 use std::sync::{Arc, OnceLock};
 
