@@ -33,6 +33,7 @@ const ORDER: &[&str] = &[
     "game::archive",
     "sim::ode",
     "sim::outcome",
+    "sim::interface",
     "sim::engine",
     "sim::kinematic",
     "sim::plant",
@@ -57,6 +58,7 @@ const ORDER: &[&str] = &[
     "recording",
     "plan",
     "run",
+    "study::games",
     "study",
     "paper",
 ];
@@ -224,7 +226,8 @@ fn every_module_has_a_layer_and_imports_only_downward() {
     let mut seen = 0;
     for file in &files {
         let module = module_of(&src, file);
-        if module.is_empty() {
+        // A module's tests kept in their own file are test code (any import is theirs to make).
+        if module.is_empty() || module.ends_with("::tests") {
             continue;
         }
         seen += 1;

@@ -9,7 +9,7 @@
 //! them: the yaw rate directly, the acceleration as the speed target `v + 2·a_t/p` (the
 //! double-pole speed law with pole `p` then settles at `v̇ = a_t`). The torques are fitted into
 //! their bound keeping their difference, the yaw moment, first
-//! ([`crate::control::near_optimal::allocate`], as Stage 3 does): braking into a turn, the
+//! ([`crate::control::io_linearization::allocate`], as Stage 3 does): braking into a turn, the
 //! lateral force's moment `F3·d` about the centre opposes the turn and takes part of the wheels'
 //! torque difference, which variant A does not model; clipping each wheel on its own would
 //! give up the turn, this gives up braking. The controller sees measurements only, never the

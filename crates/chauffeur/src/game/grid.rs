@@ -5,7 +5,7 @@
 //! is symmetric under the reflection `y → −y`, with the yaw rate's sign turned where there is
 //! one). A game with more state axes (the traction game's speed and yaw rate) stacks copies of
 //! the plane, *slabs*, one per node of its other axes; a point's stencil is then a plane cell
-//! ([`HalfGrid::cell`]) and the weights of the slabs around it ([`Slabs`]).
+//! (`HalfGrid::cell`) and the weights of the slabs around it (`Slabs`).
 //!
 //! **Rounding.** A point's place on an axis is `(z + L)/Δx`. The classical game computes it
 //! with a division, the traction game with a multiplication by `1/Δx` (a quarter of its solve

@@ -2,7 +2,7 @@
 //! steering by its curvature `κ`, `|κ| ≤ 1/R`. State `(x, y, φ)`; `ẋ = w1 cos φ`,
 //! `ẏ = w1 sin φ`, `φ̇ = w1 κ`. Positive curvature turns left (see [`crate::frame`]).
 
-use super::engine::{Measurement, Vehicle};
+use super::interface::{Measurement, Vehicle};
 use crate::frame::{Point, Pose};
 use serde::Serialize;
 

@@ -1,14 +1,16 @@
 //! Simulation: integrators, the pursuer bodies the engine can drive, and the sampled-data loop.
 
 pub mod engine;
+pub mod interface;
 pub mod kinematic;
 pub mod ode;
 pub mod outcome;
 pub mod plant;
 
-pub use engine::{
-    Action, Control, Diagnostics, EvaderPolicy, F3_HAT, Integrator, Measurement, Pair, Players, Pursuer, Recorder,
-    Sample, Segment, Simulation, SimulationSettings, TURN, Vehicle, simulate,
+pub use engine::{Control, Integrator, Simulation, SimulationSettings, simulate};
+pub use interface::{
+    Action, Diagnostics, EvaderPolicy, F3_HAT, Measurement, Pair, Players, Pursuer, Recorder, Sample, Segment, TURN,
+    Vehicle,
 };
 pub use kinematic::{Unicycle, UnicycleRecord};
 pub use outcome::{Ending, Outcome, RunResult, RunSummary};

@@ -1,6 +1,6 @@
 //! The slip robot as a body of the engine: the plant of Stages 2 and 3.
 
-use super::engine::{Measurement, Vehicle};
+use super::interface::{Measurement, Vehicle};
 use crate::frame::{Point, Pose, to_body};
 use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::tire::ShapeTable;

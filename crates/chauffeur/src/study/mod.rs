@@ -28,16 +28,13 @@
 //! assert_eq!(runs[1].columns(&study)[0], ("surface.mu".to_string(), "0.7".to_string()));
 //! ```
 
-use crate::game::GameParams;
-use crate::game::solver::SolverSettings;
 use crate::game::solver::ValueFunction;
 use crate::plan::solve_game;
 use crate::recording::RunStats;
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::Scenario;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
-use std::collections::HashMap;
 use std::sync::Arc;
 
 /// The most runs a study may expand to (a larger one is refused before anything is built).
@@ -275,6 +272,12 @@ pub struct Job {
     pub scenario: Scenario,
 }
 
+impl HasScenario for Job {
+    fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+}
+
 impl Job {
     /// The varied values as result columns `(name, text)`: arrays give one column per component
     /// (`start.evader[0]`, …), strings stand unquoted.
@@ -361,141 +364,9 @@ impl Study {
     }
 }
 
-/// The identity of a scenario's classical game (its guidance's): runs with the same key share
-/// one solve.
-pub fn game_key(s: &Scenario) -> String {
-    key_of(&s.game_params(), &s.solver)
-}
+mod games;
 
-fn key_of(g: &GameParams, settings: &SolverSettings) -> String {
-    format!("{g:?}|{settings:?}")
-}
-
-/// The games a run needs: its guidance's, and its optimal evader's when that is another.
-fn needed(s: &Scenario) -> Vec<GameParams> {
-    let mut out = Vec::new();
-    if s.needs_game() {
-        out.push(s.game_params());
-    }
-    if s.evader_needs_own_game() {
-        out.push(s.evader_game_params());
-    }
-    out
-}
-
-/// The solved games of a set of runs, each distinct game once: the classical games (guidance
-/// and evasion) and the games under the traction limit of traction-optimal runs.
-#[derive(Debug, Clone, Default)]
-pub struct Games(HashMap<String, Arc<ValueFunction>>, HashMap<String, Arc<TractionValue>>);
-
-/// The key of a traction-optimal run's game: its limits (the game's grid is fixed,
-/// [`TractionSettings::traction_optimal`](crate::game::traction::TractionSettings::traction_optimal)); `None` for another pursuer.
-fn traction_key(s: &Scenario) -> Option<String> {
-    (s.pursuer.kind == crate::scenario::PursuerKind::TractionOptimal).then(|| {
-        let limits = s.traction_limits(TractionVariant::InstantTurn);
-        serde_json::to_string(&limits).expect("limits serialize")
-    })
-}
-
-use crate::game::traction::{TractionValue, Variant as TractionVariant};
-
-impl Games {
-    /// The distinct games the runs need that are not here yet.
-    pub fn missing<'a>(&self, jobs: impl IntoIterator<Item = &'a Job>) -> Vec<(GameParams, SolverSettings)> {
-        let mut seen = std::collections::BTreeMap::new();
-        for j in jobs {
-            for g in needed(&j.scenario) {
-                let k = key_of(&g, &j.scenario.solver);
-                if !self.0.contains_key(&k) {
-                    seen.entry(k).or_insert((g, j.scenario.solver));
-                }
-            }
-        }
-        seen.into_values().collect()
-    }
-
-    /// Solves the missing games (in parallel on the current rayon pool); returns how many.
-    pub fn solve_missing<'a>(&mut self, jobs: impl IntoIterator<Item = &'a Job>) -> Result<usize, ScenarioError> {
-        use rayon::prelude::*;
-        let jobs: Vec<&Job> = jobs.into_iter().collect();
-        let todo = self.missing(jobs.iter().copied());
-        let solved: Vec<(String, Arc<ValueFunction>)> = todo
-            .par_iter()
-            .map(|(g, s)| Ok((key_of(g, s), Arc::new(ValueFunction::solve(g, s)?))))
-            .collect::<Result<_, ScenarioError>>()?;
-        let mut traction: std::collections::BTreeMap<String, &Scenario> = std::collections::BTreeMap::new();
-        for j in jobs.iter() {
-            if let Some(k) = traction_key(&j.scenario)
-                && !self.1.contains_key(&k)
-            {
-                traction.entry(k).or_insert(&j.scenario);
-            }
-        }
-        let traction: Vec<(String, Arc<TractionValue>)> = traction
-            .into_par_iter()
-            .map(|(k, s)| Ok((k, crate::plan::solve_traction_game(s)?)))
-            .collect::<Result<_, ScenarioError>>()?;
-        let n = solved.len() + traction.len();
-        self.0.extend(solved);
-        self.1.extend(traction);
-        Ok(n)
-    }
-
-    /// The game under the traction limit of a traction-optimal run, if here.
-    pub fn get_traction(&self, s: &Scenario) -> Option<Arc<TractionValue>> {
-        traction_key(s).and_then(|k| self.1.get(&k).cloned())
-    }
-
-    /// Adds a solved (or saved) game for every run that needs it; returns how many runs use it.
-    pub fn offer<'a>(&mut self, value: &Arc<ValueFunction>, jobs: impl IntoIterator<Item = &'a Job>) -> usize {
-        let mut n = 0;
-        for j in jobs {
-            if needed(&j.scenario).contains(&value.game) && value.settings == j.scenario.solver {
-                self.0.entry(key_of(&value.game, &value.settings)).or_insert_with(|| value.clone());
-                n += 1;
-            }
-        }
-        n
-    }
-
-    /// Adds a saved game under the traction limit for every traction-optimal run it fits
-    /// ([`crate::plan::check_traction_game`]); returns how many runs use it.
-    pub fn offer_traction<'a>(&mut self, game: &Arc<TractionValue>, jobs: impl IntoIterator<Item = &'a Job>) -> usize {
-        let mut n = 0;
-        for j in jobs {
-            if let Some(k) = traction_key(&j.scenario)
-                && crate::plan::check_traction_game(&j.scenario, game).is_ok()
-            {
-                self.1.entry(k).or_insert_with(|| game.clone());
-                n += 1;
-            }
-        }
-        n
-    }
-
-    /// The game of a scenario's guidance, if here.
-    pub fn get(&self, s: &Scenario) -> Option<Arc<ValueFunction>> {
-        self.0.get(&game_key(s)).cloned()
-    }
-
-    /// The game of a scenario's optimal evader when it plays its own, if here.
-    pub fn get_evader(&self, s: &Scenario) -> Option<Arc<ValueFunction>> {
-        if !s.evader_needs_own_game() {
-            return None;
-        }
-        self.0.get(&key_of(&s.evader_game_params(), &s.solver)).cloned()
-    }
-
-    /// Number of distinct games.
-    pub fn len(&self) -> usize {
-        self.0.len() + self.1.len()
-    }
-
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty() && self.1.is_empty()
-    }
-}
+pub use games::{GameKey, Games, HasScenario, TractionKey};
 
 /// The names of the result columns that follow the varied values, in order.
 pub const RESULT_COLUMNS: [&str; 6] =
