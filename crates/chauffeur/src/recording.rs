@@ -1,10 +1,11 @@
 //! What a run leaves: its rows and what is read off them (the phases, the first straight and
 //! turn), and the figures a study keeps instead of rows ([`RunStats`]).
 
+use crate::frame::Turn;
 use crate::game::solver::ValueFunction;
 use crate::robot::SlipRobot;
 use crate::scenario::Scenario;
-use crate::sim::{Recorder, RunSummary, Sample, SlipRecord, UnicycleRecord};
+use crate::sim::{Recorder, RunSummary, Sample, Segment, SlipRecord, UnicycleRecord};
 use crate::trajectory::{RowRecorder, TrajectoryRow};
 use std::sync::Arc;
 
@@ -40,14 +41,14 @@ pub struct RunDetails {
     pub turn_time: Option<f64>,
     /// Direction of the first turn.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub turn_direction: Option<&'static str>,
+    pub turn_direction: Option<Turn>,
 }
 
 /// A contiguous segment of a run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Phase {
-    /// `straight` or `curve`.
-    pub segment: &'static str,
+    /// Straight or curve (`"straight"`, `"curve"` in files).
+    pub segment: Segment,
     /// Start, s.
     pub start: f64,
     /// End, s.
@@ -59,11 +60,11 @@ pub fn phases(samples: &[TrajectoryRow], end: f64) -> Vec<Phase> {
     let mut out: Vec<Phase> = Vec::new();
     for s in samples {
         let Some(seg) = s.segment else { continue };
-        if out.last().is_none_or(|p| p.segment != seg.as_str()) {
+        if out.last().is_none_or(|p| p.segment != seg) {
             if let Some(p) = out.last_mut() {
                 p.end = s.t;
             }
-            out.push(Phase { segment: seg.as_str(), start: s.t, end });
+            out.push(Phase { segment: seg, start: s.t, end });
         }
     }
     out
@@ -81,11 +82,11 @@ impl RunDetails {
     pub fn of(samples: &[TrajectoryRow], summary: &RunSummary, game_value_at_start: Option<f64>) -> Self {
         let end = summary.capture_time.unwrap_or(summary.end_time);
         let mut details = RunDetails { game_value_at_start, phases: phases(samples, end), ..Default::default() };
-        if let Some(i) = details.phases.iter().position(|p| p.segment == crate::sim::Segment::Curve.as_str()) {
+        if let Some(i) = details.phases.iter().position(|p| p.segment == Segment::Curve) {
             let p = &details.phases[i];
             details.turn_time = Some(p.end - p.start);
             let yaw = samples.iter().find(|s| s.t >= p.start).map(|s| s.curvature.unwrap_or(s.phidot));
-            details.turn_direction = yaw.map(|k| if k > 0.0 { "left" } else { "right" });
+            details.turn_direction = yaw.map(|k| if k > 0.0 { Turn::Left } else { Turn::Right });
             if i == 1 {
                 details.straight_run_time = Some(details.phases[0].end - details.phases[0].start);
             }
