@@ -237,9 +237,10 @@ pub struct Reproduction {
 }
 
 impl Reproduction {
-    /// A stage's run by preset name.
+    /// A stage's run by its preset (one of [`STAGES`]; found by its place there, not by the
+    /// scenario's name, which a user may change).
     pub fn stage(&self, preset: &str) -> Option<&RecordedRun> {
-        self.stages.iter().find(|r| r.scenario.name == preset)
+        STAGES.iter().position(|p| *p == preset).and_then(|i| self.stages.get(i))
     }
 
     /// The counterparts of a stage's figures, from the stages themselves (no run is repeated):
@@ -358,6 +359,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         optimum,
     };
     let mut halved = Vec::new();
+    // The stages' jobs come first and in STAGES order, and the parallel map keeps the order.
     for d in done {
         match d {
             Done::Stage(r) => out.stages.push(*r),
@@ -367,6 +369,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
             Done::PaperGains(t) => out.near_optimal_paper_gains = t,
         }
     }
+    debug_assert!(out.stages.iter().zip(STAGES).all(|(r, p)| r.scenario.name == p), "stages in STAGES order");
     out.table = PAPER_TABLE
         .iter()
         .map(|&(problem, preset, paper)| TableRow {
