@@ -19,7 +19,8 @@ pub struct RegionArgs {
     /// The pursuer: a preset (`classical`, `feedback`, `near-optimal`) or a scenario file.
     #[arg(long, default_value = "near-optimal")]
     pub pursuer: String,
-    /// Friction coefficient of the surface (default: the scenario's).
+    /// Friction coefficient μ of the surface, the plant's and the controller model's (default:
+    /// the scenario's).
     #[arg(long)]
     pub mu: Option<f64>,
     /// Half-width of the grid of evader starts, m.
@@ -41,7 +42,7 @@ pub struct RegionArgs {
 pub fn region(a: &RegionArgs) -> Result<(), Failure> {
     let mut base = load_scenario(&a.pursuer).map_err(Failure::Input)?;
     if let Some(mu) = a.mu {
-        base.surface.mu = mu;
+        base = base.with_surface_mu(mu);
     }
     // The arguments are checked before the game is solved (the library checks them again).
     if !(a.extent.is_finite() && a.extent > 0.0 && a.extent <= base.solver.extent) {

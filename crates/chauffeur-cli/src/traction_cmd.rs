@@ -52,10 +52,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     };
     let mut scenario = crate::input::load_scenario(&a.scenario).map_err(Failure::Input)?;
     if let Some(mu) = a.mu {
-        scenario.surface.mu = mu;
-        if let Some(model) = scenario.pursuer.model.surface.as_mut() {
-            model.mu = mu;
-        }
+        scenario = scenario.with_surface_mu(mu);
         scenario.validate().map_err(|e| Failure::Input(format!("--mu {mu}: {e}")))?;
     }
     let limits = scenario.traction_limits(variant);

@@ -56,7 +56,8 @@ pub struct ValueArgs {
     /// and surface, torque bound and game speeds set the limits; its start is the default state.
     #[arg(long, default_value = "near-optimal")]
     pub scenario: String,
-    /// Traction game: the friction coefficient μ of the surface (plant and controller model).
+    /// Traction game: the friction coefficient μ of the surface, the plant's and the controller
+    /// model's (default: the scenario's).
     #[arg(long)]
     pub mu: Option<f64>,
     /// Traction game: the pursuer's speed at `--at`, m/s (default: the scenario's start speed).

@@ -181,6 +181,18 @@ impl Scenario {
         }
     }
 
+    /// The same scenario on a surface of friction coefficient `mu`: the plant's, and the
+    /// controller model's where the scenario gives the model its own surface (a model that
+    /// follows the plant follows it anyway). The one meaning of every command's `--mu`. Not
+    /// validated.
+    pub fn with_surface_mu(mut self, mu: f64) -> Self {
+        self.surface.mu = mu;
+        if let Some(model) = self.pursuer.model.surface.as_mut() {
+            model.mu = mu;
+        }
+        self
+    }
+
     /// Whether a run needs the solved game (guidance or optimal evasion).
     pub fn needs_game(&self) -> bool {
         match self.pursuer.kind {
