@@ -476,6 +476,15 @@ impl SlipRobot {
         }
     }
 
+    /// Eqs. (1.1)–(1.2) under held torques with the traction forces given: the rigid-body and
+    /// wheel dynamics alone. The seam for another tyre model: [`SlipRobot::slip`] gives the
+    /// slips at a state (from [`crate::frame::AxleGeometry::kinematics`]), the tyre model their
+    /// forces (`F3` opposing the lateral slip, signs as in [`crate::frame`]), and this the
+    /// motion. [`SlipRobot::derivative`] is this with the Magic Formula's forces.
+    pub fn derivative_from_forces(&self, s: &RobotState, tau: Torques, forces: &Forces) -> RobotState {
+        self.dynamics(s, tau, s.phi.sin_cos(), forces)
+    }
+
     /// Time derivative of the state under held torques.
     pub fn derivative(&self, s: &RobotState, tau: Torques) -> RobotState {
         self.derivative_with_contact(s, tau).0
