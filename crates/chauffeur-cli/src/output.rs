@@ -261,37 +261,14 @@ impl OutputDir {
     }
 }
 
-fn opt(x: Option<f64>) -> String {
-    x.map(|v| format!("{v}")).unwrap_or_default()
-}
-
-/// A row of `trajectory.csv` as its fields.
+/// A row of `trajectory.csv` as its fields ([`TrajectoryRow::values`], full precision; empty
+/// where the body has no such quantity).
 fn row_fields(s: &TrajectoryRow) -> [String; 23] {
-    [
-        format!("{}", s.t),
-        format!("{}", s.px),
-        format!("{}", s.py),
-        format!("{}", s.phi),
-        format!("{}", s.vx),
-        format!("{}", s.vy),
-        format!("{}", s.phidot),
-        opt(s.omega1),
-        opt(s.omega2),
-        opt(s.tau1),
-        opt(s.tau2),
-        opt(s.f1),
-        opt(s.f2),
-        opt(s.f3),
-        opt(s.f3_hat),
-        opt(s.sr1),
-        opt(s.sr2),
-        opt(s.sa),
-        opt(s.v),
-        opt(s.eta_dot),
-        format!("{}", s.ex),
-        format!("{}", s.ey),
-        s.segment.map(|x| x.as_str().to_string()).unwrap_or_default(),
-    ]
+    let values = s.values();
+    std::array::from_fn(|k| match values.get(k) {
+        Some(v) => v.map(|v| format!("{v}")).unwrap_or_default(),
+        None => s.segment.map(|x| x.as_str().to_string()).unwrap_or_default(),
+    })
 }
 
 /// Writes `trajectory.csv`.

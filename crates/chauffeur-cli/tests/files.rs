@@ -1,4 +1,4 @@
-//! Outputs that cannot be lost or mixed (issue 14, item 7): output folders replaced whole or
+//! Outputs that cannot be lost or mixed: output folders replaced whole or
 //! refused, staging folders swept after a kill, results files that are never truncated by
 //! accident, resumed only by their own study, and merged only when complete.
 

@@ -1,4 +1,4 @@
-//! Constant memory for long runs (issue 14, item 3): the rows stream into trajectory.csv and the
+//! Constant memory for long runs: the rows stream into trajectory.csv and the
 //! run keeps a bounded, thinned set for its figures. Its own test binary, so that the peak
 //! memory of the children it waits for is this run's alone.
 

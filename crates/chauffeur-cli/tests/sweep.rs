@@ -1,4 +1,4 @@
-//! `chauffeur sweep` and `chauffeur merge` (issue 7).
+//! `chauffeur sweep` and `chauffeur merge`.
 
 use std::path::Path;
 use std::process::{Command, Output};

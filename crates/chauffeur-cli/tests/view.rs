@@ -1,4 +1,4 @@
-//! The replay page in a real browser (issue 17): headless Chromium opens view.html, the page's
+//! The replay page in a real browser: headless Chromium opens view.html, the page's
 //! probe presses play and seeks with the slider, and the markers' positions it reads are checked
 //! against trajectory.csv. Skipped, with a message, where no Chromium is installed
 //! (`CHAUFFEUR_CHROMIUM` names one; scripts/test installs Debian's `chromium` when it can).

@@ -1,4 +1,4 @@
-//! A closed-loop 10-second Stage 3 run (issue 7's speed target): the near-optimal pursuer on
+//! A closed-loop 10-second Stage 3 run: the near-optimal pursuer on
 //! μ = 0.3 against the optimal evader, the game solved once outside the timing.
 
 use chauffeur::plan::solve_game;

@@ -1,4 +1,4 @@
-//! What a user of `sweep` gets (issue 16): Stage 3 runs from 60 seeded evader starts within ±4 m
+//! What a user of `sweep` gets: Stage 3 runs from 60 seeded evader starts within ±4 m
 //! on μ = 0.3 and on μ = 0.7, with the study integrator (ETDRK4, 1 ms) and a 101² game solved
 //! outside the timing, run one after another on one thread through [`run_job`] — the sweep's
 //! own per-run path, with its statistics recorder. Curves are included: most starts need a turn.

@@ -22,7 +22,7 @@ use chauffeur::guidance::{Guidance, OptimalEvasion};
 use chauffeur::plan::{settings, slip_plant, solve_game};
 use chauffeur::robot::Torques;
 use chauffeur::scenario::preset;
-use chauffeur::sim::{Action, Ending, Measurement, Pair, Pursuer, RunResult, Simulation};
+use chauffeur::sim::{Action, Ending, Measurement, Pair, Pursuer, RunResult, Sample, Simulation, SlipRecord};
 
 /// Pure pursuit with a speed hold, in torques.
 struct PurePursuit {
@@ -68,7 +68,7 @@ impl Pursuer<Torques> for PurePursuit {
 
 /// Runs pure pursuit from the Stage 3 preset's start on μ = 0.3 against the classical game's
 /// optimal evader (the evader of the paper's runs).
-fn chase() -> (RunResult<[f64; 8]>, f64) {
+fn chase() -> (RunResult<[f64; 8]>, Vec<Sample<SlipRecord>>, f64, f64) {
     let s = preset("near-optimal").expect("a preset");
     let value = solve_game(&s).expect("the preset's game is valid");
     let evader = OptimalEvasion(Guidance::new(value, StrategySettings::default()));
@@ -83,12 +83,13 @@ fn chase() -> (RunResult<[f64; 8]>, f64) {
         torque_limit: s.pursuer.torque_limit,
     };
     let start = Point::new(s.start.evader[0], s.start.evader[1]);
-    let r = Simulation::new(plant, Pair { pursuer, evader }, settings(&s), x0.to_array(), start).run(&mut ());
-    (r, s.game.capture_radius)
+    let mut rows = Vec::new();
+    let r = Simulation::new(plant, Pair { pursuer, evader }, settings(&s), x0.to_array(), start).run(&mut rows);
+    (r, rows, s.game.capture_radius, s.evader.speed)
 }
 
 fn main() {
-    let (r, _) = chase();
+    let (r, ..) = chase();
     match r.outcome.ending() {
         Ending::Captured => println!("pure pursuit captures the optimal evader at {:.4} s", r.capture_time().unwrap()),
         e => println!("pure pursuit does not capture: {e:?}, final distance {:.3} m", r.final_distance),
@@ -99,13 +100,18 @@ fn main() {
 mod tests {
     #[test]
     fn pure_pursuit_captures_on_the_slip_plant_and_no_sooner_than_the_evader_allows() {
-        let (r, l) = super::chase();
+        let (r, rows, l, evader_speed) = super::chase();
         let t = r.capture_time().expect("pure pursuit captures within the preset's time limit");
-        // A capture ends at the capture radius, with every state finite.
-        assert!((r.final_distance - l).abs() < 1e-6, "{}", r.final_distance);
         assert!(r.final_state.iter().all(|x| x.is_finite()));
-        // The evader starts 1 m behind the pursuer, which moves at 2 m/s against the evader's
-        // 1 m/s: the distance closes no faster than 3 m/s, so no capture before (1 − l)/3 s.
-        assert!(t > (1.0 - l) / 3.0, "{t}");
+        // The capture is located inside the last substep: the distance there is at most l, and
+        // no more than one control period's closing below it.
+        let first = &rows[0];
+        let fastest = rows.iter().map(|s| s.body.vx.hypot(s.body.vy)).fold(0.0, f64::max);
+        let closing = fastest + evader_speed;
+        assert!(r.final_distance <= l && r.final_distance > l - closing * 1e-3, "{}", r.final_distance);
+        // The distance closes no faster than the two speeds together: no capture before the gap
+        // over the fastest closing.
+        let d0 = (first.ex - first.px).hypot(first.ey - first.py);
+        assert!(t >= (d0 - l) / closing, "{t} s from {d0} m closing at most at {closing} m/s");
     }
 }

@@ -1,6 +1,6 @@
 //! Evader policies: simple motion at constant speed `w2`, heading chosen freely each sample.
 //!
-//! The game's optimal evasion is added with the classical game (issue 3); here are the
+//! The game's optimal evasion is [`crate::guidance::OptimalEvasion`]; here are the
 //! elementary policies used to exercise the plant.
 
 use crate::frame::{Point, Pose};

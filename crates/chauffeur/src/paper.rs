@@ -182,7 +182,7 @@ pub struct Beyond {
     pub sensitivity: Vec<BeyondRun>,
 }
 
-/// The optimum under the traction limit on one surface (issue 13): variants A's and B's `T*` at
+/// The optimum under the traction limit on one surface: variants A's and B's `T*` at
 /// the paper's start, at the start speed, with their three-grid estimates.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct OptimumRow {

@@ -63,6 +63,36 @@ pub struct TrajectoryRow {
 }
 
 impl TrajectoryRow {
+    /// The numeric columns in [`HEADER`] order (all but `segment`), `None` where the body has
+    /// no such quantity: what every writer of rows and columns reads, so the order is written
+    /// once (a test ties [`HEADER`] to the serialized field names).
+    pub fn values(&self) -> [Option<f64>; 22] {
+        [
+            Some(self.t),
+            Some(self.px),
+            Some(self.py),
+            Some(self.phi),
+            Some(self.vx),
+            Some(self.vy),
+            Some(self.phidot),
+            self.omega1,
+            self.omega2,
+            self.tau1,
+            self.tau2,
+            self.f1,
+            self.f2,
+            self.f3,
+            self.f3_hat,
+            self.sr1,
+            self.sr2,
+            self.sa,
+            self.v,
+            self.eta_dot,
+            Some(self.ex),
+            Some(self.ey),
+        ]
+    }
+
     fn common<R>(s: &Sample<R>) -> Self {
         Self {
             t: s.t,
@@ -271,33 +301,8 @@ impl Columns {
 
 impl RowRecorder for Columns {
     fn record(&mut self, r: &TrajectoryRow) {
-        let nan = |x: Option<f64>| x.unwrap_or(f64::NAN);
-        let values = [
-            r.t,
-            r.px,
-            r.py,
-            r.phi,
-            r.vx,
-            r.vy,
-            r.phidot,
-            nan(r.omega1),
-            nan(r.omega2),
-            nan(r.tau1),
-            nan(r.tau2),
-            nan(r.f1),
-            nan(r.f2),
-            nan(r.f3),
-            nan(r.f3_hat),
-            nan(r.sr1),
-            nan(r.sr2),
-            nan(r.sa),
-            nan(r.v),
-            nan(r.eta_dot),
-            r.ex,
-            r.ey,
-        ];
-        for (col, v) in self.numeric.iter_mut().zip(values) {
-            col.1.push(v);
+        for (col, v) in self.numeric.iter_mut().zip(r.values()) {
+            col.1.push(v.unwrap_or(f64::NAN));
         }
         self.segment.push(r.segment);
     }
@@ -362,5 +367,37 @@ mod tests {
             .collect();
         assert_eq!(names, HEADER);
         assert_eq!(Columns::new().numeric.iter().map(|c| c.0).collect::<Vec<_>>(), &HEADER[..22]);
+        // `values` follows the same order: in a row whose fields all differ, each value is the
+        // one its column's serialized name holds.
+        let some = |k: f64| Some(k);
+        let r = TrajectoryRow {
+            t: 0.5,
+            px: 1.5,
+            py: 2.5,
+            phi: 3.5,
+            vx: 4.5,
+            vy: 5.5,
+            phidot: 6.5,
+            omega1: some(7.5),
+            omega2: some(8.5),
+            tau1: some(9.5),
+            tau2: some(10.5),
+            f1: some(11.5),
+            f2: some(12.5),
+            f3: some(13.5),
+            f3_hat: some(14.5),
+            sr1: some(15.5),
+            sr2: some(16.5),
+            sa: some(17.5),
+            v: some(18.5),
+            eta_dot: some(19.5),
+            ex: 20.5,
+            ey: 21.5,
+            ..Default::default()
+        };
+        let json = serde_json::to_value(r).unwrap();
+        for (name, v) in HEADER.iter().zip(r.values()) {
+            assert_eq!(json[*name].as_f64(), v, "{name}");
+        }
     }
 }

@@ -1,4 +1,4 @@
-//! Faster numerics must not move results (issue 16): every capture time of a small study —
+//! Faster numerics must not move results: every capture time of a small study —
 //! Stages 2 and 3 from 12 seeded evader starts on μ = 0.3 and 0.7, with the study integrator —
 //! stays within 0.1 ms of the times recorded in `data/regression_capture_times.csv`
 //! (see `data/regression_study.toml` for how they were made). 0.1 ms is a tenth of a control

@@ -1,5 +1,5 @@
 //! The default steps are converged: halving both the control period and the plant step changes
-//! each stage's capture time by less than 1 ms (issue 2, "Integration"), and the plant step alone
+//! each stage's capture time by less than 1 ms, and the plant step alone
 //! is converged far below that on every surface of the Stage 3 study.
 
 use chauffeur::game::solver::ValueFunction;

@@ -1,4 +1,4 @@
-//! Stage 2: the input–output linearizing pursuer (issue 4).
+//! Stage 2: the input–output linearizing pursuer.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! The classical Homicidal Chauffeur game: value function, strategies, game of kind (issue 3).
+//! The classical Homicidal Chauffeur game: value function, strategies, game of kind.
 
 use chauffeur::control::classical::{PlayOut, play_out};
 use chauffeur::game::GameParams;

@@ -1,4 +1,4 @@
-//! Stage 3: the near-optimal pursuer (issue 5).
+//! Stage 3: the near-optimal pursuer.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! Guidance beyond the solved grid (issue 14, item 5): the far field's play captures where
+//! Guidance beyond the solved grid: the far field's play captures where
 //! capture is possible, and no game value is reported for a start outside the grid.
 
 use chauffeur::plan::{game_value_at_start, solve_game};

@@ -1,4 +1,4 @@
-//! Whole-run facts of the slip plant driven open loop (issue 2).
+//! Whole-run facts of the slip plant driven open loop.
 
 use chauffeur::control::{OpenLoop, TorqueTable};
 use chauffeur::evader::FixedHeading;

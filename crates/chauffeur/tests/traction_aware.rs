@@ -1,4 +1,4 @@
-//! The traction-aware pursuer (issue 12): guidance from the game matched to the turn the
+//! The traction-aware pursuer: guidance from the game matched to the turn the
 //! controller believes it can make, and a fast climb to the traction peak.
 
 use chauffeur::plan::solve_game;
@@ -225,7 +225,7 @@ fn with_the_friction_circle_no_wheel_exceeds_mu_fz_and_both_stage_3_pursuers_sti
         let (paper_capture, paper_rows) = run(&s);
         s.surface.combined_slip = chauffeur::robot::CombinedSlip::FrictionCircle;
         let (capture, rows) = run(&s);
-        // The paper's tyre: 12.6 % over on Stage 3 (issue 13); the circle: within 0.5 %.
+        // The paper's tyre: 12.6 % over on Stage 3; the circle: within 0.5 %.
         assert!(worst(&s, &paper_rows) > 1.05, "{name}: {}", worst(&s, &paper_rows));
         assert!(worst(&s, &rows) <= 1.005, "{name}: {}", worst(&s, &rows));
         // Less force in a driven turn: a later capture, but a capture.

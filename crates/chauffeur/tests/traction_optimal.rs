@@ -1,4 +1,4 @@
-//! The traction-optimal pursuer (issue 13, item 3): the slip robot playing the optimal play of
+//! The traction-optimal pursuer: the slip robot playing the optimal play of
 //! the game under the traction limit, against that game's optimal evader.
 
 use chauffeur::game::traction::Variant;

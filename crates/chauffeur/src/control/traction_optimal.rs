@@ -1,4 +1,4 @@
-//! The traction-optimal pursuer (issue 13, item 3, first form): the slip robot playing the
+//! The traction-optimal pursuer: the slip robot playing the
 //! optimal play of the game under the traction limit ([`crate::game::traction`], variant A),
 //! against the evader playing that game's optimal evasion.
 //!

@@ -65,7 +65,7 @@ pub struct Play {
     /// Evader's direction of motion in the reduced frame: the unit vector `(cos ψ, sin ψ)` of
     /// its heading `ψ` there (`ψ = 0`: the pursuer's heading). Kept as a vector, not an angle,
     /// because the engine moves the evader along it: the angle would cost an `atan2` here and a
-    /// `sin_cos` there at every sample (issue 16); [`Play::evader_heading`] gives the angle.
+    /// `sin_cos` there at every sample; [`Play::evader_heading`] gives the angle.
     pub evader_direction: [f64; 2],
     /// Straight (`|u| < 1/2`) or curve.
     pub segment: Segment,

@@ -1,5 +1,5 @@
 //! The pursuit game under the robot's own limits: speed (and yaw rate) as states, the turn
-//! bounded by traction instead of a fixed radius (issue 13; the paper, Section II, calls this game
+//! bounded by traction instead of a fixed radius (the paper, Section II, calls this game
 //! "extremely hard, if not impossible" and plays the classical one instead).
 //!
 //! # The games
@@ -28,7 +28,7 @@
 //! # Assumptions, and where they are optimistic
 //!
 //! * No slip-angle dynamics: the lateral force is there the moment it is needed, up to the peak
-//!   (the real robot needs the seeking's climb, about 0.3 s, issue 12). Optimistic.
+//!   (the real robot needs the seeking's climb, about 0.3 s). Optimistic.
 //! * The moment `F3·d` of the lateral force about the centre of mass (eq. 1: `I·φ̈ =
 //!   b·(F1 − F2) − F3·d`) is kept in variant B with `F3 = M·v·ω`, the force the turn needs
 //!   ([`TractionLimits::axle_offset`]): `ω̇ = b·(F1 − F2)/I − (d·M·v/I)·ω`. With `d = 4.7 cm`
@@ -38,7 +38,7 @@
 //!   on μ = 0.3 by 9 % on the standard grid (3.300 against 3.637 s, at Courant number 2).
 //!   Variant A, whose yaw rate is chosen instantly, has no moment balance.
 //! * The friction ellipse couples the two directions; the paper's tyre (eq. 6) does not, and so
-//!   lets each wheel exceed `μ·F_z` by up to 13 % in a turn (issue 13): on the friction side the
+//!   lets each wheel exceed `μ·F_z` by up to 13 % in a turn: on the friction side the
 //!   game is *pessimistic* against the paper's plant.
 //! * Variant B holds `|v·ω| ≤ a_max` by clamping `ω` at the end of each step (the pursuer can
 //!   always shed yaw rate fast enough, `α` reaching 10 rad/s² with the paper's robot).
@@ -126,7 +126,7 @@ pub struct TractionLimits {
     /// Offset `d` of the axle ahead of the centre of mass, m: in variant B the lateral force the
     /// turn needs, `F3 = M·v·ω`, acts there and its moment `−F3·d` opposes the yaw rate (eq. 1).
     /// `0` neglects it, and is variant A's (its yaw rate is chosen at once: no moment balance).
-    /// Files without the key (before issue 13's moment) read as `0`.
+    /// Files without the key (before the moment was modelled) read as `0`.
     #[serde(default)]
     pub axle_offset: f64,
 }
