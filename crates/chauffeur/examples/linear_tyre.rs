@@ -3,9 +3,9 @@
 //!
 //! The curve is `F(S) = D·sat(k·S/D)`: linear with the Magic Formula's slope at zero slip,
 //! `k = B·C·D`, up to the same peak `D = μ·F_z`, and flat beyond (no fall past the peak). The
-//! library gives the slips at a state ([`SlipRobot::slip`]) and the rigid-body and wheel dynamics
-//! from forces ([`SlipRobot::derivative_from_forces`]); this file gives the forces and wraps them
-//! as a body of the engine ([`Vehicle`]). The controller keeps its Magic-Formula model: a model
+//! library gives the slips at a state (`SlipRobot::slip`) and the rigid-body and wheel dynamics
+//! from forces (`SlipRobot::derivative_from_forces`); this file gives the forces and wraps them,
+//! with the library plant's sensors and actuators, as a body of the engine ([`Vehicle`]). The controller keeps its Magic-Formula model: a model
 //! mismatch, as on a real floor. From the paper's start on μ = 0.3 Stage 3 captures at 7.577 s
 //! on these tyres and at 7.582 s on the library's: the curves share their slope and peak, and
 //! the saturated one gives a little more beyond the peak, where Stage 3's turns barely go.
@@ -13,30 +13,30 @@
 //! `cargo run --release -p chauffeur --example linear_tyre` (a few seconds: most of it solves the
 //! classical game). `cargo test` runs it too.
 
-use chauffeur::frame::{Point, Pose, to_body};
+use chauffeur::frame::{Point, Pose};
 use chauffeur::game::strategy::StrategySettings;
 use chauffeur::guidance::{Guidance, OptimalEvasion};
 use chauffeur::plan::{settings, slip_plant, solve_game};
-use chauffeur::robot::{Forces, RobotState, SlipRobot, Torques};
+use chauffeur::robot::{Forces, RobotState, Torques};
 use chauffeur::run::slip_pursuer;
 use chauffeur::scenario::preset;
-use chauffeur::sim::{Measurement, Pair, RunResult, Simulation, SlipRecord, Vehicle};
+use chauffeur::sim::{Measurement, Pair, RunResult, Simulation, SlipPlant, SlipRecord, Vehicle};
 
 /// The linear-saturated curve `D·sat(k·S/D)` of slope `k` at zero slip and peak `D`.
 fn saturated(slope: f64, slip: f64, peak: f64) -> f64 {
     (slope * slip).clamp(-peak, peak)
 }
 
-/// The slip robot with linear-saturated tyres and its actuators' bound.
+/// The library's slip plant with linear-saturated tyres: its sensors, actuators and stiffness
+/// bound are the library plant's, its forces this file's.
 struct LinearTyrePlant {
-    robot: SlipRobot,
-    torque_limit: f64,
+    plant: SlipPlant,
 }
 
 impl LinearTyrePlant {
     /// The slips and the forces at a state (`F3` opposes the lateral slip).
     fn forces(&self, s: &RobotState) -> (chauffeur::robot::Slip, Forces) {
-        let r = &self.robot;
+        let r = self.plant.model();
         let k = r.params.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
         let slip = r.slip(&k, s.omega1, s.omega2);
         let (dw, dl) = (r.wheel_peak(), r.lateral_peak());
@@ -58,41 +58,30 @@ impl Vehicle for LinearTyrePlant {
     fn derivative(&self, state: &[f64; 8], input: &Torques) -> [f64; 8] {
         let s = RobotState::from_array(state);
         let (_, forces) = self.forces(&s);
-        self.robot.derivative_from_forces(&s, *input, &forces).to_array()
+        self.plant.model().derivative_from_forces(&s, *input, &forces).to_array()
     }
 
     fn pose(&self, state: &[f64; 8]) -> Pose {
-        Pose { position: Point::new(state[0], state[1]), heading: state[2] }
+        self.plant.pose(state)
     }
 
     fn measure(&self, t: f64, state: &[f64; 8]) -> Measurement {
-        let s = RobotState::from_array(state);
-        let (u, w) = to_body(s.phi, s.vx, s.vy);
-        Measurement {
-            t,
-            pose: self.pose(state),
-            forward_speed: u,
-            lateral_speed: w,
-            yaw_rate: s.phidot,
-            wheel_spin: Some([s.omega1, s.omega2]),
-            period: 0.0,
-        }
+        self.plant.measure(t, state)
     }
 
     fn actuate(&self, input: Torques) -> Torques {
-        let lim = self.torque_limit;
-        Torques { tau1: input.tau1.clamp(-lim, lim), tau2: input.tau2.clamp(-lim, lim) }
+        self.plant.actuate(input)
     }
 
     /// The curves' largest slope is the Magic Formula's at zero slip, so its bound holds.
     fn stiffness_bound(&self, state: &[f64; 8]) -> f64 {
-        self.robot.stiffness_bound(&RobotState::from_array(state))
+        self.plant.stiffness_bound(state)
     }
 
     fn record(&self, state: &[f64; 8], input: &Torques) -> SlipRecord {
         let s = RobotState::from_array(state);
         let (slip, f) = self.forces(&s);
-        let k = self.robot.params.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
+        let k = self.plant.model().params.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
         SlipRecord {
             vx: s.vx,
             vy: s.vy,
@@ -126,7 +115,7 @@ fn chase(linear: bool) -> (RunResult<[f64; 8]>, Vec<chauffeur::sim::Sample<SlipR
     let mut rows = Vec::new();
     let peak = library_plant.model().lateral_peak();
     let r = if linear {
-        let plant = LinearTyrePlant { robot: *library_plant.model(), torque_limit: s.pursuer.torque_limit };
+        let plant = LinearTyrePlant { plant: library_plant };
         Simulation::new(plant, Pair { pursuer, evader }, settings(&s), x0.to_array(), start).run(&mut rows)
     } else {
         Simulation::new(library_plant, Pair { pursuer, evader }, settings(&s), x0.to_array(), start).run(&mut rows)
