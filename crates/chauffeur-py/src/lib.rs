@@ -554,6 +554,7 @@ impl PyController {
                 yaw_rate: m[6],
                 wheel_spin: Some([m[7], m[8]]),
                 period: self.period,
+                heading_sin_cos: None,
             };
             let a = lock(&self.inner)?.act(&meas, Point::new(evader.0, evader.1));
             Ok((a.input.tau1, a.input.tau2))

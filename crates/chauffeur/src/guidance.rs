@@ -51,7 +51,13 @@ impl Guidance {
 
     /// The advice for a pursuer at `pose` against an evader at `evader`.
     pub fn advise(&self, pose: &Pose, evader: Point) -> Advice {
-        let (s, c) = pose.heading.sin_cos();
+        self.advise_trig(pose, pose.heading.sin_cos(), evader)
+    }
+
+    /// [`Guidance::advise`] with `(sin φ, cos φ)` of the pursuer's heading given (a
+    /// measurement's, [`Measurement::heading_trig`]).
+    #[inline]
+    pub fn advise_trig(&self, pose: &Pose, (s, c): (f64, f64), evader: Point) -> Advice {
         let z = crate::game::reduced_trig(pose, (s, c), evader);
         let play = self.value.play(z, &self.settings);
         let [dx, dy] = play.evader_direction;
@@ -101,7 +107,7 @@ macro_rules! impl_pursuer_by_guidance {
     ($t:ty, $input:ty) => {
         impl Pursuer<$input> for $t {
             fn act(&mut self, m: &Measurement, evader: Point) -> Action<$input> {
-                let advice = GuidedPursuer::guidance(self).advise(&m.pose, evader);
+                let advice = GuidedPursuer::guidance(self).advise_trig(&m.pose, m.heading_trig(), evader);
                 self.act_advised(m, evader, &advice)
             }
             fn reset(&mut self) {
@@ -151,7 +157,7 @@ fn question(pose: &Pose, evader: Point) -> [u64; 5] {
 
 impl<I, P: GuidedPursuer<I>> Players<I> for OptimalPlay<P> {
     fn pursue(&mut self, m: &Measurement, evader: Point) -> Action<I> {
-        let advice = self.pursuer.guidance().advise(&m.pose, evader);
+        let advice = self.pursuer.guidance().advise_trig(&m.pose, m.heading_trig(), evader);
         self.last = Some((question(&m.pose, evader), advice));
         self.pursuer.act_advised(m, evader, &advice)
     }

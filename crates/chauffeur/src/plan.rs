@@ -31,6 +31,7 @@ use crate::sim::{
     Control, EvaderPolicy, Measurement, Pair, Players, Pursuer, Recorder, RunSummary, Simulation, SimulationSettings,
     SlipPlant, SlipRecord, Unicycle, UnicycleRecord,
 };
+use crate::tire::ShapeTable;
 use crate::trajectory::{RowRecorder, Rows};
 use std::sync::Arc;
 
@@ -59,16 +60,24 @@ pub struct GameNeeds {
 }
 
 /// A validated scenario and what its run is built from.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Plan<'a> {
     scenario: &'a Scenario,
+    lateral_table: Option<Arc<ShapeTable>>,
 }
 
 impl<'a> Plan<'a> {
     /// Validates the scenario (once: nothing built from the plan validates it again).
     pub fn new(scenario: &'a Scenario) -> Result<Self, ScenarioError> {
         scenario.validate()?;
-        Ok(Self { scenario })
+        Ok(Self { scenario, lateral_table: None })
+    }
+
+    /// The plan with its plant reading a lateral-curve table built elsewhere (shared by the runs
+    /// of a study: [`crate::sim::SlipPlant::with_lateral_table`]).
+    pub fn with_lateral_table(mut self, table: Option<Arc<ShapeTable>>) -> Self {
+        self.lateral_table = table;
+        self
     }
 
     /// The scenario.
@@ -130,7 +139,11 @@ impl<'a> Plan<'a> {
 
     /// The slip plant and its initial state.
     pub fn plant(&self) -> (SlipPlant, RobotState) {
-        slip_plant(self.scenario)
+        let (plant, x0) = slip_plant(self.scenario);
+        match &self.lateral_table {
+            Some(t) => (SlipPlant::with_lateral_table(*plant.model(), plant.torque_limit(), t.clone()), x0),
+            None => (plant, x0),
+        }
     }
 
     /// Stage 2's controller on the controller's model (the slip pursuers' common law).

@@ -7,9 +7,10 @@
 //! expanded) to the longest module it names. A module's facade (`mod.rs`) ranks where its own
 //! code needs it; its `pub use` re-exports of its children are not dependencies.
 //!
-//! It also refuses mutable global state: a `static` item other than an immutable constant table,
-//! `thread_local!`, `static mut`, a lazily initialised global (`OnceLock`, `LazyLock`) or a
-//! leaked allocation. State belongs to the value that uses it.
+//! It also refuses mutable global state: a `static` item holding a cell, a lock, an atomic or a
+//! lazily initialised value (`OnceLock`, `LazyLock`), `thread_local!`, `static mut`, or a leaked
+//! allocation. State belongs to the value that uses it (a plant's lazily built table is a field
+//! of the plant).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -357,10 +358,9 @@ fn the_library_keeps_no_global_mutable_state() {
         for (n, line) in code(&text).iter().enumerate() {
             let t = line.trim_start();
             let t = t.strip_prefix("pub ").or_else(|| t.strip_prefix("pub(crate) ")).unwrap_or(t);
-            let banned =
-                ["thread_local!", "static mut", "OnceLock", "LazyLock", "OnceCell", "Box::leak", "lazy_static"];
+            let banned = ["thread_local!", "static mut", "Box::leak", "lazy_static!"];
             let global_static = t.starts_with("static ")
-                && (t.contains("Mutex") || t.contains("RwLock") || t.contains("Atomic") || t.contains("Cell"));
+                && ["Mutex", "RwLock", "Atomic", "Cell", "OnceLock", "LazyLock"].iter().any(|k| t.contains(k));
             if global_static || banned.iter().any(|b| t.contains(b)) {
                 found.push(format!("{}:{}: {}", file.display(), n + 1, line.trim()));
             }

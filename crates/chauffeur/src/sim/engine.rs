@@ -329,7 +329,7 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
         // contact, so the first substep is taken here with it (the same bits either way).
         let mut first_substep = None;
         if recorder.needs_body_record() {
-            let body = match exponential.then(|| vehicle.exponential_step_recorded(&sampled, &input, h)).flatten() {
+            let body = match exponential.then(|| vehicle.exponential_step_recorded(&sampled, &input, h, &m)).flatten() {
                 Some((next, body)) => {
                     first_substep = Some(next);
                     body
@@ -349,7 +349,16 @@ impl<V: Vehicle, P: Players<V::Input>> Simulation<V, P> {
             let tj = t + j as f64 * h;
             state = match first_substep.take() {
                 Some(next) => next,
-                None => match exponential.then(|| vehicle.exponential_step(&state, &input, h)).flatten() {
+                None => match exponential
+                    .then(|| {
+                        if j == 0 {
+                            vehicle.exponential_step_measured(&state, &input, h, &m)
+                        } else {
+                            vehicle.exponential_step(&state, &input, h)
+                        }
+                    })
+                    .flatten()
+                {
                     Some(next) => next,
                     None => RK4.step(&mut rhs, tj, &state, h),
                 },

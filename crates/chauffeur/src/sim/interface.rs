@@ -27,6 +27,18 @@ pub struct Measurement {
     /// (a vehicle's [`Vehicle::measure`] leaves it 0), so that a controller's assumed hold is
     /// always the engine's real one.
     pub period: f64,
+    /// `(sin φ, cos φ)` of `pose.heading`, where the body computed it for its body-frame speeds
+    /// (the guidance reads it instead of computing it again); `None`: whoever needs it computes
+    /// it. It must be the heading's own, to the bit.
+    pub heading_sin_cos: Option<(f64, f64)>,
+}
+
+impl Measurement {
+    /// `(sin φ, cos φ)` of the measured heading.
+    #[inline]
+    pub fn heading_trig(&self) -> (f64, f64) {
+        self.heading_sin_cos.unwrap_or_else(|| self.pose.heading.sin_cos())
+    }
 }
 
 pub use crate::game::Segment;
@@ -126,16 +138,29 @@ pub trait Vehicle {
     fn exponential_step(&self, _state: &Self::State, _input: &Self::Input, _h: f64) -> Option<Self::State> {
         None
     }
-    /// [`Vehicle::exponential_step`] and the [`Vehicle::record`] at `state` together: a vehicle
-    /// whose step's first stage evaluates the contact the record reports overrides it, so that a
-    /// run that records its body does not evaluate the tyre model twice at each sample.
+    /// [`Vehicle::exponential_step`] from the state a control sample measured, `m` being that
+    /// measurement (a vehicle reuses what it computed there, the heading's `sin_cos`; the same
+    /// bits as [`Vehicle::exponential_step`]).
+    fn exponential_step_measured(
+        &self,
+        state: &Self::State,
+        input: &Self::Input,
+        h: f64,
+        _m: &Measurement,
+    ) -> Option<Self::State> {
+        self.exponential_step(state, input, h)
+    }
+    /// [`Vehicle::exponential_step_measured`] and the [`Vehicle::record`] at `state` together: a
+    /// vehicle whose step's first stage evaluates the contact the record reports overrides it, so
+    /// that a run that records its body does not evaluate the tyre model twice at each sample.
     fn exponential_step_recorded(
         &self,
         state: &Self::State,
         input: &Self::Input,
         h: f64,
+        m: &Measurement,
     ) -> Option<(Self::State, Self::Record)> {
-        self.exponential_step(state, input, h).map(|next| (next, self.record(state, input)))
+        self.exponential_step_measured(state, input, h, m).map(|next| (next, self.record(state, input)))
     }
     /// The stiffness bound of what an exponential step treats explicitly, s⁻¹.
     fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
@@ -178,13 +203,23 @@ impl<V: Vehicle + ?Sized> Vehicle for &V {
     fn exponential_step(&self, state: &Self::State, input: &Self::Input, h: f64) -> Option<Self::State> {
         (**self).exponential_step(state, input, h)
     }
+    fn exponential_step_measured(
+        &self,
+        state: &Self::State,
+        input: &Self::Input,
+        h: f64,
+        m: &Measurement,
+    ) -> Option<Self::State> {
+        (**self).exponential_step_measured(state, input, h, m)
+    }
     fn exponential_step_recorded(
         &self,
         state: &Self::State,
         input: &Self::Input,
         h: f64,
+        m: &Measurement,
     ) -> Option<(Self::State, Self::Record)> {
-        (**self).exponential_step_recorded(state, input, h)
+        (**self).exponential_step_recorded(state, input, h, m)
     }
     fn explicit_stiffness_bound(&self, state: &Self::State) -> f64 {
         (**self).explicit_stiffness_bound(state)

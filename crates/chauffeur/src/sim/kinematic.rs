@@ -56,6 +56,7 @@ impl Vehicle for Unicycle {
             yaw_rate: 0.0,
             wheel_spin: None,
             period: 0.0,
+            heading_sin_cos: None,
         }
     }
 

@@ -1,11 +1,11 @@
 //! The slip robot as a body of the engine: the plant of Stages 2 and 3.
 
 use super::interface::{Measurement, Vehicle};
-use crate::frame::{Point, Pose, to_body};
+use crate::frame::{Point, Pose, to_body_trig};
 use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::tire::ShapeTable;
 use serde::Serialize;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// What the slip plant records at a control sample: its velocities, wheel spins, the torques
 /// applied, the traction forces, the slips and the axle's speeds (signs as in [`crate::frame`]).
@@ -49,16 +49,17 @@ pub struct SlipRecord {
 
 /// The slipping robot with its actuators: the true plant.
 ///
-/// It owns its lateral curve's [`ShapeTable`], built once by [`SlipPlant::new`] (about 0.5 ms)
-/// and shared by its clones, from which every integrator stage reads the lateral force (the same
-/// function as the formula to `3·10⁻¹³` of the peak, [`ShapeTable`]'s tests). A plant's physics
+/// It owns its lateral curve's [`ShapeTable`], from which every stage of an exponential step
+/// reads the lateral force (the same function as the formula to `3·10⁻¹³` of the peak,
+/// [`ShapeTable`]'s tests): built at the first such step (0.4 ms; a run with the RK4 integrator,
+/// which evaluates the formula, never builds it) and shared by the plant's clones. A plant's physics
 /// is its model's: [`SlipPlant::record`](Vehicle::record) and [`SlipRobot::contact`] evaluate the
 /// formula itself.
 #[derive(Debug, Clone)]
 pub struct SlipPlant {
     model: SlipRobot,
     torque_limit: f64,
-    lateral: Arc<ShapeTable>,
+    lateral: Arc<OnceLock<Arc<ShapeTable>>>,
 }
 
 impl PartialEq for SlipPlant {
@@ -73,8 +74,7 @@ impl SlipPlant {
     /// The plant of a model (robot and surface) with the actuator bound `|τi| ≤ torque_limit`,
     /// N·m (∞: unbounded).
     pub fn new(model: SlipRobot, torque_limit: f64) -> Self {
-        let lateral = Arc::new(ShapeTable::new(&model.surface.lateral));
-        Self { model, torque_limit, lateral }
+        Self { model, torque_limit, lateral: Arc::new(OnceLock::new()) }
     }
 
     /// The true model (robot and surface).
@@ -85,6 +85,22 @@ impl SlipPlant {
     /// The actuator bound, N·m.
     pub fn torque_limit(&self) -> f64 {
         self.torque_limit
+    }
+
+    /// The plant of a model with a table of its lateral curve built elsewhere (a study builds
+    /// one per curve for all its runs). A table of another curve is not used: the plant builds
+    /// its own.
+    pub fn with_lateral_table(model: SlipRobot, torque_limit: f64, table: Arc<ShapeTable>) -> Self {
+        let lateral = OnceLock::new();
+        if table.curve == model.surface.lateral {
+            let _ = lateral.set(table);
+        }
+        Self { model, torque_limit, lateral: Arc::new(lateral) }
+    }
+
+    /// The lateral curve's table, built on first use.
+    fn lateral_table(&self) -> &ShapeTable {
+        self.lateral.get_or_init(|| Arc::new(ShapeTable::new(&self.model.surface.lateral)))
     }
 }
 
@@ -119,7 +135,8 @@ impl Vehicle for SlipPlant {
 
     fn measure(&self, t: f64, state: &[f64; 8]) -> Measurement {
         let s = RobotState::from_array(state);
-        let (u, w) = to_body(s.phi, s.vx, s.vy);
+        let trig = s.phi.sin_cos();
+        let (u, w) = to_body_trig(trig, s.vx, s.vy);
         Measurement {
             t,
             pose: self.pose(state),
@@ -128,6 +145,7 @@ impl Vehicle for SlipPlant {
             yaw_rate: s.phidot,
             wheel_spin: Some([s.omega1, s.omega2]),
             period: 0.0,
+            heading_sin_cos: Some(trig),
         }
     }
 
@@ -143,11 +161,27 @@ impl Vehicle for SlipPlant {
     }
 
     fn exponential_step(&self, state: &[f64; 8], input: &Torques, h: f64) -> Option<[f64; 8]> {
-        Some(self.exponential_step_with_contact(state, input, h).0)
+        Some(self.exponential_step_with_contact(state, input, h, state[2].sin_cos()).0)
     }
 
-    fn exponential_step_recorded(&self, state: &[f64; 8], input: &Torques, h: f64) -> Option<([f64; 8], SlipRecord)> {
-        let (next, contact) = self.exponential_step_with_contact(state, input, h);
+    fn exponential_step_measured(
+        &self,
+        state: &[f64; 8],
+        input: &Torques,
+        h: f64,
+        m: &Measurement,
+    ) -> Option<[f64; 8]> {
+        Some(self.exponential_step_with_contact(state, input, h, m.heading_trig()).0)
+    }
+
+    fn exponential_step_recorded(
+        &self,
+        state: &[f64; 8],
+        input: &Torques,
+        h: f64,
+        m: &Measurement,
+    ) -> Option<([f64; 8], SlipRecord)> {
+        let (next, contact) = self.exponential_step_with_contact(state, input, h, m.heading_trig());
         Some((next, record_of(&RobotState::from_array(state), input, &contact)))
     }
 
@@ -202,18 +236,19 @@ impl SlipPlant {
     /// reports (the lateral curve from its table, so within `3·10⁻¹³` of the peak of the
     /// formula's that [`SlipPlant::record`] evaluates). A recorded step and an unrecorded one are
     /// the same bits.
+    /// `(s0, c0)` is `(sin φ, cos φ)` of the state's heading (the sample's measurement has it).
     fn exponential_step_with_contact(
         &self,
         state: &[f64; 8],
         input: &Torques,
         h: f64,
+        (s0, c0): (f64, f64),
     ) -> ([f64; 8], crate::robot::Contact) {
         // The first stage's evaluation also gives the slips for the rates. Every stage reads the
         // lateral curve from the plant's table (two arctangents and a `sin_cos` fewer each; the
         // first stage keeps the slip angle's own arctangent for the record).
         let phi0 = state[2];
-        let (s0, c0) = phi0.sin_cos();
-        let table = &*self.lateral;
+        let table = self.lateral_table();
         let y0 = RobotState::from_array(state);
         let (d0, contact) = self.model.derivative_with_contact_tabled(&y0, *input, (s0, c0), table);
         let rates = self.model.wheel_spin_rates_at(&contact);

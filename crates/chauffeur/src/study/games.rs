@@ -4,6 +4,7 @@ use crate::game::GameParams;
 use crate::game::solver::{SolverSettings, ValueFunction};
 use crate::game::traction::{TractionValue, Variant as TractionVariant};
 use crate::scenario::{PursuerKind, Scenario, ScenarioError};
+use crate::tire::{MagicFormula, ShapeTable};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -84,7 +85,16 @@ fn needed(s: &Scenario) -> Vec<GameParams> {
 /// The solved games of a set of runs, each distinct game once: the classical games (guidance
 /// and evasion) and the games under the traction limit of traction-optimal runs.
 #[derive(Debug, Clone, Default)]
-pub struct Games(HashMap<GameKey, Arc<ValueFunction>>, HashMap<TractionKey, Arc<TractionValue>>);
+pub struct Games(
+    HashMap<GameKey, Arc<ValueFunction>>,
+    HashMap<TractionKey, Arc<TractionValue>>,
+    HashMap<[u64; 4], Arc<ShapeTable>>,
+);
+
+/// The key of a lateral curve: its coefficients, to the bit.
+fn curve_key(c: &MagicFormula) -> [u64; 4] {
+    [c.b, c.c, c.e, c.sv].map(f64::to_bits)
+}
 
 /// What carries a scenario to run: a study's job ([`super::Job`]) or a scenario itself.
 pub trait HasScenario {
@@ -143,7 +153,17 @@ impl Games {
         let n = solved.len() + traction.len();
         self.0.extend(solved);
         self.1.extend(traction);
+        // The plants' lateral-curve tables, one per curve (0.4 ms each), for every run to share.
+        for j in &jobs {
+            let curve = j.scenario().surface.lateral;
+            self.2.entry(curve_key(&curve)).or_insert_with(|| Arc::new(ShapeTable::new(&curve)));
+        }
         Ok(n)
+    }
+
+    /// The table of a run's plant's lateral curve, if here ([`Games::solve_missing`] builds it).
+    pub fn lateral_table(&self, s: &Scenario) -> Option<Arc<ShapeTable>> {
+        self.2.get(&curve_key(&s.surface.lateral)).cloned()
     }
 
     /// The game under the traction limit of a traction-optimal run, if here.

@@ -411,14 +411,17 @@ impl StudyResult {
 /// figures (no trajectory).
 pub fn run_job(job: &Job, games: &Games) -> StudyResult {
     let s = &job.scenario;
-    let value = if s.needs_game() { games.get(s) } else { None };
     let mut stats = RunStats::for_scenario(s);
-    let outcome = match games.get_traction(s) {
-        Some(game) => crate::run::traction_optimal_simulation_with(s, game).map(|mut sim| sim.run_stats(&mut stats)),
-        None => {
-            crate::run::build_simulation_with(s, value, games.get_evader(s)).map(|mut sim| sim.run_stats(&mut stats))
-        }
-    };
+    let outcome = crate::plan::Plan::new(s).and_then(|plan| {
+        let shared = crate::plan::GameSet {
+            classical: if s.needs_game() { games.get(s) } else { None },
+            evader: games.get_evader(s),
+            traction: games.get_traction(s),
+        };
+        let plan = plan.with_lateral_table(games.lateral_table(s));
+        let mut sim = plan.simulation(&plan.games(shared)?)?;
+        Ok(sim.run_stats(&mut stats))
+    });
     match outcome {
         Ok(r) => StudyResult {
             captured: r.captured,
