@@ -20,7 +20,7 @@
 //! | eqs. (3)–(5) | [`frame::AxleGeometry::kinematics`] | speeds, not derivatives (docs/paper-notes.md) |
 //! | eq. (6) | [`tire::MagicFormula`] | `K1 = D = μ·Fz`, `K2 = C`, `K3 = B`, `K4 = E`; optional friction circle, [`robot::CombinedSlip`] (beyond the paper) |
 //! | Fig. 3 | [`tire::MagicFormula::LATERAL`] | coefficients chosen, see [`tire`] |
-//! | Sec. II (the game) | [`game`], [`game::solver::ValueFunction`], [`game::strategy`], [`game::kind`] | semi-Lagrangian tube, strategies from its snapshots |
+//! | Sec. II (the game) | [`game`], [`game::solver::ValueFunction`], [`game::strategy`], [`game::kind`] | one semi-Lagrangian tube for every game (`game::tube`), strategies from its snapshots |
 //! | Sec. II, "extremely hard" (beyond the paper) | [`game::traction`] | the game under the traction limit, speed (and yaw rate) as states |
 //! | Sec. IV (I/O linearization) | [`control::io_linearization`], [`control::feedback`] | derivation in the module docs; sampled-data hold compensation |
 //! | eqs. (7)–(16) (extremum seeking) | [`control::near_optimal::ExtremumSeeking`] | bracket of eq. (7) corrected (docs/paper-notes.md); Φ = sin(2πs/α), the smooth form of sgn sin |
@@ -42,7 +42,16 @@
 //! * [`control`] — the pursuers' controllers.
 //! * [`evader`] — evader policies.
 //! * [`scenario`] — the scenario structure, its validation and the presets.
-//! * [`run`] — a scenario turned into a run.
+//! * [`trajectory`] — the one row schema of every run.
+//! * [`recording`] — what a run leaves: its rows, their details, a study's figures.
+//! * [`plan`] — one plan per run: a scenario validated once, its games, plant, controller and
+//!   simulation.
+//! * [`run`] — running and recording through a plan.
+//! * `study`, `paper` — studies and the paper's reproduction (feature `study`).
+//!
+//! The repository's ARCHITECTURE.md gives the layer order the imports follow (each module uses
+//! only lower layers; a test reads the imports). Features: `files` (scenario text, CSV
+//! schedules), `archive` (`.npz` games), `study`; all default.
 #![warn(missing_docs)]
 
 pub mod control;
