@@ -17,7 +17,7 @@ use chauffeur::frame::{Point, Pose};
 use chauffeur::game::strategy::StrategySettings;
 use chauffeur::guidance::{Guidance, OptimalEvasion};
 use chauffeur::plan::{settings, slip_plant, solve_game};
-use chauffeur::robot::{Forces, RobotState, Torques};
+use chauffeur::robot::{Contact, Forces, RobotState, Torques};
 use chauffeur::run::slip_pursuer;
 use chauffeur::scenario::preset;
 use chauffeur::sim::{Measurement, Pair, RunResult, Simulation, SlipPlant, SlipRecord, Vehicle};
@@ -80,25 +80,10 @@ impl Vehicle for LinearTyrePlant {
 
     fn record(&self, state: &[f64; 8], input: &Torques) -> SlipRecord {
         let s = RobotState::from_array(state);
-        let (slip, f) = self.forces(&s);
-        let k = self.plant.model().params.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
-        SlipRecord {
-            vx: s.vx,
-            vy: s.vy,
-            phidot: s.phidot,
-            omega1: s.omega1,
-            omega2: s.omega2,
-            tau1: input.tau1,
-            tau2: input.tau2,
-            f1: f.f1,
-            f2: f.f2,
-            f3: f.f3,
-            sr1: slip.sr1,
-            sr2: slip.sr2,
-            sa: slip.sa,
-            v: k.v,
-            eta_dot: k.eta_dot,
-        }
+        let (slip, forces) = self.forces(&s);
+        let kinematics = self.plant.model().params.geometry().kinematics(s.phi, s.vx, s.vy, s.phidot);
+        // The slopes are not recorded.
+        SlipRecord::new(&s, input, &Contact { kinematics, slip, forces, slopes: [0.0; 3] })
     }
 }
 

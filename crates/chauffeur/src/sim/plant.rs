@@ -47,6 +47,30 @@ pub struct SlipRecord {
     pub eta_dot: f64,
 }
 
+impl SlipRecord {
+    /// The record of a sample from its state, the torques applied and the contact there (a
+    /// plant with another tyre model builds its contact from its own forces).
+    pub fn new(s: &RobotState, input: &Torques, c: &crate::robot::Contact) -> Self {
+        SlipRecord {
+            vx: s.vx,
+            vy: s.vy,
+            phidot: s.phidot,
+            omega1: s.omega1,
+            omega2: s.omega2,
+            tau1: input.tau1,
+            tau2: input.tau2,
+            f1: c.forces.f1,
+            f2: c.forces.f2,
+            f3: c.forces.f3,
+            sr1: c.slip.sr1,
+            sr2: c.slip.sr2,
+            sa: c.slip.sa,
+            v: c.kinematics.v,
+            eta_dot: c.kinematics.eta_dot,
+        }
+    }
+}
+
 /// The slipping robot with its actuators: the true plant.
 ///
 /// It owns its lateral curve's [`ShapeTable`], from which every stage of an exponential step
@@ -182,7 +206,7 @@ impl Vehicle for SlipPlant {
         m: &Measurement,
     ) -> Option<([f64; 8], SlipRecord)> {
         let (next, contact) = self.exponential_step_with_contact(state, input, h, m.heading_trig());
-        Some((next, record_of(&RobotState::from_array(state), input, &contact)))
+        Some((next, SlipRecord::new(&RobotState::from_array(state), input, &contact)))
     }
 
     fn explicit_stiffness_bound(&self, state: &[f64; 8]) -> f64 {
@@ -206,28 +230,7 @@ impl Vehicle for SlipPlant {
 
     fn record(&self, state: &[f64; 8], input: &Torques) -> SlipRecord {
         let s = RobotState::from_array(state);
-        record_of(&s, input, &self.model.contact(&s))
-    }
-}
-
-/// The record of a sample from the contact at its state.
-fn record_of(s: &RobotState, input: &Torques, c: &crate::robot::Contact) -> SlipRecord {
-    SlipRecord {
-        vx: s.vx,
-        vy: s.vy,
-        phidot: s.phidot,
-        omega1: s.omega1,
-        omega2: s.omega2,
-        tau1: input.tau1,
-        tau2: input.tau2,
-        f1: c.forces.f1,
-        f2: c.forces.f2,
-        f3: c.forces.f3,
-        sr1: c.slip.sr1,
-        sr2: c.slip.sr2,
-        sa: c.slip.sa,
-        v: c.kinematics.v,
-        eta_dot: c.kinematics.eta_dot,
+        SlipRecord::new(&s, input, &self.model.contact(&s))
     }
 }
 
