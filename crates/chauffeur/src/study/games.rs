@@ -66,10 +66,6 @@ impl TractionKey {
     }
 }
 
-fn key_of(g: &GameParams, settings: &SolverSettings) -> GameKey {
-    GameKey::of(g, settings)
-}
-
 /// The games a run needs: its guidance's, and its optimal evader's when that is another.
 fn needed(s: &Scenario) -> Vec<GameParams> {
     let mut out = Vec::new();
@@ -117,7 +113,7 @@ impl Games {
         let mut seen = std::collections::BTreeMap::new();
         for j in jobs {
             for g in needed(j.scenario()) {
-                let k = key_of(&g, &j.scenario().solver);
+                let k = GameKey::of(&g, &j.scenario().solver);
                 if !self.0.contains_key(&k) {
                     seen.entry(k).or_insert((g, j.scenario().solver));
                 }
@@ -136,7 +132,7 @@ impl Games {
         let todo = self.missing(jobs.iter().copied());
         let solved: Vec<(GameKey, Arc<ValueFunction>)> = todo
             .par_iter()
-            .map(|(g, s)| Ok((key_of(g, s), Arc::new(ValueFunction::solve(g, s)?))))
+            .map(|(g, s)| Ok((GameKey::of(g, s), Arc::new(ValueFunction::solve(g, s)?))))
             .collect::<Result<_, ScenarioError>>()?;
         let mut traction: std::collections::BTreeMap<TractionKey, &Scenario> = std::collections::BTreeMap::new();
         for j in jobs.iter() {
@@ -180,7 +176,7 @@ impl Games {
         let mut n = 0;
         for j in jobs {
             if needed(j.scenario()).contains(&value.game) && value.settings == j.scenario().solver {
-                self.0.entry(key_of(&value.game, &value.settings)).or_insert_with(|| value.clone());
+                self.0.entry(GameKey::of(&value.game, &value.settings)).or_insert_with(|| value.clone());
                 n += 1;
             }
         }
@@ -216,7 +212,7 @@ impl Games {
         if !s.evader_needs_own_game() {
             return None;
         }
-        self.0.get(&key_of(&s.evader_game_params(), &s.solver)).cloned()
+        self.0.get(&GameKey::of(&s.evader_game_params(), &s.solver)).cloned()
     }
 
     /// Number of distinct games.
