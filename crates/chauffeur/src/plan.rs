@@ -22,7 +22,7 @@ use crate::control::{ClassicalPursuer, FeedbackPursuer, NearOptimalPursuer, Open
 use crate::evader::{FixedHeading, Flee};
 use crate::frame::{Point, Pose};
 use crate::game::solver::ValueFunction;
-use crate::game::traction::{TractionSettings, TractionValue, Variant};
+use crate::game::traction::{TractionValue, Variant};
 use crate::guidance::{Guidance, GuidedPursuer, OptimalEvasion, OptimalPlay};
 use crate::recording::RunStats;
 use crate::robot::{RobotState, SlipRobot, Torques};
@@ -341,10 +341,10 @@ pub fn slip_plant(s: &Scenario) -> (SlipPlant, RobotState) {
 }
 
 /// Solves the game under the traction limit the traction-optimal pursuer plays (variant A, the
-/// controller's model's limits, [`TractionSettings::traction_optimal`]).
+/// controller's model's limits, the scenario's `traction_game` grid).
 pub fn solve_traction_game(s: &Scenario) -> Result<Arc<TractionValue>, ScenarioError> {
     let limits = s.traction_limits(Variant::InstantTurn);
-    Ok(Arc::new(TractionValue::solve(Variant::InstantTurn, &limits, &TractionSettings::traction_optimal())?))
+    Ok(Arc::new(TractionValue::solve(Variant::InstantTurn, &limits, &s.traction_game)?))
 }
 
 /// Checks that a saved game under the traction limit is one a scenario's traction-optimal

@@ -35,7 +35,7 @@ use crate::control::{IoGains, NearOptimalGains, TorqueTable};
 use crate::game::GameParams;
 use crate::game::solver::SolverSettings;
 use crate::game::strategy::StrategySettings;
-use crate::game::traction::{TractionLimits, Variant};
+use crate::game::traction::{TractionLimits, TractionSettings, Variant};
 use crate::robot::SlipRobot;
 use crate::robot::{RobotParams, Surface};
 use serde::{Deserialize, Serialize};
@@ -67,6 +67,9 @@ pub struct Scenario {
     pub solver: SolverSettings,
     /// The classical game's feedback strategies.
     pub strategy: StrategySettings,
+    /// The grid of the game under the traction limit that the traction-optimal pursuer plays
+    /// (variant A for the controller's model; read only by that pursuer).
+    pub traction_game: TractionSettings,
 }
 
 impl Default for Scenario {
@@ -83,6 +86,7 @@ impl Default for Scenario {
             numerics: Numerics::default(),
             solver: SolverSettings::default(),
             strategy: StrategySettings::default(),
+            traction_game: TractionSettings::default(),
         }
     }
 }

@@ -272,6 +272,8 @@ impl Scenario {
     /// The pursuer's keys, whatever its kind uses: a value out of range is refused even where
     /// this run would not read it (a study that varies the kind, a file edited later).
     fn validate_pursuer(&self) -> Result<(), ScenarioError> {
+        use crate::game::traction::{Variant, validate_settings};
+        validate_settings(Variant::InstantTurn, &self.traction_game).map_err(traction_game_key)?;
         self.validate_controller()?;
         self.validate_near_optimal_gains()?;
         if let Some(tab) = &self.pursuer.schedule {
@@ -287,12 +289,9 @@ impl Scenario {
                         "below game.pursuer_speed (the game needs w2 < w1)",
                     ));
                 }
-                use crate::game::traction::{TractionSettings, Variant, validate};
-                validate(
-                    Variant::InstantTurn,
-                    &self.traction_limits(Variant::InstantTurn),
-                    &TractionSettings::traction_optimal(),
-                )?;
+use crate::game::traction::{Variant, validate};
+                validate(Variant::InstantTurn, &self.traction_limits(Variant::InstantTurn), &self.traction_game)
+                    .map_err(traction_game_key)?;
                 Ok(())
             }
             PursuerKind::OpenLoop => match &self.pursuer.schedule {
@@ -503,4 +502,14 @@ mod tests {
         s.surface.mu = f64::NAN;
         assert_eq!(s.validate().unwrap_err().key, "surface.mu");
     }
+}
+
+/// A traction solver's refusal of a scenario's `traction_game` grid, under the scenario's key (the
+/// solver names its settings `solver.*`, as the `value` command's options).
+fn traction_game_key(e: crate::game::SolverError) -> ScenarioError {
+    let mut e = ScenarioError::from(e);
+    if let Some(rest) = e.key.strip_prefix("solver.") {
+        e.key = format!("traction_game.{rest}");
+    }
+    e
 }

@@ -36,16 +36,17 @@ impl GameKey {
     }
 }
 
-/// The identity of a traction-optimal run's game: its limits, to the bit (the game's grid is
-/// fixed, [`TractionSettings::traction_optimal`](crate::game::traction::TractionSettings::traction_optimal)).
+/// The identity of a traction-optimal run's game: its limits and its grid
+/// (`traction_game`), to the bit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct TractionKey([u64; 11]);
+pub struct TractionKey([u64; 18]);
 
 impl TractionKey {
     /// The key of a scenario's game under the traction limit; `None` for another pursuer.
     pub fn of_scenario(s: &Scenario) -> Option<Self> {
         (s.pursuer.kind == PursuerKind::TractionOptimal).then(|| {
             let l = s.traction_limits(TractionVariant::InstantTurn);
+            let g = &s.traction_game;
             Self(
                 [
                     l.top_speed,
@@ -59,6 +60,13 @@ impl TractionKey {
                     l.yaw_inertia,
                     l.half_track,
                     l.axle_offset,
+                    g.extent,
+                    g.nodes as f64,
+                    g.speed_nodes as f64,
+                    g.yaw_nodes as f64,
+                    g.turn_samples as f64,
+                    g.sl_courant,
+                    g.t_max,
                 ]
                 .map(f64::to_bits),
             )

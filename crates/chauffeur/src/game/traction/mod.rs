@@ -152,9 +152,15 @@ impl TractionLimits {
     }
 }
 
-/// Numerical settings.
+/// Numerical settings: the grid, the step and the horizon of a solve.
+///
+/// The default is the grid of the traction-optimal pursuer's game (a scenario's
+/// `traction_game` section): variant A at the coarse preset's 12-cm spacing and 33 speeds on a
+/// ±8 m plane (135² nodes, about 7 s on 2 cores). Its plane is wider than the presets' so that
+/// the optimal play covers the starts of a study (within ±4 m of the pursuer) and the edge's
+/// clamped values stay away from them. A key left out takes its default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct TractionSettings {
     /// Half-width of the plane `[−L, L]²`, m.
     pub extent: f64,
@@ -187,15 +193,13 @@ pub enum TractionAccuracy {
     Fine,
 }
 
-impl TractionSettings {
-    /// The grid of the traction-optimal pursuer's game: variant A at the coarse preset's 12-cm
-    /// spacing and 33 speeds on a ±8 m plane (135² nodes, about 7 s on 2 cores). The plane is
-    /// wider than the preset's so that the optimal play covers the starts of a study (within ±4 m
-    /// of the pursuer) and the edge's clamped values stay away from them.
-    pub fn traction_optimal() -> Self {
+impl Default for TractionSettings {
+    fn default() -> Self {
         Self { extent: 8.0, nodes: 135, ..Self::preset(Variant::InstantTurn, TractionAccuracy::Coarse) }
     }
+}
 
+impl TractionSettings {
     /// The settings of a preset for a variant.
     pub fn preset(variant: Variant, a: TractionAccuracy) -> Self {
         let level = match a {
@@ -297,12 +301,29 @@ pub fn validate(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> R
         g.axle_offset,
         "a finite number of metres, |d| ≤ 1000",
     )?;
+    check(s.extent > g.capture_radius, "solver.extent", s.extent, "a number in (capture_radius, 10000] m")?;
+    validate_settings(variant, s)?;
+    let (nodes, updates) = solve_cost(variant, g, s);
     check(
-        pos(s.extent) && s.extent > g.capture_radius && s.extent <= 1e4,
-        "solver.extent",
-        s.extent,
-        "a number in (capture_radius, 10000] m",
+        nodes <= MAX_NODES,
+        "solver.nodes",
+        s.nodes as f64,
+        "a grid of at most 1.5·10⁸ nodes (plane × speeds × yaw rates): fewer nodes",
     )?;
+    check(
+        updates <= MAX_NODE_UPDATES,
+        "solver.sl_courant",
+        s.sl_courant,
+        "settings whose solve stays within 10¹¹ node updates (about 30 min on 2 cores): fewer nodes, a larger sl_courant or a smaller t_max",
+    )?;
+    Ok(())
+}
+
+/// Validates the settings alone, whatever the limits (each key's own range; [`validate`] adds
+/// the checks that need the limits: the plane wider than the capture circle, the solve's size).
+pub fn validate_settings(variant: Variant, s: &TractionSettings) -> Result<(), SolverError> {
+    let pos = |x: f64| x.is_finite() && x > 0.0;
+    check(pos(s.extent) && s.extent <= 1e4, "solver.extent", s.extent, "a number in (capture_radius, 10000] m")?;
     check(
         s.nodes % 2 == 1 && (11..=4001).contains(&s.nodes),
         "solver.nodes",
@@ -332,19 +353,6 @@ pub fn validate(variant: Variant, g: &TractionLimits, s: &TractionSettings) -> R
     )?;
     check(pos(s.sl_courant) && s.sl_courant <= 100.0, "solver.sl_courant", s.sl_courant, "a number in (0, 100]")?;
     check(pos(s.t_max) && s.t_max <= 1e4, "solver.t_max", s.t_max, "a number in (0, 10000] s")?;
-    let (nodes, updates) = solve_cost(variant, g, s);
-    check(
-        nodes <= MAX_NODES,
-        "solver.nodes",
-        s.nodes as f64,
-        "a grid of at most 1.5·10⁸ nodes (plane × speeds × yaw rates): fewer nodes",
-    )?;
-    check(
-        updates <= MAX_NODE_UPDATES,
-        "solver.sl_courant",
-        s.sl_courant,
-        "settings whose solve stays within 10¹¹ node updates (about 30 min on 2 cores): fewer nodes, a larger sl_courant or a smaller t_max",
-    )?;
     Ok(())
 }
 
