@@ -66,15 +66,19 @@ fn a_surface_it_cannot_turn_on_is_refused_or_escapes_without_a_hang() {
 fn a_study_solves_each_distinct_traction_game_once_and_its_runs_equal_single_runs() {
     use chauffeur::study::{Games, Job, run_job};
     let mut scenarios = Vec::new();
-    for (mu, evader) in [(0.3, [0.0, 0.0]), (0.3, [1.0, -1.0]), (0.5, [0.0, 0.0])] {
+    for (mu, evader, nodes) in
+        [(0.3, [0.0, 0.0], 135), (0.3, [1.0, -1.0], 135), (0.5, [0.0, 0.0], 135), (0.3, [0.0, 0.0], 67)]
+    {
         let mut s = on("traction-optimal", mu);
         s.start.evader = evader;
+        // The grid is the scenario's own (`traction_game`): another grid, another game.
+        s.traction_game.nodes = nodes;
         scenarios.push(s);
     }
     let jobs: Vec<Job> =
         scenarios.iter().enumerate().map(|(index, s)| Job { index, values: Vec::new(), scenario: s.clone() }).collect();
     let mut games = Games::default();
-    assert_eq!(games.solve_missing(&jobs).unwrap(), 2, "one game per surface");
+    assert_eq!(games.solve_missing(&jobs).unwrap(), 3, "one game per surface and grid");
     assert_eq!(games.solve_missing(&jobs).unwrap(), 0, "nothing left to solve");
     for (job, s) in jobs.iter().zip(&scenarios) {
         let shared = run_job(job, &games).capture_time;

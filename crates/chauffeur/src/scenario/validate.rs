@@ -289,7 +289,7 @@ impl Scenario {
                         "below game.pursuer_speed (the game needs w2 < w1)",
                     ));
                 }
-use crate::game::traction::{Variant, validate};
+                use crate::game::traction::{Variant, validate};
                 validate(Variant::InstantTurn, &self.traction_limits(Variant::InstantTurn), &self.traction_game)
                     .map_err(traction_game_key)?;
                 Ok(())
@@ -447,6 +447,22 @@ mod tests {
         let mut s = preset("open-loop-turn").unwrap();
         s.strategy.chase_cone = -1.0;
         assert_eq!(s.validate().unwrap_err().key, "strategy.chase_cone");
+    }
+
+    #[test]
+    fn the_traction_games_grid_is_refused_under_its_scenario_key() {
+        // An even plane (no middle node) on any pursuer, by its own range.
+        let mut s = preset("near-optimal").unwrap();
+        s.traction_game.nodes = 134;
+        assert_eq!(s.validate().unwrap_err().key, "traction_game.nodes");
+        // A plane inside the capture circle and a solve too large: checks that need the
+        // traction-optimal pursuer's limits.
+        let mut s = preset("traction-optimal").unwrap();
+        s.traction_game.extent = 0.5 * s.game.capture_radius;
+        assert_eq!(s.validate().unwrap_err().key, "traction_game.extent");
+        let mut s = preset("traction-optimal").unwrap();
+        (s.traction_game.nodes, s.traction_game.speed_nodes) = (4001, 1001);
+        assert_eq!(s.validate().unwrap_err().key, "traction_game.nodes");
     }
 
     #[test]
