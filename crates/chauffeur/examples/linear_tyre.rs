@@ -10,6 +10,9 @@
 //! on these tyres and at 7.582 s on the library's: the curves share their slope and peak, and
 //! the saturated one gives a little more beyond the peak, where Stage 3's turns barely go.
 //!
+//! The library has the same curve as a scenario value, `surface.tyre = "linear-saturated"` (a
+//! test below checks they agree); this file shows how a curve of one's own plugs in.
+//!
 //! `cargo run --release -p chauffeur --example linear_tyre` (a few seconds: most of it solves the
 //! classical game). `cargo test` runs it too.
 
@@ -129,5 +132,22 @@ mod tests {
         let most = rows.iter().map(|s| s.body.f3.abs()).fold(0.0, f64::max);
         assert!(most <= peak * (1.0 + 1e-12), "{most} > {peak}");
         assert!(most > 0.5 * peak, "the turns use the traction: {most} of {peak}");
+    }
+
+    #[test]
+    fn the_librarys_own_linear_saturated_tyre_is_this_files() {
+        // The same curve as a scenario value (`surface.tyre`), with the controller's model kept
+        // on the Magic Formula as here: the same run, up to the round-off of the plant's two
+        // routes to the body frame (at most one control sample apart at capture).
+        use chauffeur::robot::Surface;
+        use chauffeur::tire::TyreModel;
+        let mut s = chauffeur::scenario::preset("near-optimal").unwrap();
+        s.pursuer.model.surface = Some(Surface::default());
+        s.surface.tyre = TyreModel::LinearSaturated;
+        let library = chauffeur::run::run_scenario(&s, None, &mut ()).unwrap().capture_time.expect("captured");
+        let here = super::chase(true).0.capture_time().expect("captured");
+        assert!((library - here).abs() <= s.numerics.control_period, "{library} against {here}");
+        let magic = chauffeur::run::run_scenario(&chauffeur::scenario::preset("near-optimal").unwrap(), None, &mut ());
+        assert_ne!(Some(library), magic.unwrap().capture_time, "the tyre changes the run");
     }
 }

@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 /// The layer order, lowest first. A new module gets its place here and in ARCHITECTURE.md.
 const ORDER: &[&str] = &[
     "frame",
+    "tire::saturated",
     "tire",
     "robot",
     "game",

@@ -116,7 +116,7 @@ use crate::frame::Point;
 use crate::guidance::{Advice, Guidance, GuidedPursuer, impl_pursuer_by_guidance};
 use crate::robot::{SlipRobot, Torques};
 use crate::sim::{Action, Diagnostics, F3_HAT, Measurement, Pursuer, Segment, TURN};
-use crate::tire::MagicFormula;
+use crate::tire::{MagicFormula, TyreModel};
 use serde::{Deserialize, Serialize};
 
 /// Boundary layer of the speed loop's sign, m/s: `sgn(s)` is realised as `sat(s/φv)`, so the
@@ -411,7 +411,7 @@ pub struct NearOptimalPursuer {
     bias: WheelForceBias,
     /// The model's peak slip angle and the lateral curve it was solved for (a Newton solve, 3 %
     /// of a traction-aware run if done at every curve sample; re-solved if the model changes).
-    peak_slip: (MagicFormula, f64),
+    peak_slip: ((MagicFormula, TyreModel), f64),
 }
 
 impl NearOptimalPursuer {
@@ -429,18 +429,24 @@ impl NearOptimalPursuer {
             applied: Torques::default(),
             seeking: false,
             curve_target: None,
-            peak_slip: (straight.model.surface.lateral, straight.model.surface.lateral.peak_slip()),
+            peak_slip: Self::peak_slip_of(&straight.model),
             bias: WheelForceBias::default(),
         }
     }
 
     /// The model's peak slip angle, rad (remembered).
     fn model_peak_slip(&mut self) -> f64 {
-        let curve = self.straight.model.surface.lateral;
-        if self.peak_slip.0 != curve {
-            self.peak_slip = (curve, curve.peak_slip());
+        let surface = &self.straight.model.surface;
+        if self.peak_slip.0 != (surface.lateral, surface.tyre) {
+            self.peak_slip = Self::peak_slip_of(&self.straight.model);
         }
         self.peak_slip.1
+    }
+
+    /// A model's lateral curve and tyre, and the curve's peak slip angle.
+    fn peak_slip_of(model: &SlipRobot) -> ((MagicFormula, TyreModel), f64) {
+        let s = &model.surface;
+        ((s.lateral, s.tyre), s.tyre.peak_slip(&s.lateral))
     }
 
     /// The measured slip angle into a turn, rad: the model's slip (regularised eq. 2) from the

@@ -36,7 +36,7 @@
 //! its peak factor: no NaN or infinity can leave the model for a finite state.
 
 use crate::frame::{AxleGeometry, WheelKinematics};
-use crate::tire::MagicFormula;
+use crate::tire::{MagicFormula, TyreModel};
 use serde::{Deserialize, Serialize};
 
 /// Physical parameters of the robot. Defaults are the paper's robot (Section VI).
@@ -106,6 +106,9 @@ pub struct Surface {
     /// takes its default.
     #[serde(deserialize_with = "crate::tire::longitudinal_or_default")]
     pub longitudinal: MagicFormula,
+    /// The traction curve through the coefficients: `magic-formula` (the default, eq. 6) or
+    /// `linear-saturated` (the formula's slope at zero up to its peak, flat beyond).
+    pub tyre: TyreModel,
     /// How longitudinal and lateral slip combine. Default `none`: independently, as in the
     /// paper's eq. (6), which lets a wheel's resultant force exceed `μ·F_z` in a driven turn.
     pub combined_slip: CombinedSlip,
@@ -118,6 +121,7 @@ impl Default for Surface {
             lateral: MagicFormula::LATERAL,
             longitudinal: MagicFormula::LONGITUDINAL,
             combined_slip: CombinedSlip::None,
+            tyre: TyreModel::MagicFormula,
         }
     }
 }
@@ -279,10 +283,10 @@ impl SlipRobot {
     /// Traction forces (eq. 6 with the physical sign of `F3`) from the slip quantities.
     #[inline]
     pub fn forces(&self, slip: &Slip) -> Forces {
-        let dw = self.wheel_peak();
+        let (dw, t) = (self.wheel_peak(), self.surface.tyre);
         let lon = &self.surface.longitudinal;
-        let fl = self.surface.lateral.force(slip.sa, self.lateral_peak());
-        self.combined(lon.force(slip.sr1, dw), lon.force(slip.sr2, dw), fl)
+        let fl = t.force(&self.surface.lateral, slip.sa, self.lateral_peak());
+        self.combined(t.force(lon, slip.sr1, dw), t.force(lon, slip.sr2, dw), fl)
     }
 
     /// The factors by which [`CombinedSlip`] scales the two longitudinal forces and the lateral
@@ -312,12 +316,12 @@ impl SlipRobot {
     /// Forces and the Magic Formula's slopes `(∂F1/∂sr1, ∂F2/∂sr2, ∂Flat/∂sa)` at the slips.
     #[inline]
     pub fn forces_and_slopes(&self, slip: &Slip) -> (Forces, [f64; 3]) {
-        let dw = self.wheel_peak();
+        let (dw, t) = (self.wheel_peak(), self.surface.tyre);
         let lon = &self.surface.longitudinal;
         self.combined_with_slopes(
-            lon.force_and_slope(slip.sr1, dw),
-            lon.force_and_slope(slip.sr2, dw),
-            self.surface.lateral.force_and_slope(slip.sa, self.lateral_peak()),
+            t.force_and_slope(lon, slip.sr1, dw),
+            t.force_and_slope(lon, slip.sr2, dw),
+            t.force_and_slope(&self.surface.lateral, slip.sa, self.lateral_peak()),
         )
     }
 
@@ -402,10 +406,13 @@ impl SlipRobot {
         let (u, w) = crate::frame::to_body_trig((sin, cos), s.vx, s.vy);
         let k = self.params.geometry().kinematics_body(u, w, s.phidot);
         let ([sr1, sr2], q) = self.slip_ratios_and_tangent(&k, s.omega1, s.omega2);
-        let dw = self.wheel_peak();
+        let (dw, t) = (self.wheel_peak(), self.surface.tyre);
         let lon = &self.surface.longitudinal;
-        let fl = lateral.force(q, self.lateral_peak());
-        let forces = self.combined(lon.force(sr1, dw), lon.force(sr2, dw), fl);
+        let fl = match t {
+            TyreModel::MagicFormula => lateral.force(q, self.lateral_peak()),
+            _ => t.force(&self.surface.lateral, q.atan(), self.lateral_peak()),
+        };
+        let forces = self.combined(t.force(lon, sr1, dw), t.force(lon, sr2, dw), fl);
         self.dynamics(s, tau, (sin, cos), &forces)
     }
 
@@ -442,13 +449,14 @@ impl SlipRobot {
     ) -> Contact {
         let kinematics = self.params.geometry().kinematics_body(u, w, phidot);
         let ([sr1, sr2], q) = self.slip_ratios_and_tangent(&kinematics, omega1, omega2);
-        let dw = self.wheel_peak();
+        let (dw, t) = (self.wheel_peak(), self.surface.tyre);
         let lon = &self.surface.longitudinal;
-        let (forces, slopes) = self.combined_with_slopes(
-            lon.force_and_slope(sr1, dw),
-            lon.force_and_slope(sr2, dw),
-            lateral.force_and_slope(q, self.lateral_peak()),
-        );
+        let lat = match t {
+            TyreModel::MagicFormula => lateral.force_and_slope(q, self.lateral_peak()),
+            _ => t.force_and_slope(&self.surface.lateral, q.atan(), self.lateral_peak()),
+        };
+        let (forces, slopes) =
+            self.combined_with_slopes(t.force_and_slope(lon, sr1, dw), t.force_and_slope(lon, sr2, dw), lat);
         Contact { kinematics, slip: Slip { sr1, sr2, sa: q.atan() }, forces, slopes }
     }
 

@@ -83,8 +83,27 @@ proptest! {
     }
 
     #[test]
+    fn linear_saturated_forces_never_pass_their_peaks_and_match_the_formula_near_zero_slip(
+        v in prop::array::uniform8(-30.0f64..30.0),
+    ) {
+        let paper = robot();
+        let mut surface = paper.surface;
+        surface.tyre = crate::tire::TyreModel::LinearSaturated;
+        let m = SlipRobot::new(paper.params, surface);
+        let c = m.contact(&RobotState::from_array(&v));
+        let (dw, dl) = (m.wheel_peak(), m.lateral_peak());
+        prop_assert!(c.forces.f1.abs() <= dw && c.forces.f2.abs() <= dw && c.forces.f3.abs() <= dl);
+        // The same slopes at zero slip as the Magic Formula: its cornering stiffness.
+        let zero = Slip { sr1: 0.0, sr2: 0.0, sa: 0.0 };
+        let (_, k) = m.forces_and_slopes(&zero);
+        let (_, k0) = paper.forces_and_slopes(&zero);
+        prop_assert_eq!(k, k0);
+    }
+
+    #[test]
     fn the_tabled_derivative_is_the_formulas_to_round_off_of_the_peak_forces(
         v in prop::array::uniform8(-30.0f64..30.0), combined in any::<bool>(), sv in -2.0f64..2.0,
+        linear in any::<bool>(),
     ) {
         // The integrator's later stages: the same slips, the lateral curve from its
         // table (within 3·10⁻¹³ of the peak, tire's test), with the vertical shift and the
@@ -94,6 +113,10 @@ proptest! {
         surface.lateral.sv = sv;
         if combined {
             surface.combined_slip = CombinedSlip::FrictionCircle;
+        }
+        // The linear-saturated tyre has no table: its tabled path evaluates the curve.
+        if linear {
+            surface.tyre = crate::tire::TyreModel::LinearSaturated;
         }
         let m = SlipRobot::new(paper.params, surface);
         let s = RobotState::from_array(&v);

@@ -23,9 +23,59 @@
 //!   of a longitudinal curve that falls more steeply beyond its peak than the lateral one.
 //!
 //! Both can be replaced in a scenario (`surface.lateral`, `surface.longitudinal`).
+//!
+//! # Tyre models
+//!
+//! [`TyreModel`] chooses the curve through the coefficients (`surface.tyre`): the Magic Formula
+//! (the default, the paper's), or the linear-saturated curve of [`saturated`], which keeps the
+//! Magic Formula's slope at zero and its peak. A new model is one file here and one value of
+//! the enum; the plant, the controllers' models and the games reach the curve only through
+//! [`TyreModel`].
+
+pub mod saturated;
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
+
+/// The traction curve through a [`MagicFormula`]'s coefficients (scenario key `surface.tyre`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TyreModel {
+    /// Pacejka's Magic Formula (eq. 6), [`MagicFormula::force`].
+    #[default]
+    MagicFormula,
+    /// `clamp(B·C·D·S, −D, D) + Sv`: the formula's slope at zero and its peak, no fall beyond
+    /// ([`saturated`]).
+    LinearSaturated,
+}
+
+impl TyreModel {
+    /// The force, N, at slip `s` on `curve` for peak factor `d`.
+    #[inline]
+    pub fn force(self, curve: &MagicFormula, s: f64, d: f64) -> f64 {
+        match self {
+            Self::MagicFormula => curve.force(s, d),
+            Self::LinearSaturated => saturated::force_and_slope(curve.stiffness(d), s, d, curve.sv).0,
+        }
+    }
+
+    /// The force and its slope `dF/dS` at slip `s`.
+    #[inline]
+    pub fn force_and_slope(self, curve: &MagicFormula, s: f64, d: f64) -> (f64, f64) {
+        match self {
+            Self::MagicFormula => curve.force_and_slope(s, d),
+            Self::LinearSaturated => saturated::force_and_slope(curve.stiffness(d), s, d, curve.sv),
+        }
+    }
+
+    /// The slip at which the curve first reaches its peak (∞ if it never does).
+    pub fn peak_slip(self, curve: &MagicFormula) -> f64 {
+        match self {
+            Self::MagicFormula => curve.peak_slip(),
+            Self::LinearSaturated => saturated::corner_slip(curve.stiffness(1.0), 1.0),
+        }
+    }
+}
 
 /// The shape coefficients of the Magic Formula; the peak factor `D` is supplied per call
 /// (it is `μ·Fz`, see [`MagicFormula::peak_factor`]).
@@ -321,6 +371,28 @@ impl ShapeTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_linear_saturated_curve_shares_the_formulas_slope_at_zero_and_its_peak() {
+        let (mf, d, t) = (MagicFormula::LATERAL, 50.0, TyreModel::LinearSaturated);
+        // Slope at zero: the Magic Formula's own (its linear term), to rounding.
+        let (f, k) = t.force_and_slope(&mf, 1e-6, d);
+        assert_eq!(k, mf.stiffness(d));
+        assert!((f - mf.force(1e-6, d)).abs() < 1e-9 * d, "{f}");
+        assert!((t.peak_slip(&mf) - 1.0 / (mf.b * mf.c)).abs() < 1e-15);
+        // Never above the peak, and at or above the formula below its peak slip (the formula
+        // bends under its tangent there).
+        for i in 0..=1000 {
+            let s = i as f64 * 1e-3;
+            let lin = t.force(&mf, s, d);
+            assert!(lin <= d);
+            if s <= mf.peak_slip() {
+                assert!(lin >= mf.force(s, d) - 1e-12 * d, "{s}");
+            }
+        }
+        // The default model is the formula, to the bit.
+        assert_eq!(TyreModel::default().force_and_slope(&mf, 0.1, d), mf.force_and_slope(0.1, d));
+    }
     use approx::assert_relative_eq;
 
     #[test]
