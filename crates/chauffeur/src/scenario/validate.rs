@@ -386,6 +386,16 @@ impl Scenario {
     }
 }
 
+/// A traction solver's refusal of a scenario's `traction_game` grid, under the scenario's key (the
+/// solver names its settings `solver.*`, as the `value` command's options).
+fn traction_game_key(e: crate::game::SolverError) -> ScenarioError {
+    let mut e = ScenarioError::from(e);
+    if let Some(rest) = e.key.strip_prefix("solver.") {
+        e.key = format!("traction_game.{rest}");
+    }
+    e
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -518,14 +528,4 @@ mod tests {
         s.surface.mu = f64::NAN;
         assert_eq!(s.validate().unwrap_err().key, "surface.mu");
     }
-}
-
-/// A traction solver's refusal of a scenario's `traction_game` grid, under the scenario's key (the
-/// solver names its settings `solver.*`, as the `value` command's options).
-fn traction_game_key(e: crate::game::SolverError) -> ScenarioError {
-    let mut e = ScenarioError::from(e);
-    if let Some(rest) = e.key.strip_prefix("solver.") {
-        e.key = format!("traction_game.{rest}");
-    }
-    e
 }
