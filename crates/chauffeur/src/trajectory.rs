@@ -9,11 +9,82 @@
 use crate::sim::{F3_HAT, Sample, Segment, SlipRecord, UnicycleRecord};
 use serde::Serialize;
 
-/// The columns of `trajectory.csv`, in order (the serialized names of [`TrajectoryRow`]).
-pub const HEADER: [&str; 23] = [
-    "t", "px", "py", "phi", "vx", "vy", "phidot", "omega1", "omega2", "tau1", "tau2", "F1", "F2", "F3", "F3_hat",
-    "sr1", "sr2", "sa", "v", "eta_dot", "ex", "ey", "segment",
-];
+/// A column of `trajectory.csv`: its name, its unit and what it holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Column {
+    /// The CSV name (the serialized name of [`TrajectoryRow`]'s field).
+    pub name: &'static str,
+    /// The SI unit (`""` for a pure number or a label).
+    pub unit: &'static str,
+    /// What it holds, and for which bodies.
+    pub meaning: &'static str,
+}
+
+/// The schema of `trajectory.csv`, in column order: the one list the header ([`HEADER`]), the
+/// Python package's column names ([`Columns`]) and docs/trajectory-columns.md
+/// ([`columns_markdown`]) are made from (tests tie it to [`TrajectoryRow`]'s fields and
+/// [`TrajectoryRow::values`]).
+pub const COLUMNS: [Column; 23] = {
+    const fn c(name: &'static str, unit: &'static str, meaning: &'static str) -> Column {
+        Column { name, unit, meaning }
+    }
+    [
+        c("t", "s", "sample time (every control period)"),
+        c("px", "m", "pursuer's centre of mass `Pc`, world x"),
+        c("py", "m", "pursuer's centre of mass `Pc`, world y"),
+        c("phi", "rad", "pursuer's heading, counter-clockwise from world x"),
+        c("vx", "m/s", "velocity of `Pc`, world x"),
+        c("vy", "m/s", "velocity of `Pc`, world y"),
+        c("phidot", "rad/s", "yaw rate"),
+        c("omega1", "rad/s", "right wheel's spin rate (slip plant only)"),
+        c("omega2", "rad/s", "left wheel's spin rate (slip plant only)"),
+        c(
+            "tau1",
+            "N·m",
+            "right wheel's torque, held over the interval that starts at `t`, after the actuator bound (slip plant only)",
+        ),
+        c("tau2", "N·m", "left wheel's torque, held as `tau1` (slip plant only)"),
+        c("F1", "N", "right wheel's longitudinal traction force (slip plant only)"),
+        c("F2", "N", "left wheel's longitudinal traction force (slip plant only)"),
+        c("F3", "N", "the axle's lateral traction force, physical sign (slip plant only)"),
+        c("F3_hat", "N", "the traction observer's estimate of `F3` (pursuers with an observer)"),
+        c("sr1", "", "right wheel's slip ratio (slip plant only)"),
+        c("sr2", "", "left wheel's slip ratio (slip plant only)"),
+        c("sa", "rad", "the axle's slip angle (slip plant only)"),
+        c("v", "m/s", "forward speed of the axle centre `P0`"),
+        c("eta_dot", "m/s", "lateral slip velocity of the axle centre"),
+        c("ex", "m", "evader, world x"),
+        c("ey", "m", "evader, world y"),
+        c("segment", "", "the controller's segment, `straight` or `curve` (empty if it has none)"),
+    ]
+};
+
+/// The columns of `trajectory.csv`, in order: the names of [`COLUMNS`].
+pub const HEADER: [&str; 23] = {
+    let mut h = [""; 23];
+    let mut i = 0;
+    while i < COLUMNS.len() {
+        h[i] = COLUMNS[i].name;
+        i += 1;
+    }
+    h
+};
+
+/// docs/trajectory-columns.md: the table of [`COLUMNS`] (a test keeps the file equal to it).
+pub fn columns_markdown() -> String {
+    let mut out = String::from(
+        "# trajectory.csv\n\nMade from the code (`chauffeur::trajectory::COLUMNS`; regenerate with \
+         `CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc`). One row per control \
+         sample of a run, whatever the pursuer's body; a column the body does not have is empty \
+         (NaN in Python's columns). Signs and frames: `chauffeur::frame`.\n\n\
+         | column | unit | meaning |\n|---|---|---|\n",
+    );
+    for c in COLUMNS {
+        let unit = if c.unit.is_empty() { "—" } else { c.unit };
+        out.push_str(&format!("| `{}` | {} | {} |\n", c.name, unit, c.meaning));
+    }
+    out
+}
 
 /// One row of `trajectory.csv`: a control sample of any run.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]

@@ -1,5 +1,6 @@
-//! docs/scenario-keys.md is the table the code makes (`scenario::ranges::ranges_markdown`):
-//! regenerate it with `CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc`.
+//! docs/scenario-keys.md and docs/trajectory-columns.md are the tables the code makes
+//! (`scenario::ranges::ranges_markdown`, `trajectory::columns_markdown`): regenerate them with
+//! `CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc`.
 
 use chauffeur::scenario::ranges::{ranges, ranges_markdown};
 
@@ -28,4 +29,18 @@ fn every_numeric_key_has_a_range_of_its_own() {
     }
     let mu = r.iter().find(|k| k.key == "surface.mu").unwrap();
     assert_eq!((mu.default.as_str(), mu.allowed.as_str()), ("0.3", "a number in [0.01, 2]"));
+}
+
+#[test]
+fn the_trajectory_columns_in_the_docs_are_the_code_s() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/trajectory-columns.md");
+    let made = chauffeur::trajectory::columns_markdown();
+    if std::env::var_os("CHAUFFEUR_WRITE_DOCS").is_some() {
+        std::fs::write(&path, &made).unwrap();
+    }
+    let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        on_disk == made,
+        "docs/trajectory-columns.md is out of date: CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc"
+    );
 }
