@@ -15,7 +15,7 @@ use chauffeur::control::feedback::BIAS_TIME_CONSTANT;
 use chauffeur::control::near_optimal::{ALPHA_FRACTION, F3_BOUND_FACTOR};
 use chauffeur::game::solver::ValueFunction;
 use chauffeur::paper::{
-    MODEL_MISMATCH, PAPER_LAMBDA_ALPHA, PAPER_TABLE, Reproduction, STAGES, SURFACES, Variant, stage_scenarios,
+    MODEL_MISMATCH, PAPER_LAMBDA_ALPHA, Reproduction, SURFACES, Stage, Variant, stage_scenarios,
 };
 use chauffeur::plan::solve_game;
 use chauffeur::recording::{RecordedRun, curve_window};
@@ -102,13 +102,13 @@ fn tables(r: &Reproduction) -> Tables {
     for row in &r.table {
         let ours = row.ours.map(|t| format!("{t:.3}")).unwrap_or_default();
         let diff = row.ours.map(|t| format!("{:+.3}", t - row.paper)).unwrap_or_default();
-        let value = r.stage(row.preset).and_then(|s| s.details.game_value_at_start);
-        let val = if row.preset == "classical" {
+        let value = r.stage(row.stage).details.game_value_at_start;
+        let val = if row.stage == Stage::Classical {
             value.map(|t| format!("{t:.3}")).unwrap_or_default()
         } else {
             String::new()
         };
-        let _ = writeln!(csv, "{},{},{},{ours},{diff},{val}", row.problem, row.preset, row.paper);
+        let _ = writeln!(csv, "{},{},{},{ours},{diff},{val}", row.problem, row.stage.preset(), row.paper);
         let shown = if ours.is_empty() { "not captured".into() } else { ours.clone() };
         let _ = writeln!(md, "| {} | {} | {shown} | {diff} |", row.problem, row.paper);
     }
@@ -147,14 +147,14 @@ fn tables(r: &Reproduction) -> Tables {
     sens.push_str("\n|---|");
     sens.push_str(&"---|".repeat(SURFACES.len() + MODEL_MISMATCH.len()));
     sens.push('\n');
-    for preset in STAGES {
-        let _ = write!(sens, "| {preset} |");
+    for stage in Stage::ALL {
+        let _ = write!(sens, "| {} |", stage.preset());
         for mu in SURFACES {
             let _ =
-                write!(sens, " {} |", cell(r.sensitivity(preset, Variant::Surface(mu)).and_then(|x| x.capture_time)));
+                write!(sens, " {} |", cell(r.sensitivity(stage, Variant::Surface(mu)).and_then(|x| x.capture_time)));
         }
         for m in MODEL_MISMATCH {
-            let c = match r.sensitivity(preset, Variant::ModelMu(m)) {
+            let c = match r.sensitivity(stage, Variant::ModelMu(m)) {
                 Some(x) => cell(x.capture_time),
                 None => "—".into(),
             };
@@ -179,11 +179,11 @@ fn tables(r: &Reproduction) -> Tables {
     for x in &r.beyond.sensitivity {
         let (label, stage3) = match x.variant {
             Variant::Surface(mu) => {
-                (format!("μ = {mu}"), r.sensitivity("near-optimal", x.variant).and_then(|y| y.capture_time))
+                (format!("μ = {mu}"), r.sensitivity(Stage::NearOptimal, x.variant).and_then(|y| y.capture_time))
             }
             Variant::ModelMu(m) => (
                 format!("μ = {}, model μ {}", r.base_mu, pct(m)),
-                r.sensitivity("near-optimal", x.variant).and_then(|y| y.capture_time),
+                r.sensitivity(Stage::NearOptimal, x.variant).and_then(|y| y.capture_time),
             ),
         };
         let excess = |t: Option<f64>, over: f64| excess(t, over, 1);
@@ -216,8 +216,8 @@ fn tables(r: &Reproduction) -> Tables {
         "| μ | near-optimal capture (s) | feedback capture (s) | peak ratio max F3 / (μ·M·g), near-optimal | time at the torque bound, near-optimal (s) |\n|---|---|---|---|---|\n",
     );
     for mu in SURFACES {
-        let no = r.sensitivity("near-optimal", Variant::Surface(mu));
-        let fb = r.sensitivity("feedback", Variant::Surface(mu));
+        let no = r.sensitivity(Stage::NearOptimal, Variant::Surface(mu));
+        let fb = r.sensitivity(Stage::Feedback, Variant::Surface(mu));
         let _ = writeln!(
             limits,
             "| {mu} | {} | {} | {:.2} | {:.2} |",
@@ -233,7 +233,7 @@ fn tables(r: &Reproduction) -> Tables {
     for c in &r.step_check {
         let d = c.default_steps.zip(c.halved_steps).map(|(a, b)| format!("{:+.2}", (b - a) * 1e3)).unwrap_or_default();
         let fine = |t: Option<f64>| t.map(|t| format!("{t:.4}")).unwrap_or_else(|| "not captured".into());
-        let _ = writeln!(steps, "| {} | {} | {} | {d} |", c.preset, fine(c.default_steps), fine(c.halved_steps));
+        let _ = writeln!(steps, "| {} | {} | {} | {d} |", c.stage.preset(), fine(c.default_steps), fine(c.halved_steps));
     }
     let mut optimum = String::from(
         "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T*_B(start) (s) | error estimate (s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A | traction-optimal (s) | traction-optimal above T*_A | above T*_B | above T*_B extrapolated |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
@@ -257,8 +257,8 @@ fn tables(r: &Reproduction) -> Tables {
             cell(Some(tb).filter(|t| t.is_finite())),
             o.wheel_forces.error,
             ta.map(|x| format!("{:.3}", x.game_value)).unwrap_or_default(),
-            cell(r.sensitivity("feedback", variant).and_then(|x| x.capture_time)),
-            cell(r.sensitivity("near-optimal", variant).and_then(|x| x.capture_time)),
+            cell(r.sensitivity(Stage::Feedback, variant).and_then(|x| x.capture_time)),
+            cell(r.sensitivity(Stage::NearOptimal, variant).and_then(|x| x.capture_time)),
             cell(ta.and_then(|x| x.capture_time)),
             cell(o.pursuer_capture),
             over(o.pursuer_capture, t),
@@ -269,8 +269,8 @@ fn tables(r: &Reproduction) -> Tables {
 
 /// The figures at the top level, with their captions: stem, title.
 fn top_figures(r: &Reproduction) -> Result<Vec<(&'static str, crate::figures::Chart)>, Failure> {
-    let stage = |p: &str| r.stage(p).ok_or_else(|| runtime(format!("stage {p} missing")));
-    let (classical, feedback, near) = (stage("classical")?, stage("feedback")?, stage("near-optimal")?);
+    let (classical, feedback, near) =
+        (r.stage(Stage::Classical), r.stage(Stage::Feedback), r.stage(Stage::NearOptimal));
     let mut out = Vec::new();
     for run in [classical, feedback] {
         let (stem, title) = paths_figure_name(&run.scenario);
@@ -376,13 +376,10 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     );
     let t = tables(&r);
     let p = dir.path();
-    for (sub, preset) in
-        [("stage1_classical", "classical"), ("stage2_feedback", "feedback"), ("stage3_near_optimal", "near-optimal")]
-    {
-        let d = p.join(sub);
+    for stage in Stage::ALL {
+        let d = p.join(format!("stage{}_{}", stage.index() + 1, stage.preset().replace('-', "_")));
         std::fs::create_dir_all(&d).map_err(|e| runtime(e.to_string()))?;
-        let run = r.stage(preset).ok_or_else(|| runtime(format!("stage {preset} missing")))?;
-        write_run(&d, run, &r.counterparts(preset))?;
+        write_run(&d, r.stage(stage), &r.counterparts(stage))?;
     }
     let figures = top_figures(&r)?;
     for (stem, chart) in &figures {
@@ -444,15 +441,14 @@ fn report(
     figures: &[(&'static str, crate::figures::Chart)],
     dir: &Path,
 ) -> Result<String, Failure> {
-    let stage = |p: &str| r.stage(p).ok_or_else(|| runtime(format!("stage {p} missing")));
-    let (classical, feedback, near) = (stage("classical")?, stage("feedback")?, stage("near-optimal")?);
+    let (classical, feedback, near) =
+        (r.stage(Stage::Classical), r.stage(Stage::Feedback), r.stage(Stage::NearOptimal));
     let s = &near.scenario;
     let model = SlipRobot::new(s.robot, s.surface);
     let peak = model.lateral_peak();
     let g = &s.pursuer.near_optimal;
     let f3r = g.f3_bound_for(&model);
     let (v_ref, turn_radius) = (s.game.pursuer_speed, s.game.turn_radius);
-    let paper_time = |p: &str| PAPER_TABLE.iter().find(|x| x.1 == p).map_or(f64::NAN, |x| x.2);
     let max_f3 = |run: &RecordedRun, window: Option<(f64, f64)>| {
         run.samples
             .iter()
@@ -480,14 +476,14 @@ fn report(
     let reached: Vec<String> = SURFACES
         .iter()
         .filter(|&&mu| {
-            r.sensitivity("near-optimal", Variant::Surface(mu)).is_some_and(|x| x.peak_traction_ratio >= 0.95)
+            r.sensitivity(Stage::NearOptimal, Variant::Surface(mu)).is_some_and(|x| x.peak_traction_ratio >= 0.95)
         })
         .map(|mu| format!("{mu}"))
         .collect();
     let short: Vec<String> = SURFACES
         .iter()
         .filter_map(|&mu| {
-            let x = r.sensitivity("near-optimal", Variant::Surface(mu))?;
+            let x = r.sensitivity(Stage::NearOptimal, Variant::Surface(mu))?;
             (x.peak_traction_ratio < 0.95).then(|| {
                 format!(
                     "on μ = {mu} it stays at {:.0} % of it with a torque at its bound for {:.2} s",
@@ -511,8 +507,8 @@ fn report(
     let nominal = s.robot.mass * v_ref * v_ref / turn_radius;
     if nominal >= low_model.lateral_peak() {
         let gain = match (
-            r.sensitivity("near-optimal", Variant::Surface(low)).and_then(|x| x.capture_time),
-            r.sensitivity("feedback", Variant::Surface(low)).and_then(|x| x.capture_time),
+            r.sensitivity(Stage::NearOptimal, Variant::Surface(low)).and_then(|x| x.capture_time),
+            r.sensitivity(Stage::Feedback, Variant::Surface(low)).and_then(|x| x.capture_time),
         ) {
             (Some(a), Some(b)) => format!(
                 "the extremum seeking captures {:.0} ms {} than Stage 2",
@@ -637,12 +633,12 @@ fn report(
             grids => grids,
             capture => t1.map(|t| f(t, 3)).unwrap_or_else(|| "—".into()),
             relative => rel,
-            paper => paper_time("classical"),
+            paper => Stage::Classical.paper_time(),
         },
         s2 => minijinja::context! {
             description => feedback.scenario.description,
             capture => t2.map(|t| f(t, 2)).unwrap_or_else(|| "—".into()),
-            paper => paper_time("feedback"),
+            paper => Stage::Feedback.paper_time(),
             speed => feedback.scenario.start.speed,
             f3_max => f(max_f3(feedback, None), 1),
             peak => f(SlipRobot::new(feedback.scenario.robot, feedback.scenario.surface).lateral_peak(), 1),
@@ -651,7 +647,7 @@ fn report(
         s3 => minijinja::context! {
             description => s.description,
             capture => near.summary.capture_time.map(|t| f(t, 2)).unwrap_or_else(|| "—".into()),
-            paper => paper_time("near-optimal"),
+            paper => Stage::NearOptimal.paper_time(),
             ratio => f(f3_curve / peak * 100.0, 0),
             peak => f(peak, 1),
             radius => f(radius, 2),

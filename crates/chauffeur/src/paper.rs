@@ -14,15 +14,64 @@ use crate::scenario::{PursuerKind, Scenario, ScenarioError, preset};
 use rayon::prelude::*;
 use std::sync::Arc;
 
-/// The presets of the paper's three stages, in order.
-pub const STAGES: [&str; 3] = ["classical", "feedback", "near-optimal"];
+/// The paper's three stages, each reproduced by the preset of its name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Stage {
+    /// Stage 1: the classical game with the kinematic pursuer (Table I's 8.7 s).
+    Classical,
+    /// Stage 2: the input–output linearizing pursuer on the slip plant (10.12 s).
+    Feedback,
+    /// Stage 3: the near-optimal pursuer (6.8 s).
+    NearOptimal,
+}
 
-/// Table I of the paper: problem, preset, capture time (s).
-pub const PAPER_TABLE: [(&str, &str, f64); 3] = [
-    ("Classical P-E with kinematics", "classical", 8.7),
-    ("Feedback control-based P-E", "feedback", 10.12),
-    ("Near-optimal P-E", "near-optimal", 6.8),
-];
+impl Stage {
+    /// The stages in the paper's order.
+    pub const ALL: [Stage; 3] = [Stage::Classical, Stage::Feedback, Stage::NearOptimal];
+
+    /// The preset that reproduces it (also its serialized name).
+    pub fn preset(self) -> &'static str {
+        match self {
+            Self::Classical => "classical",
+            Self::Feedback => "feedback",
+            Self::NearOptimal => "near-optimal",
+        }
+    }
+
+    /// The stage of a preset's name; `None` for a preset that is not a stage.
+    pub fn of_preset(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.preset() == name)
+    }
+
+    /// The paper's name of the problem (Table I).
+    pub fn problem(self) -> &'static str {
+        match self {
+            Self::Classical => "Classical P-E with kinematics",
+            Self::Feedback => "Feedback control-based P-E",
+            Self::NearOptimal => "Near-optimal P-E",
+        }
+    }
+
+    /// The paper's capture time (Table I), s.
+    pub fn paper_time(self) -> f64 {
+        match self {
+            Self::Classical => 8.7,
+            Self::Feedback => 10.12,
+            Self::NearOptimal => 6.8,
+        }
+    }
+
+    /// Its place in [`Stage::ALL`] (0 for Stage 1).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Its scenario: the preset.
+    pub fn scenario(self) -> Scenario {
+        preset(self.preset()).expect("the stage presets exist")
+    }
+}
 
 /// The surfaces of the sensitivity study, μ.
 pub const SURFACES: [f64; 5] = [0.2, 0.3, 0.5, 0.7, 1.0];
@@ -38,8 +87,9 @@ pub const PAPER_LAMBDA_ALPHA: (f64, f64) = (0.5, 0.5);
 pub struct TableRow {
     /// The paper's name of the problem.
     pub problem: &'static str,
-    /// The preset that reproduces it.
-    pub preset: &'static str,
+    /// The stage (serialized as the name of its preset).
+    #[serde(rename = "preset")]
+    pub stage: Stage,
     /// The paper's capture time, s.
     pub paper: f64,
     /// Ours, s (`None`: not captured).
@@ -74,8 +124,9 @@ pub struct SensitivityRun {
 /// both halved.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct StepCheck {
-    /// The stage's preset.
-    pub preset: &'static str,
+    /// The stage (serialized as the name of its preset).
+    #[serde(rename = "preset")]
+    pub stage: Stage,
     /// At the default steps, s.
     pub default_steps: Option<f64>,
     /// With both steps halved, s.
@@ -214,7 +265,7 @@ pub const OPTIMUM_B_ACCURACY: crate::game::traction::TractionAccuracy =
 pub struct Reproduction {
     /// The classical game, shared by every run.
     pub value: Arc<ValueFunction>,
-    /// The three stages, in [`STAGES`] order, with every row.
+    /// The three stages, in [`Stage::ALL`] order, with every row.
     pub stages: Vec<RecordedRun>,
     /// Table I.
     pub table: Vec<TableRow>,
@@ -237,32 +288,29 @@ pub struct Reproduction {
 }
 
 impl Reproduction {
-    /// A stage's run by its preset (one of [`STAGES`]; found by its place there, not by the
-    /// scenario's name, which a user may change).
-    pub fn stage(&self, preset: &str) -> Option<&RecordedRun> {
-        STAGES.iter().position(|p| *p == preset).and_then(|i| self.stages.get(i))
+    /// A stage's run.
+    pub fn stage(&self, stage: Stage) -> &RecordedRun {
+        &self.stages[stage.index()]
     }
 
     /// The counterparts of a stage's figures, from the stages themselves (no run is repeated):
     /// Stage 1 for the slipping pursuers, Stage 2 for Stage 3.
-    pub fn counterparts(&self, preset: &str) -> Counterparts {
-        let kind = self.stage(preset).map(|r| r.scenario.pursuer.kind);
-        let slipping = kind.is_some_and(PursuerKind::is_guided_slip);
+    pub fn counterparts(&self, stage: Stage) -> Counterparts {
         Counterparts {
-            classical: if slipping { self.stage("classical").cloned() } else { None },
-            feedback: if kind == Some(PursuerKind::NearOptimal) { self.stage("feedback").cloned() } else { None },
+            classical: (stage != Stage::Classical).then(|| self.stage(Stage::Classical).clone()),
+            feedback: (stage == Stage::NearOptimal).then(|| self.stage(Stage::Feedback).clone()),
         }
     }
 
-    /// A sensitivity entry.
-    pub fn sensitivity(&self, preset: &str, variant: Variant) -> Option<&SensitivityRun> {
-        self.sensitivity.iter().find(|r| r.preset == preset && r.variant == variant)
+    /// A stage's sensitivity entry.
+    pub fn sensitivity(&self, stage: Stage, variant: Variant) -> Option<&SensitivityRun> {
+        self.sensitivity.iter().find(|r| r.preset == stage.preset() && r.variant == variant)
     }
 }
 
 /// The stage presets as scenarios.
 pub fn stage_scenarios() -> Vec<Scenario> {
-    STAGES.iter().map(|n| preset(n).expect("the stage presets exist")).collect()
+    Stage::ALL.map(Stage::scenario).to_vec()
 }
 
 /// Runs the reproduction with the presets' solved game (`value` must be their game).
@@ -277,12 +325,13 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
     enum Job {
         Stage(Scenario),
         Sensitivity(&'static str, Variant, Scenario),
-        Halved(&'static str, Scenario),
+        Halved(Stage, Scenario),
         FromRest(Scenario),
         PaperGains(Scenario),
     }
     let mut jobs: Vec<Job> = scenarios.iter().cloned().map(Job::Stage).collect();
-    for (name, base) in STAGES.iter().zip(&scenarios) {
+    for (stage, base) in Stage::ALL.into_iter().zip(&scenarios) {
+        let name = stage.preset();
         for mu in SURFACES {
             let mut s = base.clone();
             s.surface.mu = mu;
@@ -300,12 +349,12 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         let mut halved = base.clone();
         halved.numerics.control_period *= 0.5;
         halved.numerics.plant_step *= 0.5;
-        jobs.push(Job::Halved(name, halved));
+        jobs.push(Job::Halved(stage, halved));
     }
-    let mut rest = scenarios[1].clone();
+    let mut rest = scenarios[Stage::Feedback.index()].clone();
     rest.start.speed = 0.0;
     jobs.push(Job::FromRest(rest));
-    let mut paper = scenarios[2].clone();
+    let mut paper = scenarios[Stage::NearOptimal.index()].clone();
     (paper.pursuer.near_optimal.lambda, paper.pursuer.near_optimal.alpha) =
         (PAPER_LAMBDA_ALPHA.0, Some(PAPER_LAMBDA_ALPHA.1));
     jobs.push(Job::PaperGains(paper));
@@ -313,7 +362,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
     enum Done {
         Stage(Box<RecordedRun>),
         Sensitivity(SensitivityRun),
-        Halved(&'static str, Option<f64>),
+        Halved(Stage, Option<f64>),
         FromRest(Option<f64>),
         PaperGains(Option<f64>),
     }
@@ -336,15 +385,15 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
                         saturation_time: stats.saturation_time,
                     })
                 }
-                Job::Halved(preset, s) => Done::Halved(preset, capture(&s)?),
+                Job::Halved(stage, s) => Done::Halved(stage, capture(&s)?),
                 Job::FromRest(s) => Done::FromRest(capture(&s)?),
                 Job::PaperGains(s) => Done::PaperGains(capture(&s)?),
             })
         })
         .collect::<Result<_, ScenarioError>>()?;
     let game_value = value.richardson_at(crate::plan::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
-    let beyond = beyond(&scenarios[2])?;
-    let optimum = optimum(&scenarios[2])?;
+    let beyond = beyond(&scenarios[Stage::NearOptimal.index()])?;
+    let optimum = optimum(&scenarios[Stage::NearOptimal.index()])?;
     let mut out = Reproduction {
         value,
         stages: Vec::new(),
@@ -359,7 +408,7 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
         optimum,
     };
     let mut halved = Vec::new();
-    // The stages' jobs come first and in STAGES order, and the parallel map keeps the order.
+    // The stages' jobs come first and in Stage::ALL order, and the parallel map keeps the order.
     for d in done {
         match d {
             Done::Stage(r) => out.stages.push(*r),
@@ -369,23 +418,15 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
             Done::PaperGains(t) => out.near_optimal_paper_gains = t,
         }
     }
-    debug_assert!(out.stages.iter().zip(STAGES).all(|(r, p)| r.scenario.name == p), "stages in STAGES order");
-    out.table = PAPER_TABLE
-        .iter()
-        .map(|&(problem, preset, paper)| TableRow {
-            problem,
-            preset,
-            paper,
-            ours: out.stage(preset).and_then(|r| r.summary.capture_time),
-        })
-        .collect();
+    debug_assert_eq!(out.stages.len(), Stage::ALL.len(), "one run per stage, in Stage::ALL order");
+    let times = Stage::ALL.map(|stage| out.stage(stage).summary.capture_time);
+    let ours = |stage: Stage| times[stage.index()];
+    out.table = Stage::ALL
+        .map(|stage| TableRow { problem: stage.problem(), stage, paper: stage.paper_time(), ours: ours(stage) })
+        .to_vec();
     out.step_check = halved
         .into_iter()
-        .map(|(preset, halved_steps)| StepCheck {
-            preset,
-            default_steps: out.stage(preset).and_then(|r| r.summary.capture_time),
-            halved_steps,
-        })
+        .map(|(stage, halved_steps)| StepCheck { stage, default_steps: ours(stage), halved_steps })
         .collect();
     Ok(out)
 }
