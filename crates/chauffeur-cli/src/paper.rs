@@ -14,9 +14,7 @@ use base64::Engine;
 use chauffeur::control::feedback::BIAS_TIME_CONSTANT;
 use chauffeur::control::near_optimal::{ALPHA_FRACTION, F3_BOUND_FACTOR};
 use chauffeur::game::solver::ValueFunction;
-use chauffeur::paper::{
-    MODEL_MISMATCH, PAPER_LAMBDA_ALPHA, Reproduction, SURFACES, Stage, Variant, stage_scenarios,
-};
+use chauffeur::paper::{MODEL_MISMATCH, PAPER_LAMBDA_ALPHA, Reproduction, SURFACES, Stage, Variant, stage_scenarios};
 use chauffeur::plan::solve_game;
 use chauffeur::recording::{RecordedRun, curve_window};
 use chauffeur::robot::SlipRobot;
@@ -233,7 +231,8 @@ fn tables(r: &Reproduction) -> Tables {
     for c in &r.step_check {
         let d = c.default_steps.zip(c.halved_steps).map(|(a, b)| format!("{:+.2}", (b - a) * 1e3)).unwrap_or_default();
         let fine = |t: Option<f64>| t.map(|t| format!("{t:.4}")).unwrap_or_else(|| "not captured".into());
-        let _ = writeln!(steps, "| {} | {} | {} | {d} |", c.stage.preset(), fine(c.default_steps), fine(c.halved_steps));
+        let _ =
+            writeln!(steps, "| {} | {} | {} | {d} |", c.stage.preset(), fine(c.default_steps), fine(c.halved_steps));
     }
     let mut optimum = String::from(
         "| μ | T*_A(start) (s) | error estimate (s) | least speed of the optimal play (m/s) | T*_B(start) (s) | error estimate (s) | T_R(start) (s) | Stage 2 (s) | Stage 3 (s) | traction-aware (s) | traction-aware above T*_A | traction-optimal (s) | traction-optimal above T*_A | above T*_B | above T*_B extrapolated |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",

@@ -290,22 +290,18 @@ impl ShapeTable {
     /// Intervals over `s ∈ [−1, 1]` (even, so that `s = 0` is a node).
     pub const INTERVALS: usize = 4096;
 
-    /// The table of a curve (about 0.5 ms: three transcendental calls per node).
+    /// The table of a curve (about 0.2 ms: three transcendental calls per node, on half the
+    /// nodes; the other half are their mirror images).
     pub fn new(curve: &MagicFormula) -> Self {
         let n = Self::INTERVALS;
         let hs = 2.0 / n as f64;
         let kappa = Self::scale(curve);
-        // The shape and its derivative in s at a node.
-        let node = |k: usize| -> (f64, f64) {
-            let s = -1.0 + k as f64 * hs;
-            let a = kappa * (1.0 - s.abs());
-            // sa = atan(s/(κ·(1 − |s|))) = atan2(s, κ·(1 − |s|)), exact at s = ±1 too.
-            let sa = s.atan2(a);
-            let z = curve.z(sa);
-            let (sn, cs) = curve.shape(z);
-            let dsa_ds = kappa / (a * a + s * s);
-            (sn, cs * curve.c / (1.0 + z * z) * curve.dz(sa) * dsa_ds)
-        };
+        // The shape is odd in s and its derivative even: every routine on the way (the map's
+        // `atan2`, `z`, `atan`, `sin`; `cos` and `dz` even) is odd or even to the bit, and the
+        // nodes `s = −1 + k·2⁻¹¹` are exact, so node n − k is node k mirrored exactly (a test
+        // compares with every node evaluated).
+        let half: Vec<(f64, f64)> = (0..=n / 2).map(|k| Self::node(curve, kappa, k)).collect();
+        let node = |k: usize| if k <= n / 2 { half[k] } else { (-half[n - k].0, half[n - k].1) };
         let mut coefficients = Vec::with_capacity(n);
         let mut left = node(0);
         for k in 0..n {
@@ -315,6 +311,18 @@ impl ShapeTable {
             left = right;
         }
         Self { curve: *curve, coefficients, kappa }
+    }
+
+    /// The shape and its derivative in `s` at node `k` (`s = −1 + k·2/INTERVALS`).
+    fn node(curve: &MagicFormula, kappa: f64, k: usize) -> (f64, f64) {
+        let s = -1.0 + k as f64 * (2.0 / Self::INTERVALS as f64);
+        let a = kappa * (1.0 - s.abs());
+        // sa = atan(s/(κ·(1 − |s|))) = atan2(s, κ·(1 − |s|)), exact at s = ±1 too.
+        let sa = s.atan2(a);
+        let z = curve.z(sa);
+        let (sn, cs) = curve.shape(z);
+        let dsa_ds = kappa / (a * a + s * s);
+        (sn, cs * curve.c / (1.0 + z * z) * curve.dz(sa) * dsa_ds)
     }
 
     /// The map's scale `κ`: `s = κ·q/(1 + κ·|q|)` puts the curve's bend (`q ≈ 1/B`) near `|s| = 1/2`.
@@ -371,6 +379,26 @@ impl ShapeTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_tables_mirrored_nodes_are_the_evaluated_ones_to_the_bit() {
+        let curves = [
+            MagicFormula::LATERAL,
+            MagicFormula::LONGITUDINAL,
+            MagicFormula { b: 7.3, c: 1.9, e: 0.6, sv: 0.0 },
+            MagicFormula { b: 30.0, c: 1.5, e: -2.0, sv: 1.0 },
+            MagicFormula { b: 0.5, c: 0.8, e: 0.0, sv: 0.0 },
+        ];
+        for curve in curves {
+            let kappa = ShapeTable::scale(&curve);
+            let n = ShapeTable::INTERVALS;
+            // (Node n/2, s = 0, is its own mirror: the table takes it as evaluated.)
+            for k in 0..n / 2 {
+                let (a, b) = (ShapeTable::node(&curve, kappa, k), ShapeTable::node(&curve, kappa, n - k));
+                assert_eq!((a.0.to_bits(), a.1.to_bits()), ((-b.0).to_bits(), b.1.to_bits()), "{curve:?} {k}");
+            }
+        }
+    }
 
     #[test]
     fn the_linear_saturated_curve_shares_the_formulas_slope_at_zero_and_its_peak() {
