@@ -187,7 +187,10 @@ fn tables(r: &Reproduction) -> Tables {
         let excess = |t: Option<f64>, over: f64| excess(t, over, 1);
         let est = |e: &chauffeur::game::richardson::RichardsonEstimate| {
             if e.values[2].is_finite() {
-                format!("{:.3} ± {:.3}", e.values[2], e.error)
+                match e.extrapolation() {
+                    Some((_, err)) => format!("{:.3} ± {err:.3}", e.values[2]),
+                    None => format!("{:.3} (no error estimate: {})", e.values[2], e.verdict.describe()),
+                }
             } else {
                 "not captured".into()
             }
@@ -245,16 +248,17 @@ fn tables(r: &Reproduction) -> Tables {
         let over = |c: Option<f64>, v: f64| excess(c, v, 0);
         let above = over(ta.and_then(|x| x.capture_time), t);
         let above_b = over(o.pursuer_capture, tb);
-        let above_b_extrapolated = over(o.pursuer_capture, o.wheel_forces.extrapolated);
+        let above_b_extrapolated =
+            o.wheel_forces.extrapolation().map_or_else(|| "—".into(), |(x, _)| over(o.pursuer_capture, x));
         let _ = writeln!(
             optimum,
-            "| {} | {} | ±{:.3} | {:.2} | {} | ±{:.3} | {} | {} | {} | {} | {above} | {} | {} | {above_b} | {above_b_extrapolated} |",
+            "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {above} | {} | {} | {above_b} | {above_b_extrapolated} |",
             o.mu,
             cell(Some(t).filter(|t| t.is_finite())),
-            o.value.error,
+            plus_minus(&o.value),
             o.least_speed,
             cell(Some(tb).filter(|t| t.is_finite())),
-            o.wheel_forces.error,
+            plus_minus(&o.wheel_forces),
             ta.map(|x| format!("{:.3}", x.game_value)).unwrap_or_default(),
             cell(r.sensitivity(Stage::Feedback, variant).and_then(|x| x.capture_time)),
             cell(r.sensitivity(Stage::NearOptimal, variant).and_then(|x| x.capture_time)),
@@ -573,7 +577,7 @@ fn report(
         beyond => minijinja::Value::from_safe_string(md_to_html(&t.beyond)),
         optimum => minijinja::Value::from_safe_string(md_to_html(&t.optimum)),
         optimum_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| f(o.value.values[2], 2)).unwrap_or_else(|| "—".into()),
-        optimum_b_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| format!("{} ± {}", f(o.wheel_forces.values[2], 2), f(o.wheel_forces.error, 2))).unwrap_or_else(|| "—".into()),
+        optimum_b_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| match o.wheel_forces.extrapolation() { Some((_, e)) => format!("{} ± {}", f(o.wheel_forces.values[2], 2), f(e, 2)), None => format!("{} (no error estimate: {})", f(o.wheel_forces.values[2], 2), o.wheel_forces.verdict.describe()) }).unwrap_or_else(|| "—".into()),
         beyond_nodes => chauffeur::paper::BEYOND_SENSITIVITY_NODES,
         beyond_capture => r.beyond.run.summary.capture_time.map(|t| f(t, 3)).unwrap_or_else(|| "—".into()),
         beyond_radius => f(r.beyond.turn_radius, 2),
@@ -626,8 +630,8 @@ fn report(
         s1 => minijinja::context! {
             description => classical.scenario.description,
             value => f(est.values[2], 3),
-            extrapolated => f(est.extrapolated, 3),
-            error => f(est.error, 3),
+            extrapolated => est.extrapolation().map_or_else(|| "—".into(), |(x, _)| f(x, 3)),
+            error => est.extrapolation().map_or_else(|| est.verdict.describe().into(), |(_, e)| f(e, 3)),
             order => f(est.order, 2),
             grids => grids,
             capture => t1.map(|t| f(t, 3)).unwrap_or_else(|| "—".into()),
@@ -661,6 +665,14 @@ fn report(
         scenarios => scenarios,
     };
     render_report(ctx).map_err(|e| runtime(format!("report template: {e}")))
+}
+
+/// An estimate's error as a table cell: `±E`, or why there is none.
+fn plus_minus(e: &chauffeur::game::richardson::RichardsonEstimate) -> String {
+    match e.extrapolation() {
+        Some((_, err)) => format!("±{err:.3}"),
+        None => format!("no estimate ({})", e.verdict.describe()),
+    }
 }
 
 #[cfg(test)]

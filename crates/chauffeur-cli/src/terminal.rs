@@ -32,3 +32,32 @@ mod tests {
         assert_eq!(shown("μ = 0.3 — Stage 3 (ü)"), "μ = 0.3 — Stage 3 (ü)");
     }
 }
+
+/// A Richardson estimate's extrapolation as the terminal shows it: `extrapolated X ± E s`, or why
+/// there is none (the grids outside the asymptotic range).
+pub fn extrapolation(e: &chauffeur::game::richardson::RichardsonEstimate) -> String {
+    match e.extrapolation() {
+        Some((x, err)) => format!("extrapolated {x:.4} ± {err:.4} s"),
+        None => format!("no extrapolation: {}", e.verdict.describe()),
+    }
+}
+
+/// A progress bar on standard error for a game's solve (hidden when standard error is not a
+/// terminal), and the callback that moves it: steps of the tube against its budget, the front's
+/// time and the nodes not reached yet.
+pub fn solve_bar(label: &str) -> (indicatif::ProgressBar, impl FnMut(&chauffeur::game::Progress)) {
+    let bar = indicatif::ProgressBar::new(0);
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{prefix} {bar:30} step {pos}/{len} {msg} ({elapsed})") {
+        bar.set_style(style);
+    }
+    bar.set_prefix(label.to_string());
+    let shown = bar.clone();
+    let update = move |p: &chauffeur::game::Progress| {
+        if shown.length() != Some(p.max_steps as u64) {
+            shown.set_length(p.max_steps as u64);
+        }
+        shown.set_position(p.steps as u64);
+        shown.set_message(format!("front at {:.2} s, {} of {} nodes unreached", p.time, p.unreached, p.nodes));
+    };
+    (bar, update)
+}

@@ -85,10 +85,29 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         return Err(Failure::Input(format!("--yaw-rate {yaw_rate}: allowed |ω| ≤ {} rad/s", limits.max_yaw_rate)));
     }
     let t0 = Instant::now();
-    let v = TractionValue::solve(variant, &limits, &settings).map_err(|e| Failure::Input(e.to_string()))?;
+    let (bar, mut progress) = crate::terminal::solve_bar("solving");
+    let v = TractionValue::solve_with_progress(variant, &limits, &settings, &mut progress)
+        .map_err(|e| Failure::Input(e.to_string()))?;
+    bar.finish_and_clear();
     let solve_seconds = t0.elapsed().as_secs_f64();
     eprintln!("solved {} nodes in {solve_seconds:.1} s ({} steps)", v.grid.len(), v.steps);
-    let est = v.richardson_at(z, speed, yaw_rate).map_err(|e| Failure::Input(e.to_string()))?;
+    let mut est = v.richardson_at(z, speed, yaw_rate).map_err(|e| Failure::Input(e.to_string()))?;
+    if variant == Variant::WheelForces {
+        // Variant B's value is at least variant A's (the same game with the yaw rate free): A's
+        // coarse estimate, a few seconds, bounds B's extrapolation from below.
+        let a_limits = scenario.traction_limits(Variant::InstantTurn);
+        let a_settings = TractionSettings {
+            extent: settings.extent,
+            ..TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse)
+        };
+        let a_speed = speed.clamp(a_limits.min_speed, a_limits.top_speed);
+        let a = TractionValue::solve(Variant::InstantTurn, &a_limits, &a_settings)
+            .and_then(|a| a.richardson_at(z, a_speed, 0.0))
+            .map_err(|e| Failure::Input(e.to_string()))?;
+        if let Some((t, err)) = a.extrapolation() {
+            est = est.bounded(t - err, f64::INFINITY);
+        }
+    }
     let t_start = est.values[2];
     let horizon = if t_start.is_finite() { 3.0 * t_start } else { settings.t_max };
     let play = v.play_out(z, speed, yaw_rate, horizon);
@@ -127,7 +146,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     let target = dir.commit().map_err(runtime)?;
     if t_start.is_finite() {
         println!(
-            "T*({:.3}, {:.3}, v = {speed}) = {:.4} s ({}; grids {:.3}/{:.3}/{:.3} m: {:.4}, {:.4}, {:.4}; observed order {:.2}; extrapolated {:.4} ± {:.4} s)",
+            "T*({:.3}, {:.3}, v = {speed}) = {:.4} s ({}; grids {:.3}/{:.3}/{:.3} m: {:.4}, {:.4}, {:.4}; observed order {:.2}; {})",
             z[0],
             z[1],
             t_start,
@@ -139,8 +158,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
             est.values[1],
             est.values[2],
             est.order,
-            est.extrapolated,
-            est.error
+            crate::terminal::extrapolation(&est),
         );
     } else {
         println!(

@@ -181,7 +181,12 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
         }
     }
     let t0 = Instant::now();
-    let v = Arc::new(ValueFunction::solve(&game, &settings).map_err(|e| Failure::Input(e.to_string()))?);
+    let (bar, mut progress) = crate::terminal::solve_bar("solving");
+    let v = Arc::new(
+        ValueFunction::solve_with_progress(&game, &settings, &mut progress)
+            .map_err(|e| Failure::Input(e.to_string()))?,
+    );
+    bar.finish_and_clear();
     let solve_seconds = t0.elapsed().as_secs_f64();
     eprintln!("solved {}² nodes in {solve_seconds:.2} s ({} steps)", settings.nodes, v.steps);
     let at = a.at.map(|z| v.richardson_at(z)).transpose().map_err(|e| Failure::Input(e.to_string()))?;
@@ -220,7 +225,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     let target = dir.commit().map_err(runtime)?;
     if let (Some(r), Some(z)) = (at, a.at) {
         println!(
-            "T({}, {}) = {:.4} s (grids {:.3}/{:.3}/{:.3} m: {:.4}, {:.4}, {:.4}; observed order {:.2}; extrapolated {:.4} ± {:.4} s)",
+            "T({}, {}) = {:.4} s (grids {:.3}/{:.3}/{:.3} m: {:.4}, {:.4}, {:.4}; observed order {:.2}; {})",
             z[0],
             z[1],
             r.values[2],
@@ -231,8 +236,7 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
             r.values[1],
             r.values[2],
             r.order,
-            r.extrapolated,
-            r.error
+            crate::terminal::extrapolation(&r),
         );
     }
     println!("value function written to {}", crate::terminal::shown(target.display()));

@@ -460,7 +460,12 @@ fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
                 &limits_b,
                 &TractionSettings::preset(Game::WheelForces, OPTIMUM_B_ACCURACY),
             )?;
+            // Variant B's value is at least variant A's (the same game with the yaw rate free).
             let wheel_forces = b.richardson_at(z, speed_b, 0.0)?;
+            let wheel_forces = match value.extrapolation() {
+                Some((t, e)) => wheel_forces.bounded(t - e, f64::INFINITY),
+                None => wheel_forces,
+            };
             Ok(OptimumRow { mu, value, wheel_forces, least_speed, pursuer_capture })
         })
         .collect()

@@ -37,6 +37,7 @@ pub mod solver;
 pub mod strategy;
 pub mod traction;
 mod tube;
+pub use tube::Progress;
 
 use crate::frame::{Point, Pose};
 use serde::{Deserialize, Serialize};

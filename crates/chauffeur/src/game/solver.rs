@@ -45,7 +45,7 @@ pub use super::SolverError;
 use super::check;
 use super::grid::{Rounding, Slabs};
 use super::richardson::{RichardsonEstimate, coarsened_nodes, estimate};
-use super::tube::{Step, TubeGame, march};
+use super::tube::{Progress, Step, TubeGame, march};
 use serde::{Deserialize, Serialize};
 
 /// Numerical settings of the solver.
@@ -252,6 +252,15 @@ impl ValueFunction {
     /// assert_eq!(back.value([-1.0, 0.5]), v.value([-1.0, 0.5]));
     /// ```
     pub fn solve(game: &GameParams, settings: &SolverSettings) -> Result<Self, SolverError> {
+        Self::solve_with_progress(game, settings, &mut |_| {})
+    }
+
+    /// [`ValueFunction::solve`], reporting after every step of the tube to `progress`.
+    pub fn solve_with_progress(
+        game: &GameParams,
+        settings: &SolverSettings,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<Self, SolverError> {
         validate(game, settings)?;
         let grid = HalfGrid::new(settings.nodes, settings.extent, Rounding::Divide);
         let w1 = game.pursuer_speed;
@@ -261,8 +270,9 @@ impl ValueFunction {
         let max_steps = (settings.t_max / dt).ceil() as usize;
         let tube = ClassicalTube::new(grid, game, dt);
         let mut snapshots: Vec<Vec<f32>> = Vec::new();
-        let front = march(&tube, game.capture_radius, dt, max_steps, |steps, phi| {
-            if steps % per_snapshot == 0 {
+        let front = march(&tube, game.capture_radius, dt, max_steps, |p, phi| {
+            progress(p);
+            if p.steps % per_snapshot == 0 {
                 snapshots.push(phi.iter().map(|&v| v as f32).collect());
             }
         });

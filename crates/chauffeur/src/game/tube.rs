@@ -65,6 +65,23 @@ pub(crate) trait TubeGame: Sync {
     }
 }
 
+/// How far a solve has come, after each step of its tube: what a progress bar or a user's
+/// callback sees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Steps taken.
+    pub steps: usize,
+    /// The most steps the solve may take (its horizon over its step); it usually stops sooner,
+    /// when every node is reached or a step changes nothing.
+    pub max_steps: usize,
+    /// The front's time, s: every node with `T` below it is settled.
+    pub time: f64,
+    /// Nodes the front has not reached yet.
+    pub unreached: usize,
+    /// Nodes of the grid.
+    pub nodes: usize,
+}
+
 /// The tube's state: the level set now and the first arrival so far.
 pub(crate) struct Front {
     /// `φ(·, τ)` at the march's time, slab after slab.
@@ -76,14 +93,15 @@ pub(crate) struct Front {
 }
 
 /// Marches the tube of `game` with step `h` from `φ⁰ = |z| − l` until every node is reached,
-/// a step changes nothing, or `max_steps`; `after_step(steps, φ)` sees the initial level set
-/// (`steps = 0`) and every step's (the classical game keeps snapshots of it).
+/// a step changes nothing, or `max_steps`; `after_step(progress, φ)` sees the initial level set
+/// (`steps = 0`) and every step's (the classical game keeps snapshots of it; a caller's progress
+/// callback is called from there).
 pub(crate) fn march<G: TubeGame>(
     game: &G,
     capture_radius: f64,
     h: f64,
     max_steps: usize,
-    mut after_step: impl FnMut(usize, &[f64]),
+    mut after_step: impl FnMut(&Progress, &[f64]),
 ) -> Front {
     let plane = *game.plane();
     let n = plane.len() * game.slabs();
@@ -96,7 +114,8 @@ pub(crate) fn march<G: TubeGame>(
             *tt = 0.0;
         }
     }
-    after_step(0, &phi);
+    let unreached = t.iter().filter(|x| x.is_infinite()).count();
+    after_step(&Progress { steps: 0, max_steps, time: 0.0, unreached, nodes: n }, &phi);
     let mut next = phi.clone();
     // The index of each node's best control at its last step (a game has at most 256).
     let mut last_best = vec![0u8; n];
@@ -106,7 +125,7 @@ pub(crate) fn march<G: TubeGame>(
         let (changed, unreached) = update(game, h, tau, &phi, &mut next, &mut t, &mut last_best);
         std::mem::swap(&mut phi, &mut next);
         steps += 1;
-        after_step(steps, &phi);
+        after_step(&Progress { steps, max_steps, time: steps as f64 * h, unreached, nodes: n }, &phi);
         if unreached == 0 || !changed || steps >= max_steps {
             break;
         }

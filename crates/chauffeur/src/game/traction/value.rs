@@ -6,7 +6,7 @@ use super::motions::{Motion, motion, motions};
 use super::{PLAY_COURANT, SolverError, TractionLimits, TractionSettings, Variant, validate};
 use crate::game::grid::{Cell, HalfGrid, Slabs};
 use crate::game::richardson::{RichardsonEstimate, estimate};
-use crate::game::tube::{Step, TubeGame, march};
+use crate::game::tube::{Progress, Step, TubeGame, march};
 use serde::Serialize;
 
 /// The game under the traction limit as a tube ([`super::tube`]): a slab per speed (and yaw-rate)
@@ -103,6 +103,16 @@ impl TractionValue {
     /// assert!((v.value([3.0, 0.0], 2.0, 0.0) - 2.5 / 1.5).abs() < 0.02);
     /// ```
     pub fn solve(variant: Variant, limits: &TractionLimits, settings: &TractionSettings) -> Result<Self, SolverError> {
+        Self::solve_with_progress(variant, limits, settings, &mut |_| {})
+    }
+
+    /// [`TractionValue::solve`], reporting after every step of the tube to `progress`.
+    pub fn solve_with_progress(
+        variant: Variant,
+        limits: &TractionLimits,
+        settings: &TractionSettings,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<Self, SolverError> {
         validate(variant, limits, settings)?;
         let grid = TractionGrid::new(variant, limits, settings);
         let h = settings.sl_courant * settings.spacing() / limits.top_speed;
@@ -121,7 +131,7 @@ impl TractionValue {
             reach: h * limits.evader_speed,
         };
         let max_steps = (settings.t_max / h).ceil() as usize;
-        let front = march(&tube, limits.capture_radius, h, max_steps, |_, _| {});
+        let front = march(&tube, limits.capture_radius, h, max_steps, |p, _| progress(p));
         let (t, steps) = (front.capture_time, front.steps);
         let final_time = steps as f64 * h;
         Ok(Self::from_parts(variant, *limits, *settings, t, h, steps, final_time))
@@ -251,12 +261,27 @@ impl TractionValue {
     }
 
     /// `T*` at a state with its Richardson error estimate from this grid and two coarser ones
-    /// (every axis coarsened by 2 and by 4; the step follows the plane spacing).
+    /// (every axis coarsened by 2 and by 4; the step follows the plane spacing), checked against
+    /// the bounds the game gives ([`TractionValue::bounds_at`]).
     pub fn richardson_at(&self, z: [f64; 2], v: f64, w: f64) -> Result<RichardsonEstimate, SolverError> {
-        estimate((self.value(z, v, w), self.grid.plane.dx), |k| {
+        let e = estimate((self.value(z, v, w), self.grid.plane.dx), |k| {
             let s = self.settings.coarsened(k);
             TractionValue::solve(self.variant, &self.limits, &s).map(|t| (t.value(z, v, w), t.grid.plane.dx))
-        })
+        })?;
+        let (lower, upper) = self.bounds_at(z, v, w);
+        Ok(e.bounded(lower, upper))
+    }
+
+    /// Bounds on the true `T*` at a state that need no solve: at least the straight chase's
+    /// `(|z| − l)/(v_max − w2)` (the evader running straight away closes the gap no faster,
+    /// whatever the pursuer does), at most this grid's value (the discrete pursuer, held to a
+    /// sampled control set and a step, is no faster than the continuous one: the schemes
+    /// converge from above). A variant B estimate is bounded below by variant A's too, which the
+    /// caller has (`RichardsonEstimate::bounded`).
+    pub fn bounds_at(&self, z: [f64; 2], v: f64, w: f64) -> (f64, f64) {
+        let l = &self.limits;
+        let gap = (z[0].hypot(z[1]) - l.capture_radius).max(0.0);
+        (gap / (l.top_speed - l.evader_speed), self.value(z, v, w))
     }
 
     /// The plane slice at the speed node nearest `v` (and yaw rate 0 in variant B) as rows of
