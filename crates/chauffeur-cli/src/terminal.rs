@@ -21,18 +21,6 @@ pub fn shown(s: impl std::fmt::Display) -> String {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::shown;
-
-    #[test]
-    fn control_sequences_and_overrides_are_escaped_and_text_is_kept() {
-        assert_eq!(shown("\u{1b}[2Jname\u{7}"), "\\u{1b}[2Jname\\u{7}");
-        assert_eq!(shown("a\u{202e}b\nc\u{9b}"), "a\\u{202e}b\\u{a}c\\u{9b}");
-        assert_eq!(shown("μ = 0.3 — Stage 3 (ü)"), "μ = 0.3 — Stage 3 (ü)");
-    }
-}
-
 /// A Richardson estimate's extrapolation as the terminal shows it: `extrapolated X ± E s`, or why
 /// there is none (the grids outside the asymptotic range).
 pub fn extrapolation(e: &chauffeur::game::richardson::RichardsonEstimate) -> String {
@@ -60,4 +48,16 @@ pub fn solve_bar(label: &str) -> (indicatif::ProgressBar, impl FnMut(&chauffeur:
         shown.set_message(format!("front at {:.2} s, {} of {} nodes unreached", p.time, p.unreached, p.nodes));
     };
     (bar, update)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shown;
+
+    #[test]
+    fn control_sequences_and_overrides_are_escaped_and_text_is_kept() {
+        assert_eq!(shown("\u{1b}[2Jname\u{7}"), "\\u{1b}[2Jname\\u{7}");
+        assert_eq!(shown("a\u{202e}b\nc\u{9b}"), "a\\u{202e}b\\u{a}c\\u{9b}");
+        assert_eq!(shown("μ = 0.3 — Stage 3 (ü)"), "μ = 0.3 — Stage 3 (ü)");
+    }
 }
