@@ -68,6 +68,10 @@ pub fn value(a: &ValueArgs) -> Result<(), Failure> {
     if let Some(e) = a.extent {
         settings.extent = e;
     }
+    settings.scheme = match a.scheme {
+        crate::value_cmd::SchemeArg::Tube => chauffeur::game::traction::Scheme::Tube,
+        crate::value_cmd::SchemeArg::Sweep => chauffeur::game::traction::Scheme::Sweep,
+    };
     chauffeur::game::traction::validate(variant, &limits, &settings).map_err(|e| Failure::Input(e.to_string()))?;
     let z = a.at.unwrap_or_else(|| chauffeur::plan::reduced_start(&scenario));
     if !(z[0].abs() <= settings.extent && z[1].abs() <= settings.extent) {

@@ -66,9 +66,22 @@ pub struct ValueArgs {
     /// Traction game, variant B: the pursuer's yaw rate at `--at`, rad/s.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub yaw_rate: f64,
+    /// Traction game: how the scheme is solved, `tube` (march the level set to the horizon, the
+    /// reference) or `sweep` (Gauss–Seidel sweeps of the stationary scheme).
+    #[arg(long, value_enum, default_value_t = SchemeArg::Tube)]
+    pub scheme: SchemeArg,
     /// Output folder.
     #[arg(long, default_value = "out/value")]
     pub out: std::path::PathBuf,
+}
+
+/// How `chauffeur value --game traction` solves its scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SchemeArg {
+    /// March the tube of level sets to the horizon.
+    Tube,
+    /// Sweep the stationary scheme until it settles.
+    Sweep,
 }
 
 /// Which game `chauffeur value` solves.

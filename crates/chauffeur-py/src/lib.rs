@@ -251,12 +251,48 @@ struct PyGame {
 #[pymethods]
 impl PyGame {
     /// Solves the game of a scenario (its `game` and `solver` keys). The interpreter lock is
-    /// released while it solves.
+    /// released while it solves; `progress`, if given, is called about ten times a second with
+    /// `(steps, max_steps, front_time_s, unreached_nodes, nodes)` of the solve.
     #[staticmethod]
-    fn solve(py: Python<'_>, scenario: &PyScenario) -> PyResult<Self> {
+    #[pyo3(signature = (scenario, progress = None))]
+    fn solve(py: Python<'_>, scenario: &PyScenario, progress: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
         guarded(|| {
             let s = scenario.inner.clone();
-            let v = py.detach(move || chauffeur::plan::solve_game(&s)).map_err(from_scenario_error)?;
+            let Some(cb) = progress else {
+                let v = py.detach(move || chauffeur::plan::solve_game(&s)).map_err(from_scenario_error)?;
+                return Ok(Self { inner: v });
+            };
+            let latest: std::sync::Mutex<Option<chauffeur::game::Progress>> = std::sync::Mutex::new(None);
+            let finished = AtomicBool::new(false);
+            let call = |p: chauffeur::game::Progress| cb.call1((p.steps, p.max_steps, p.time, p.unreached, p.nodes));
+            let v = std::thread::scope(|scope| -> PyResult<Arc<ValueFunction>> {
+                let worker = scope.spawn(|| {
+                    let mut report = |p: &chauffeur::game::Progress| {
+                        if let Ok(mut l) = latest.lock() {
+                            *l = Some(*p);
+                        }
+                    };
+                    let r = chauffeur::plan::solve_game_with_progress(&s, &mut report);
+                    finished.store(true, Ordering::Release);
+                    r
+                });
+                // The callback's errors are kept until the solve ends (it cannot be stopped).
+                let mut failed: Option<PyErr> = None;
+                while !finished.load(Ordering::Acquire) {
+                    py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
+                    let p = latest.lock().ok().and_then(|mut l| l.take());
+                    if let (Some(p), None) = (p, &failed) {
+                        failed = call(p).err();
+                    }
+                }
+                let r = worker.join().map_err(|_| PyRuntimeError::new_err("the solve panicked"))?;
+                let last = latest.lock().ok().and_then(|mut l| l.take());
+                match (failed, last) {
+                    (Some(e), _) => Err(e),
+                    (None, Some(p)) => call(p).and(r.map_err(from_scenario_error)),
+                    (None, None) => r.map_err(from_scenario_error),
+                }
+            })?;
             Ok(Self { inner: v })
         })
     }

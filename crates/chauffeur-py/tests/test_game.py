@@ -83,6 +83,18 @@ def test_solve_refuses_bad_settings_by_key():
     assert e.value.key == "game.turn_radius"
 
 
+def test_a_solve_reports_its_progress_and_ends_with_every_reachable_node_reached(coarse_game):
+    calls = []
+    g = pursuit.Game.solve("classical", nodes=101, progress=lambda *p: calls.append(p))
+    assert calls, "the final report at least"
+    steps, max_steps, front, unreached, nodes = calls[-1]
+    # The same game as without the callback, and a consistent final report: the front's time
+    # is the steps taken times the step, within the budget.
+    np.testing.assert_array_equal(g.value([1.0, -2.0], [3.0, 0.5]), coarse_game.value([1.0, -2.0], [3.0, 0.5]))
+    assert 0 < steps <= max_steps and front > 0 and 0 <= unreached < nodes
+    assert [c[0] for c in calls] == sorted(c[0] for c in calls)
+
+
 def test_games_and_scenarios_pickle(coarse_game, tmp_path):
     import pickle
 

@@ -269,7 +269,15 @@ pub fn settings(s: &Scenario) -> SimulationSettings {
 /// Solves the scenario's classical game, the one its pursuer's guidance comes from (the
 /// expensive part of guidance: share the result).
 pub fn solve_game(s: &Scenario) -> Result<Arc<ValueFunction>, ScenarioError> {
-    Ok(Arc::new(ValueFunction::solve(&s.game_params(), &s.solver)?))
+    solve_game_with_progress(s, &mut |_| {})
+}
+
+/// [`solve_game`], reporting the solve's progress after every step of its tube.
+pub fn solve_game_with_progress(
+    s: &Scenario,
+    progress: &mut dyn FnMut(&crate::game::Progress),
+) -> Result<Arc<ValueFunction>, ScenarioError> {
+    Ok(Arc::new(ValueFunction::solve_with_progress(&s.game_params(), &s.solver, progress)?))
 }
 
 /// Solves the game the scenario's optimal evader plays, when it is not the pursuer's

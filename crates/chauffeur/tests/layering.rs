@@ -25,6 +25,7 @@ const ORDER: &[&str] = &[
     "game::grid",
     "game::kind",
     "game::tube",
+    "game::sweep",
     "game::richardson",
     "game::solver",
     "game::strategy",

@@ -482,16 +482,24 @@ class Game:
         self._native = native
 
     @classmethod
-    def solve(cls, scenario: ScenarioLike = "classical", **changes: Any) -> "Game":
+    def solve(
+        cls,
+        scenario: ScenarioLike = "classical",
+        progress: Optional[Callable[[int, int, float, int, int], Any]] = None,
+        **changes: Any,
+    ) -> "Game":
         """Solves the game of a scenario's ``game`` and ``solver`` keys; keyword arguments set
         keys of those two sections by their names, e.g. ``Game.solve(turn_radius=1.36,
         nodes=201)`` (``nodes``, ``extent``, ``t_max``, ``snapshot_interval``, ``sl_courant``
-        are the solver's). The lock is released while it solves."""
+        are the solver's). The lock is released while it solves. ``progress``, if given, is
+        called about ten times a second, and once at the end, with ``(steps, max_steps,
+        front_time_s, unreached_nodes, nodes)``: the tube's steps so far against its budget,
+        the front's time and the nodes it has not reached."""
         s = Scenario.load(scenario)
         if changes:
             solver_keys = {"nodes", "extent", "t_max", "snapshot_interval", "sl_courant"}
             s = s.replace({(f"solver.{k}" if k in solver_keys else f"game.{k}"): v for k, v in changes.items()})
-        return cls(_native.Game.solve(s._native))
+        return cls(_native.Game.solve(s._native, progress))
 
     @classmethod
     def load(cls, path: Union[str, os.PathLike]) -> "Game":

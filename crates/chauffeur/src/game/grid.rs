@@ -69,6 +69,20 @@ pub(crate) struct Slabs {
     pub used: usize,
 }
 
+/// A field the stencil reads: a slice, or a solver's view of one (the sweeping solver reads its
+/// own block's values as it writes them and the other blocks' from the last sweep).
+pub(crate) trait Field {
+    /// The value at node index `k`.
+    fn at(&self, k: usize) -> f64;
+}
+
+impl Field for [f64] {
+    #[inline(always)]
+    fn at(&self, k: usize) -> f64 {
+        self[k]
+    }
+}
+
 impl Slabs {
     /// A field of one plane (the classical game's).
     pub const PLANE: Self = Self { offsets: [0; 4], weights: [1.0, 0.0, 0.0, 0.0], used: 1 };
@@ -140,11 +154,11 @@ impl HalfGrid {
     /// The multilinear interpolant of a field at a point: bilinear in the plane cell, blended
     /// over the slabs. One slab of weight 1 is the plane's bilinear value to the bit.
     #[inline(always)]
-    pub(crate) fn value(&self, f: &[f64], cell: Cell, slabs: &Slabs) -> f64 {
+    pub(crate) fn value<F: Field + ?Sized>(&self, f: &F, cell: Cell, slabs: &Slabs) -> f64 {
         let (nx, Cell { k, a, b, .. }) = (self.nx, cell);
         let one = |o: usize, wt: f64| {
             let k = o + k;
-            let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
+            let (f00, f10, f01, f11) = (f.at(k), f.at(k + 1), f.at(k + nx), f.at(k + nx + 1));
             wt * ((1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11))
         };
         let (o, w) = (&slabs.offsets, &slabs.weights);
@@ -159,12 +173,12 @@ impl HalfGrid {
     /// The interpolant's plane gradient at a point, as [`HalfGrid::value`] (`∂/∂y` negated where
     /// the point is mirrored), m⁻¹ times the field's unit.
     #[inline(always)]
-    pub(crate) fn gradient(&self, f: &[f64], cell: Cell, slabs: &Slabs) -> [f64; 2] {
+    pub(crate) fn gradient<F: Field + ?Sized>(&self, f: &F, cell: Cell, slabs: &Slabs) -> [f64; 2] {
         let (nx, Cell { k, a, b, mirrored }) = (self.nx, cell);
         let (mut gx, mut gy) = (0.0, 0.0);
         for (&o, &wt) in slabs.offsets[..slabs.used].iter().zip(&slabs.weights[..slabs.used]) {
             let k = o + k;
-            let (f00, f10, f01, f11) = (f[k], f[k + 1], f[k + nx], f[k + nx + 1]);
+            let (f00, f10, f01, f11) = (f.at(k), f.at(k + 1), f.at(k + nx), f.at(k + nx + 1));
             gx += wt * ((1.0 - b) * (f10 - f00) + b * (f11 - f01));
             gy += wt * ((1.0 - a) * (f01 - f00) + a * (f11 - f10));
         }
@@ -197,14 +211,14 @@ mod tests {
             let c = g.cell(z);
             let (x, y) = (z[0], z[1].abs());
             let exact = 1.0 + 2.0 * x + 3.0 * y + 0.5 * x * y;
-            assert!((g.value(&f, c, &Slabs::PLANE) - exact).abs() < 1e-12, "{z:?}");
-            let [gx, gy] = g.gradient(&f, c, &Slabs::PLANE);
+            assert!((g.value(&f[..], c, &Slabs::PLANE) - exact).abs() < 1e-12, "{z:?}");
+            let [gx, gy] = g.gradient(&f[..], c, &Slabs::PLANE);
             let sign = if z[1] < 0.0 { -1.0 } else { 1.0 };
             assert!((gx - (2.0 + 0.5 * y)).abs() < 1e-9 && (gy - sign * (3.0 + 0.5 * x)).abs() < 1e-9, "{z:?}");
         }
         // Beyond the edges the edge value holds.
         let (edge, beyond) = (g.cell([2.0, 1.0]), g.cell([5.0, 1.0]));
-        assert_eq!(g.value(&f, edge, &Slabs::PLANE), g.value(&f, beyond, &Slabs::PLANE));
+        assert_eq!(g.value(&f[..], edge, &Slabs::PLANE), g.value(&f[..], beyond, &Slabs::PLANE));
     }
 
     #[test]
@@ -217,9 +231,9 @@ mod tests {
         let half = Slabs { offsets: [0, g.len(), 0, 0], weights: [0.5, 0.5, 0.0, 0.0], used: 2 };
         for z in [[0.13, 0.4], [-0.77, -0.2]] {
             let c = g.cell(z);
-            let (v, v0) = (g.value(&f, c, &half), g.value(&f, c, &Slabs::PLANE));
+            let (v, v0) = (g.value(&f[..], c, &half), g.value(&f[..], c, &Slabs::PLANE));
             assert!((v - (v0 + 5.0)).abs() < 1e-12);
-            let (gr, g0) = (g.gradient(&f, c, &half), g.gradient(&f, c, &Slabs::PLANE));
+            let (gr, g0) = (g.gradient(&f[..], c, &half), g.gradient(&f[..], c, &Slabs::PLANE));
             assert!((gr[0] - g0[0]).abs() < 1e-9 && (gr[1] - g0[1]).abs() < 1e-9);
         }
     }

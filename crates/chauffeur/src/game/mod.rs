@@ -35,6 +35,7 @@ pub mod kind;
 pub mod richardson;
 pub mod solver;
 pub mod strategy;
+pub mod sweep;
 pub mod traction;
 mod tube;
 pub use tube::Progress;

@@ -178,6 +178,20 @@ pub struct TractionSettings {
     pub sl_courant: f64,
     /// Largest capture time computed, s.
     pub t_max: f64,
+    /// How the scheme is solved: `tube` (march the level set to the horizon, the reference) or
+    /// `sweep` (Gauss–Seidel sweeps of the stationary scheme, [`crate::game::sweep`]).
+    pub scheme: Scheme,
+}
+
+/// How a game's semi-Lagrangian scheme is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scheme {
+    /// March the tube of level sets step by step to the horizon ([`crate::game::tube`]).
+    #[default]
+    Tube,
+    /// Sweep the stationary scheme in place until it settles ([`crate::game::sweep`]).
+    Sweep,
 }
 
 /// Accuracy presets (plane of ±5 m: moving the edge to ±4 or ±8 m changes variant A's `T*` at
@@ -228,7 +242,7 @@ impl TractionSettings {
             Variant::InstantTurn => 2.0,
             Variant::WheelForces => 3.0,
         };
-        Self { extent: 5.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant, t_max }
+        Self { extent: 5.0, nodes, speed_nodes, yaw_nodes, turn_samples: 16, sl_courant, t_max, scheme: Scheme::Tube }
     }
 
     /// Plane spacing, m.

@@ -3,9 +3,10 @@
 
 use super::grid::{TractionGrid, axis};
 use super::motions::{Motion, motion, motions};
-use super::{PLAY_COURANT, SolverError, TractionLimits, TractionSettings, Variant, validate};
+use super::{PLAY_COURANT, Scheme, SolverError, TractionLimits, TractionSettings, Variant, validate};
 use crate::game::grid::{Cell, HalfGrid, Slabs};
 use crate::game::richardson::{RichardsonEstimate, estimate};
+use crate::game::sweep::sweep;
 use crate::game::tube::{Progress, Step, TubeGame, march};
 use serde::Serialize;
 
@@ -130,11 +131,20 @@ impl TractionValue {
                 .collect(),
             reach: h * limits.evader_speed,
         };
-        let max_steps = (settings.t_max / h).ceil() as usize;
-        let front = march(&tube, limits.capture_radius, h, max_steps, |p, _| progress(p));
-        let (t, steps) = (front.capture_time, front.steps);
-        let final_time = steps as f64 * h;
-        Ok(Self::from_parts(variant, *limits, *settings, t, h, steps, final_time))
+        match settings.scheme {
+            Scheme::Tube => {
+                let max_steps = (settings.t_max / h).ceil() as usize;
+                let front = march(&tube, limits.capture_radius, h, max_steps, |p, _| progress(p));
+                let (t, steps) = (front.capture_time, front.steps);
+                let final_time = steps as f64 * h;
+                Ok(Self::from_parts(variant, *limits, *settings, t, h, steps, final_time))
+            }
+            Scheme::Sweep => {
+                let r = sweep(&tube, limits.capture_radius, h, settings.t_max, progress);
+                let final_time = r.capture_time.iter().copied().filter(|t| t.is_finite()).fold(0.0, f64::max);
+                Ok(Self::from_parts(variant, *limits, *settings, r.capture_time, h, r.sweeps, final_time))
+            }
+        }
     }
 
     /// A value from its solved parts (the solver's result, or a saved game read back): the grid
@@ -340,6 +350,7 @@ mod tests {
             turn_samples: 4,
             sl_courant: 1.25,
             t_max: 40.0,
+            scheme: Scheme::Tube,
         };
         let a = TractionValue::solve(Variant::InstantTurn, &lim, &s).unwrap();
         let game = GameParams { turn_radius: lim.top_speed_turn_radius(), ..GameParams::default() };
@@ -355,6 +366,31 @@ mod tests {
             // 8.819 s on 201², 8.741 s on 401²), so 5·10⁻⁴ tells round-off from another game.
             assert!((ta - tc).abs() <= 5e-4 * tc, "{z:?}: {ta} vs {tc}");
         }
+    }
+
+    #[test]
+    fn the_swept_stationary_scheme_agrees_with_the_tube_within_the_tubes_error_estimate() {
+        // Two discretisations of one game (the tube's level sets, the stationary scheme's
+        // capture times), each first order: on the coarse preset their values at the paper's
+        // start differ by less than the tube's own three-grid error estimate, and the swept
+        // value lies between the tube's extrapolation (less its error) and the tube's value.
+        let (lim, z) = (limits(), [-1.0, 0.0]);
+        let s = TractionSettings::preset(Variant::InstantTurn, TractionAccuracy::Coarse);
+        let tube = TractionValue::solve(Variant::InstantTurn, &lim, &s).unwrap();
+        let est = tube.richardson_at(z, 2.0, 0.0).unwrap();
+        let (extrapolated, error) = est.extrapolation().expect("the coarse preset's grids are asymptotic");
+        let swept_settings = TractionSettings { scheme: Scheme::Sweep, ..s };
+        let swept = TractionValue::solve(Variant::InstantTurn, &lim, &swept_settings).unwrap();
+        let (t, ts) = (tube.value(z, 2.0, 0.0), swept.value(z, 2.0, 0.0));
+        assert!((ts - t).abs() <= error, "swept {ts} against the tube's {t} ± {error}");
+        assert!(ts >= extrapolated - error && ts <= t, "swept {ts}, tube {t}, extrapolated {extrapolated} ± {error}");
+        // Straight ahead at top speed: the tail chase, gap over closing speed, as the tube's.
+        let ahead = swept.value([3.0, 0.0], 2.0, 0.0);
+        assert!((ahead - 2.5 / 1.5).abs() < 0.02, "{ahead}");
+        // The same bits on one thread as on the pool (fixed blocks, module docs).
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let again = one.install(|| TractionValue::solve(Variant::InstantTurn, &lim, &swept_settings).unwrap());
+        assert!(again.capture_time.iter().zip(&swept.capture_time).all(|(a, b)| a.to_bits() == b.to_bits()));
     }
 
     fn settings(variant: Variant, nodes: usize, speeds: usize, yaws: usize) -> TractionSettings {
