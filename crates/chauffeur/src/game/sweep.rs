@@ -1,5 +1,5 @@
 //! The stationary minimum-time problem of a game solved by Gauss–Seidel sweeps: the fast
-//! alternative to marching the tube ([`super::tube`]), for the same games ([`TubeGame`]).
+//! alternative to marching the tube (`game::tube`), for the same games (its `TubeGame`s).
 //!
 //! The tube marches the level set `φ(·, τ)` step after step to the horizon, every node at every
 //! step. The capture time is also the fixed point of the stationary semi-Lagrangian scheme
@@ -43,7 +43,7 @@ use rayon::prelude::*;
 /// so that a stencil mixing it with reached nodes gives a large finite value rather than
 /// `0·∞`, and not far above the horizon, so that such blends settle in a few sweeps instead of
 /// creeping down from a huge sentinel.
-pub(crate) const UNREACHED: f64 = 2.0;
+pub const UNREACHED: f64 = 2.0;
 
 /// A sweep that lowers no value by more than this ends the iteration, s (a thousandth of a
 /// millisecond: four orders below the schemes' error on the finest grids used).

@@ -187,7 +187,7 @@ pub struct TractionSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Scheme {
-    /// March the tube of level sets step by step to the horizon ([`crate::game::tube`]).
+    /// March the tube of level sets step by step to the horizon (`game::tube`).
     #[default]
     Tube,
     /// Sweep the stationary scheme in place until it settles ([`crate::game::sweep`]).
