@@ -379,6 +379,7 @@ impl ShapeTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_relative_eq;
 
     #[test]
     fn the_tables_mirrored_nodes_are_the_evaluated_ones_to_the_bit() {
@@ -421,7 +422,6 @@ mod tests {
         // The default model is the formula, to the bit.
         assert_eq!(TyreModel::default().force_and_slope(&mf, 0.1, d), mf.force_and_slope(0.1, d));
     }
-    use approx::assert_relative_eq;
 
     #[test]
     fn the_shape_table_is_the_formula_to_a_few_ten_thousand_billionths_of_the_peak() {
