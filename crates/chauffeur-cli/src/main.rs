@@ -46,6 +46,9 @@ enum Command {
         /// must be the presets' game (401² nodes, ±8 m).
         #[arg(long)]
         game: Option<PathBuf>,
+        /// Print nothing but errors (no progress, no summary): for scripts.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Run a scenario (a preset name or a TOML file) and write its outputs.
     #[command(
@@ -134,7 +137,7 @@ fn main() -> ExitCode {
     output::set_replace(cli.replace);
     output::install_signal_cleanup();
     let result = match cli.command {
-        Command::Reproduce { out, game } => paper::reproduce(&out, game.as_deref()),
+        Command::Reproduce { out, game, quiet } => paper::reproduce(&out, game.as_deref(), quiet),
         Command::Run { scenario, out, game, max_output_mb } => {
             runs::run(&scenario, &out, game.as_deref(), max_output_mb)
         }

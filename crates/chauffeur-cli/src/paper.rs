@@ -15,7 +15,6 @@ use chauffeur::control::feedback::BIAS_TIME_CONSTANT;
 use chauffeur::control::near_optimal::{ALPHA_FRACTION, F3_BOUND_FACTOR};
 use chauffeur::game::solver::ValueFunction;
 use chauffeur::paper::{MODEL_MISMATCH, PAPER_LAMBDA_ALPHA, Reproduction, SURFACES, Stage, Variant, stage_scenarios};
-use chauffeur::plan::solve_game;
 use chauffeur::recording::{RecordedRun, curve_window};
 use chauffeur::robot::SlipRobot;
 use chauffeur::scenario::PursuerKind;
@@ -341,8 +340,13 @@ fn write_sensitivity_csv(path: &Path, r: &chauffeur::paper::Reproduction) -> Res
 }
 
 /// `chauffeur reproduce`.
-pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
+pub fn reproduce(out: &Path, game: Option<&Path>, quiet: bool) -> Result<(), Failure> {
     let t0 = Instant::now();
+    let say = |line: String| {
+        if !quiet {
+            println!("{line}");
+        }
+    };
     let scenarios = stage_scenarios();
     // The output folder first: a folder that would be refused is refused before the work.
     let dir = OutputDir::new(out).map_err(runtime)?;
@@ -350,33 +354,44 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
         Some(path) => {
             let v = crate::input::load_game(path).map_err(Failure::Input)?;
             chauffeur::plan::check_game(&scenarios[0], &v).map_err(|e| Failure::Input(format!("--game: {e}")))?;
-            println!(
+            say(format!(
                 "[1/3] classical game read from {} ({}² nodes)",
                 crate::terminal::shown(path.display()),
                 v.grid.nx
-            );
+            ));
             v
         }
         None => {
-            let v = solve_game(&scenarios[0]).map_err(|e| Failure::Input(e.to_string()))?;
-            println!("[1/3] classical game solved on {}² nodes in {:.2} s", v.grid.nx, t0.elapsed().as_secs_f64());
+            let (bar, mut progress) = crate::terminal::solve_bar("[1/3] classical game");
+            if quiet {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+            }
+            let v = chauffeur::plan::solve_game_with_progress(&scenarios[0], &mut progress)
+                .map_err(|e| Failure::Input(e.to_string()))?;
+            bar.finish_and_clear();
+            say(format!("[1/3] classical game solved on {}² nodes in {:.2} s", v.grid.nx, t0.elapsed().as_secs_f64()));
             v
         }
     };
-    let r = chauffeur::paper::reproduce(value).map_err(|e| runtime(e.to_string()))?;
+    let bar = crate::terminal::pace_bar(quiet);
+    let pace = |p: &chauffeur::paper::Pace| crate::terminal::show_pace(&bar, p);
+    let r = chauffeur::paper::reproduce_with_pace(value, &pace).map_err(|e| runtime(e.to_string()))?;
+    bar.finish_and_clear();
     for (k, run) in r.stages.iter().enumerate() {
-        println!(
+        say(format!(
             "[2/3] stage {} ({}): captured {}",
             k + 1,
             crate::terminal::shown(&run.scenario.name),
             capture(run.summary.capture_time)
-        );
+        ));
     }
-    println!(
-        "[2/3] {} sensitivity runs, {} step-halving runs and 2 comparison runs",
+    say(format!(
+        "[2/3] {} sensitivity runs, {} step-halving runs and 2 comparison runs; the traction-aware pursuer on {} surfaces and beliefs; the optimum under the traction limit on {} surfaces",
         r.sensitivity.len(),
-        r.step_check.len()
-    );
+        r.step_check.len(),
+        r.beyond.sensitivity.len(),
+        r.optimum.len()
+    ));
     let t = tables(&r);
     let p = dir.path();
     for stage in Stage::ALL {
@@ -414,8 +429,16 @@ pub fn reproduce(out: &Path, game: Option<&Path>) -> Result<(), Failure> {
     let html = report(&r, &t, &figures, p)?;
     std::fs::write(p.join("report.html"), html).map_err(|e| runtime(e.to_string()))?;
     let target = dir.commit().map_err(runtime)?;
-    println!("[3/3] outputs in {} ({:.1} s)", crate::terminal::shown(target.display()), t0.elapsed().as_secs_f64());
-    println!("\nTable I (capture times)\n\n{}\nSensitivity (capture time, s)\n\n{}", t.table1_md, t.sensitivity);
+    say(format!("[3/3] outputs in {} ({:.1} s)", crate::terminal::shown(target.display()), t0.elapsed().as_secs_f64()));
+    say(format!("\nTable I (capture times)\n\n{}\nSensitivity (capture time, s)\n\n{}", t.table1_md, t.sensitivity));
+    // The headline beyond the paper: the optimum under the traction limit on the base surface.
+    let mut rows = t.optimum.lines();
+    let (head, rule) = (rows.next().unwrap_or(""), rows.next().unwrap_or(""));
+    let base = format!("| {} |", r.base_mu);
+    if let Some(row) = rows.find(|l| l.starts_with(&base)) {
+        say(format!("The optimum under the traction limit (μ = {}):\n\n{head}\n{rule}\n{row}\n", r.base_mu));
+    }
+    say(format!("Open {} first.", crate::terminal::shown(target.join("report.html").display())));
     Ok(())
 }
 

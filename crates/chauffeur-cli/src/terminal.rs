@@ -50,6 +50,37 @@ pub fn solve_bar(label: &str) -> (indicatif::ProgressBar, impl FnMut(&chauffeur:
     (bar, update)
 }
 
+/// The bar of `reproduce`'s parts (hidden with `quiet` or when standard error is not a
+/// terminal).
+pub fn pace_bar(quiet: bool) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(0);
+    if quiet {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("[2/3] {prefix:14} {bar:30} {pos}/{len} {msg} ({elapsed})")
+    {
+        bar.set_style(style);
+    }
+    bar.enable_steady_tick(std::time::Duration::from_millis(500));
+    bar
+}
+
+/// Shows a step of the reproduction on its bar: the part, its items done, and the game being
+/// solved.
+pub fn show_pace(bar: &indicatif::ProgressBar, p: &chauffeur::paper::Pace) {
+    bar.set_prefix(p.part);
+    bar.set_length(p.total as u64);
+    bar.set_position(p.done as u64);
+    match p.solve {
+        Some(s) => bar.set_message(format!(
+            "solving: step {}, front at {:.2} s, {} of {} nodes unreached",
+            s.steps, s.time, s.unreached, s.nodes
+        )),
+        None => bar.set_message(""),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::shown;

@@ -359,6 +359,11 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("Table I"));
+    // The summary ends with the headline beyond the paper (the optimum table's base-surface row)
+    // and where to look first.
+    assert!(stdout.contains("The optimum under the traction limit (μ = 0.3)"), "{stdout}");
+    assert!(stdout.contains("\n| 0.3 | "), "{stdout}");
+    assert!(stdout.trim_end().ends_with(&format!("Open {} first.", out.join("report.html").display())), "{stdout}");
     let figures = [
         "fig1_paths",
         "fig3_traction",

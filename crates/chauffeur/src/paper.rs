@@ -6,6 +6,7 @@
 //!
 //! All runs go in parallel on the current rayon pool and share one solved game.
 
+use crate::game::Progress;
 use crate::game::richardson::RichardsonEstimate;
 use crate::game::solver::ValueFunction;
 use crate::recording::{RecordedRun, RunStats};
@@ -308,13 +309,51 @@ impl Reproduction {
     }
 }
 
+/// The count of a part's finished items, told to `pace` as each finishes: what a parallel job
+/// calls when it is done.
+fn job_done<'a>(
+    finished: &'a std::sync::atomic::AtomicUsize,
+    total: usize,
+    part: &'static str,
+    pace: &'a (dyn Fn(&Pace) + Sync),
+) -> impl Fn() + 'a {
+    move || {
+        let done = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        pace(&Pace { part, done, total, solve: None });
+    }
+}
+
 /// The stage presets as scenarios.
 pub fn stage_scenarios() -> Vec<Scenario> {
     Stage::ALL.map(Stage::scenario).to_vec()
 }
 
+/// What the reproduction is doing, for a progress display ([`reproduce_with_pace`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pace {
+    /// The part under way: `"runs"` (the stages, the sensitivity, step-halving and comparison
+    /// runs), `"traction-aware"` (its matched games and runs) or `"optimum"` (the games under the
+    /// traction limit, two per surface).
+    pub part: &'static str,
+    /// Items of the part done.
+    pub done: usize,
+    /// Items of the part.
+    pub total: usize,
+    /// The game being solved within the part, and how far it has come.
+    pub solve: Option<Progress>,
+}
+
 /// Runs the reproduction with the presets' solved game (`value` must be their game).
 pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioError> {
+    reproduce_with_pace(value, &|_| {})
+}
+
+/// [`reproduce`], telling `pace` what it is doing (called from the worker threads: after each
+/// run, and after each step of a game's solve).
+pub fn reproduce_with_pace(
+    value: Arc<ValueFunction>,
+    pace: &(dyn Fn(&Pace) + Sync),
+) -> Result<Reproduction, ScenarioError> {
     let scenarios = stage_scenarios();
     for s in &scenarios {
         crate::plan::check_game(s, &value)?;
@@ -369,9 +408,13 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
     let capture = |s: &Scenario| -> Result<Option<f64>, ScenarioError> {
         Ok(run_scenario(s, Some(value.clone()), &mut ())?.capture_time)
     };
+    let total = jobs.len();
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    pace(&Pace { part: "runs", done: 0, total, solve: None });
     let done: Vec<Done> = jobs
         .into_par_iter()
         .map(|job| {
+            let done = job_done(&finished, total, "runs", pace);
             Ok(match job {
                 Job::Stage(s) => Done::Stage(Box::new(record(s, Some(value.clone()))?)),
                 Job::Sensitivity(preset, variant, s) => {
@@ -389,11 +432,12 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
                 Job::FromRest(s) => Done::FromRest(capture(&s)?),
                 Job::PaperGains(s) => Done::PaperGains(capture(&s)?),
             })
+            .inspect(|_| done())
         })
         .collect::<Result<_, ScenarioError>>()?;
     let game_value = value.richardson_at(crate::plan::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
-    let beyond = beyond(&scenarios[Stage::NearOptimal.index()])?;
-    let optimum = optimum(&scenarios[Stage::NearOptimal.index()])?;
+    let beyond = beyond(&scenarios[Stage::NearOptimal.index()], pace)?;
+    let optimum = optimum(&scenarios[Stage::NearOptimal.index()], pace)?;
     let mut out = Reproduction {
         value,
         stages: Vec::new(),
@@ -433,18 +477,21 @@ pub fn reproduce(value: Arc<ValueFunction>) -> Result<Reproduction, ScenarioErro
 
 /// Variants A's and B's optimum from Stage 3's start on each surface (the solver runs its rows
 /// in parallel; the surfaces one after another).
-fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
+fn optimum(stage3: &Scenario, pace: &(dyn Fn(&Pace) + Sync)) -> Result<Vec<OptimumRow>, ScenarioError> {
     use crate::game::traction::{TractionSettings, TractionValue, Variant as Game};
     let z = crate::plan::reduced_start(stage3);
+    let total = 2 * SURFACES.len();
+    let at = |done: usize| move |p: &Progress| pace(&Pace { part: "optimum", done, total, solve: Some(*p) });
     SURFACES
         .iter()
-        .map(|&mu| {
+        .enumerate()
+        .map(|(k, &mu)| {
             let mut s = stage3.clone();
             s.surface.mu = mu;
             let limits = s.traction_limits(Game::InstantTurn);
             let speed = s.start.speed.clamp(limits.min_speed, limits.top_speed);
             let settings = TractionSettings::preset(Game::InstantTurn, OPTIMUM_ACCURACY);
-            let v = TractionValue::solve(Game::InstantTurn, &limits, &settings)?;
+            let v = TractionValue::solve_with_progress(Game::InstantTurn, &limits, &settings, &mut at(2 * k))?;
             let value = v.richardson_at(z, speed, 0.0)?;
             let horizon = if value.values[2].is_finite() { 3.0 * value.values[2] } else { 0.0 };
             let least_speed = v.play_out(z, speed, 0.0, horizon).iter().map(|p| p.speed).fold(speed, f64::min);
@@ -455,10 +502,11 @@ fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
             let pursuer_capture = sim.run(&mut ()).capture_time;
             let limits_b = s.traction_limits(Game::WheelForces);
             let speed_b = s.start.speed.clamp(limits_b.min_speed, limits_b.top_speed);
-            let b = TractionValue::solve(
+            let b = TractionValue::solve_with_progress(
                 Game::WheelForces,
                 &limits_b,
                 &TractionSettings::preset(Game::WheelForces, OPTIMUM_B_ACCURACY),
+                &mut at(2 * k + 1),
             )?;
             // Variant B's value is at least variant A's (the same game with the yaw rate free).
             let wheel_forces = b.richardson_at(z, speed_b, 0.0)?;
@@ -466,6 +514,7 @@ fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
                 Some((t, e)) => wheel_forces.bounded(t - e, f64::INFINITY),
                 None => wheel_forces,
             };
+            pace(&Pace { part: "optimum", done: 2 * k + 2, total, solve: None });
             Ok(OptimumRow { mu, value, wheel_forces, least_speed, pursuer_capture })
         })
         .collect()
@@ -473,7 +522,7 @@ fn optimum(stage3: &Scenario) -> Result<Vec<OptimumRow>, ScenarioError> {
 
 /// The traction-aware pursuer from Stage 3's start: its run and its sensitivity row, each
 /// matched game solved once.
-fn beyond(stage3: &Scenario) -> Result<Beyond, ScenarioError> {
+fn beyond(stage3: &Scenario, pace: &(dyn Fn(&Pace) + Sync)) -> Result<Beyond, ScenarioError> {
     let base = {
         let mut s = preset(BEYOND).expect("the beyond preset exists");
         s.start = stage3.start;
@@ -499,12 +548,18 @@ fn beyond(stage3: &Scenario) -> Result<Beyond, ScenarioError> {
         .enumerate()
         .map(|(index, (_, s))| crate::study::Job { index, values: Vec::new(), scenario: s.clone() })
         .collect();
+    // Its matched games (one per surface and belief) count as one item, then each run.
+    let total = jobs.len() + 1;
+    pace(&Pace { part: "traction-aware", done: 0, total, solve: None });
     let mut games = crate::study::Games::default();
     games.solve_missing(&study_jobs)?;
+    let finished = std::sync::atomic::AtomicUsize::new(1);
+    pace(&Pace { part: "traction-aware", done: 1, total, solve: None });
     type Done = (Option<Variant>, Option<RecordedRun>, BeyondRun, Scenario);
     let done: Vec<Done> = jobs
         .into_par_iter()
         .map(|(variant, s)| {
+            let done = job_done(&finished, total, "traction-aware", pace);
             let value = games.get(&s).expect("solved above");
             let game_value = crate::plan::value_at_start(&s, &value);
             let turn_radius = s.matched_turn_radius();
@@ -528,6 +583,7 @@ fn beyond(stage3: &Scenario) -> Result<Beyond, ScenarioError> {
                 least_speed: stats.least_speed,
                 top_speed: None,
             };
+            done();
             Ok((variant, recorded, row, s))
         })
         .collect::<Result<_, ScenarioError>>()?;
