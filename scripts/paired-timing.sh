@@ -1,5 +1,5 @@
 #!/bin/bash
-# Paired timing of two builds of `examples/profile_stage3` (BENCHMARKS.md, second session).
+# Paired timing of two builds of `examples/profile_stage3` (BENCHMARKS.md: the Stage 3 run).
 #
 # The VM's speed drifts by ±20 % within minutes; running both binaries at the same time, one on
 # each core (swapped every round), and taking the ratio of their times cancels most of it.

@@ -66,3 +66,70 @@ fn the_link_parser_finds_links_and_images() {
     let t = "see [a](docs/x.md) and ![fig](docs/y.png \"t\") or [web](https://e.org)";
     assert_eq!(link_targets(t), ["docs/x.md", "docs/y.png \"t\"", "https://e.org"]);
 }
+
+/// Every text file under `dir` (recursively) with one of `exts`.
+fn files_under(dir: &Path, exts: &[&str], out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for e in entries.flatten() {
+        let p = e.path();
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if p.is_dir() {
+            if !name.starts_with('.') && name != "target" && name != "__pycache__" {
+                files_under(&p, exts, out);
+            }
+        } else if p.extension().and_then(|x| x.to_str()).is_some_and(|x| exts.contains(&x)) {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn no_file_tells_its_history_in_place_of_a_reason() {
+    // Code and documents say why, not which issue or which round of work made them so: no
+    // "issue N" / "issue #N" and no ordinal labels of past work (an ordinal before "session").
+    let root = root();
+    let mut files = Vec::new();
+    for d in ["crates", "scripts", "docs", "examples"] {
+        files_under(&root.join(d), &["rs", "py", "pyi", "md", "toml", "sh", "html", "j2"], &mut files);
+    }
+    files.extend(documents(&root));
+    files.push(root.join(".ci/run"));
+    files.push(root.join("scripts/test"));
+    let ordinals = [
+        "first",
+        "second",
+        "third",
+        "fourth",
+        "fifth",
+        "sixth",
+        "seventh",
+        "eighth",
+        "ninth",
+        "tenth",
+        "eleventh",
+        "twelfth",
+        "thirteenth",
+        "fourteenth",
+        "fifteenth",
+    ];
+    let mut checked = 0;
+    for f in &files {
+        let Ok(text) = std::fs::read_to_string(f) else { continue };
+        checked += 1;
+        let lower = text.to_lowercase();
+        let words: Vec<&str> =
+            lower.split(|c: char| !c.is_alphanumeric() && c != '#').filter(|w| !w.is_empty()).collect();
+        for pair in words.windows(2) {
+            let numbered = pair[1].trim_start_matches('#').chars().next().is_some_and(|c| c.is_ascii_digit());
+            assert!(!(pair[0] == "issue" && numbered), "{}: \"{} {}\"", f.display(), pair[0], pair[1]);
+            assert!(
+                !(ordinals.contains(&pair[0]) && pair[1] == "session"),
+                "{}: \"{} {}\"",
+                f.display(),
+                pair[0],
+                pair[1]
+            );
+        }
+    }
+    assert!(checked > 100, "only {checked} files read");
+}

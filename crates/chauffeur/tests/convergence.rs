@@ -41,7 +41,7 @@ fn halving_both_steps_moves_every_capture_time_by_less_than_a_millisecond() {
 
 #[test]
 fn the_exponential_integrator_is_converged_at_one_step_per_control_period() {
-    // Issue 7's criterion for the fast setting: ETDRK4 with plant step = control period = 1 ms,
+    // The fast setting's criterion (its runs must not move with the step): ETDRK4 with plant step = control period = 1 ms,
     // against a run with both steps 4× smaller. Measured: 0.56 ms (near-optimal), 0.45 ms
     // (feedback).
     let value = game();
