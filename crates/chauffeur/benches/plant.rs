@@ -1,4 +1,5 @@
-//! Plant benchmarks: one derivative evaluation, and a 10-second open-loop run at the default steps.
+//! Plant benchmarks: one derivative evaluation, the lateral curve's table a plant builds for the
+//! exponential integrator, and a 10-second open-loop run at the default steps.
 
 use chauffeur::control::{OpenLoop, TorqueTable};
 use chauffeur::evader::FixedHeading;
@@ -13,6 +14,11 @@ fn derivative(c: &mut Criterion) {
         .to_array();
     let tau = Torques { tau1: 1.0, tau2: 0.4 };
     c.bench_function("plant_derivative", |b| b.iter(|| p.derivative(black_box(&s), black_box(&tau))));
+}
+
+fn shape_table(c: &mut Criterion) {
+    let curve = chauffeur::tire::MagicFormula::LATERAL;
+    c.bench_function("shape_table_new", |b| b.iter(|| chauffeur::tire::ShapeTable::new(black_box(&curve))));
 }
 
 fn open_loop_run(c: &mut Criterion) {
@@ -42,5 +48,5 @@ fn open_loop_run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, derivative, open_loop_run);
+criterion_group!(benches, derivative, shape_table, open_loop_run);
 criterion_main!(benches);
