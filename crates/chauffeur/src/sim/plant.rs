@@ -75,7 +75,7 @@ impl SlipRecord {
 ///
 /// It owns its lateral curve's [`ShapeTable`], from which every stage of an exponential step
 /// reads the lateral force (the same function as the formula to `3·10⁻¹³` of the peak,
-/// [`ShapeTable`]'s tests): built at the first such step (0.4 ms; a run with the RK4 integrator,
+/// [`ShapeTable`]'s tests): built at the first such step (a fraction of a millisecond; a run with the RK4 integrator,
 /// which evaluates the formula, never builds it) and shared by the plant's clones. A plant's physics
 /// is its model's: [`SlipPlant::record`](Vehicle::record) and [`SlipRobot::contact`] evaluate the
 /// formula itself.

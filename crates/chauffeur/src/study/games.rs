@@ -157,7 +157,7 @@ impl Games {
         let n = solved.len() + traction.len();
         self.0.extend(solved);
         self.1.extend(traction);
-        // The plants' lateral-curve tables, one per curve (0.4 ms each), for every run to share.
+        // The plants' lateral-curve tables, one per curve, for every run to share.
         for j in &jobs {
             let curve = j.scenario().surface.lateral;
             self.2.entry(curve_key(&curve)).or_insert_with(|| Arc::new(ShapeTable::new(&curve)));

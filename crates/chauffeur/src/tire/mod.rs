@@ -290,8 +290,8 @@ impl ShapeTable {
     /// Intervals over `s ∈ [−1, 1]` (even, so that `s = 0` is a node).
     pub const INTERVALS: usize = 4096;
 
-    /// The table of a curve (about 0.2 ms: three transcendental calls per node, on half the
-    /// nodes; the other half are their mirror images).
+    /// The table of a curve: three transcendental calls per node, on half the nodes; the other
+    /// half are their mirror images (`cargo bench -p chauffeur --bench plant -- shape_table`).
     pub fn new(curve: &MagicFormula) -> Self {
         let n = Self::INTERVALS;
         let hs = 2.0 / n as f64;
