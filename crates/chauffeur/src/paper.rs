@@ -40,11 +40,6 @@ impl Stage {
         }
     }
 
-    /// The stage of a preset's name; `None` for a preset that is not a stage.
-    pub fn of_preset(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|s| s.preset() == name)
-    }
-
     /// The paper's name of the problem (Table I).
     pub fn problem(self) -> &'static str {
         match self {

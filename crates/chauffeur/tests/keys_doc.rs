@@ -4,18 +4,22 @@
 
 use chauffeur::scenario::ranges::{ranges, ranges_markdown};
 
-#[test]
-fn the_keys_table_in_the_docs_is_the_code_s() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenario-keys.md");
-    let made = ranges_markdown();
+/// Checks (or with `CHAUFFEUR_WRITE_DOCS`, writes) a generated file under docs/.
+fn check_generated(name: &str, made: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs").join(name);
     if std::env::var_os("CHAUFFEUR_WRITE_DOCS").is_some() {
-        std::fs::write(&path, &made).unwrap();
+        std::fs::write(&path, made).unwrap();
     }
     let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         on_disk == made,
-        "docs/scenario-keys.md is out of date: CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc"
+        "docs/{name} is out of date: CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc"
     );
+}
+
+#[test]
+fn the_keys_table_in_the_docs_is_the_code_s() {
+    check_generated("scenario-keys.md", &ranges_markdown());
 }
 
 #[test]
@@ -33,14 +37,5 @@ fn every_numeric_key_has_a_range_of_its_own() {
 
 #[test]
 fn the_trajectory_columns_in_the_docs_are_the_code_s() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/trajectory-columns.md");
-    let made = chauffeur::trajectory::columns_markdown();
-    if std::env::var_os("CHAUFFEUR_WRITE_DOCS").is_some() {
-        std::fs::write(&path, &made).unwrap();
-    }
-    let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
-    assert!(
-        on_disk == made,
-        "docs/trajectory-columns.md is out of date: CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur --test keys_doc"
-    );
+    check_generated("trajectory-columns.md", &chauffeur::trajectory::columns_markdown());
 }
