@@ -54,6 +54,8 @@
 //! schedules), `archive` (`.npz` games), `study`; all default.
 #![warn(missing_docs)]
 
+#[cfg(feature = "study")]
+pub mod adversary;
 pub mod control;
 pub mod evader;
 pub mod frame;

@@ -73,6 +73,11 @@ impl<'a> Plan<'a> {
         Ok(Self { scenario, lateral_table: None })
     }
 
+    /// A plan of a scenario validated before (an adversary's many runs of one scenario).
+    pub(crate) fn trusted(scenario: &'a Scenario) -> Self {
+        Self { scenario, lateral_table: None }
+    }
+
     /// The plan with its plant reading a lateral-curve table built elsewhere (shared by the runs
     /// of a study: [`crate::sim::SlipPlant::with_lateral_table`]).
     pub fn with_lateral_table(mut self, table: Option<Arc<ShapeTable>>) -> Self {
@@ -155,6 +160,17 @@ impl<'a> Plan<'a> {
     /// The run, with its games from `games` ([`Plan::games`] solves the missing ones; a needed
     /// game that is missing here is solved too).
     pub fn simulation(&self, games: &GameSet) -> Result<ScenarioSimulation, ScenarioError> {
+        self.simulation_against(games, None)
+    }
+
+    /// [`Plan::simulation`] with the evader's heading from `evader` instead of the scenario's
+    /// `evader.policy` (`None`: the scenario's): how an adversary ([`crate::adversary`]) puts
+    /// any evader before the scenario's pursuer, with the pursuer built exactly as in its own run.
+    pub fn simulation_against(
+        &self,
+        games: &GameSet,
+        policy: Option<Box<dyn EvaderPolicy + Send>>,
+    ) -> Result<ScenarioSimulation, ScenarioError> {
         let s = self.scenario;
         let needs = self.needs();
         let missing = (needs.classical && games.classical.is_none())
@@ -171,7 +187,8 @@ impl<'a> Plan<'a> {
         let engine = self.engine();
         if let Some(game) = &games.traction {
             let (plant, x0) = self.plant();
-            let policy = (s.evader.policy != EvaderPolicyKind::Optimal).then(|| evader_policy(s, None));
+            let policy =
+                policy.or_else(|| (s.evader.policy != EvaderPolicyKind::Optimal).then(|| evader_policy(s, None)));
             let players: Box<dyn Players<Torques> + Send> =
                 Box::new(TractionOptimalPlay::new(self.controller(), game.clone(), s.start.speed, policy));
             return Ok(ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader)));
@@ -184,9 +201,9 @@ impl<'a> Plan<'a> {
                 let speed = s.game.pursuer_speed;
                 let players = if kind == PursuerKind::NearOptimal {
                     let pursuer = NearOptimalPursuer::new(self.controller(), s.pursuer.near_optimal, g, speed);
-                    guided_players(s, pursuer, evader_guide.as_ref())
+                    guided_players(s, pursuer, evader_guide.as_ref(), policy)
                 } else {
-                    guided_players(s, FeedbackPursuer::new(self.controller(), g, speed), evader_guide.as_ref())
+                    guided_players(s, FeedbackPursuer::new(self.controller(), g, speed), evader_guide.as_ref(), policy)
                 };
                 ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader))
             }
@@ -194,15 +211,17 @@ impl<'a> Plan<'a> {
                 let body = Unicycle { speed: s.game.pursuer_speed, min_radius: s.game.turn_radius };
                 let st = &s.start;
                 let x0 = [st.pursuer[0], st.pursuer[1], st.heading];
-                let players = guided_players(s, ClassicalPursuer(g), evader_guide.as_ref());
+                let players = guided_players(s, ClassicalPursuer(g), evader_guide.as_ref(), policy);
                 ScenarioSimulation::Kinematic(Simulation::new(body, players, engine, x0, evader))
             }
             (kind, guide) => {
                 debug_assert!(kind == PursuerKind::OpenLoop, "every guided pursuer needs the game (needs_game)");
                 let (plant, x0) = self.plant();
                 let table = s.pursuer.schedule.clone().unwrap_or_default();
-                let players: Box<dyn Players<Torques> + Send> =
-                    Box::new(Pair { pursuer: OpenLoop { table }, evader: evader_policy(s, guide.as_ref()) });
+                let players: Box<dyn Players<Torques> + Send> = Box::new(Pair {
+                    pursuer: OpenLoop { table },
+                    evader: policy.unwrap_or_else(|| evader_policy(s, guide.as_ref())),
+                });
                 ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader))
             }
         })
@@ -250,6 +269,10 @@ pub fn evader_policy(s: &Scenario, guidance: Option<&Guidance>) -> Box<dyn Evade
     match (s.evader.policy, guidance) {
         (EvaderPolicyKind::Flee, _) | (EvaderPolicyKind::Optimal, None) => Box::new(Flee),
         (EvaderPolicyKind::Fixed, _) => Box::new(FixedHeading(s.evader.heading)),
+        (EvaderPolicyKind::Schedule, _) => match &s.evader.schedule {
+            Some(schedule) => Box::new(schedule.clone()),
+            None => Box::new(Flee),
+        },
         (EvaderPolicyKind::Optimal, Some(g)) => Box::new(OptimalEvasion(g.clone())),
     }
 }
@@ -402,11 +425,19 @@ pub fn check_traction_game(s: &Scenario, game: &TractionValue) -> Result<(), Sce
 /// A guided pursuer against the scenario's evader: paired with the optimal evader of the same
 /// game (one guidance look-up per sample), with the optimal evader of its own game, or with an
 /// independent policy.
-fn guided_players<I, P>(s: &Scenario, pursuer: P, evader_guide: Option<&Guidance>) -> Box<dyn Players<I> + Send>
+fn guided_players<I, P>(
+    s: &Scenario,
+    pursuer: P,
+    evader_guide: Option<&Guidance>,
+    evader: Option<Box<dyn EvaderPolicy + Send>>,
+) -> Box<dyn Players<I> + Send>
 where
     P: GuidedPursuer<I> + Pursuer<I> + Send + 'static,
     I: 'static,
 {
+    if let Some(evader) = evader {
+        return Box::new(Pair { pursuer, evader });
+    }
     match (s.evader.policy, evader_guide) {
         (EvaderPolicyKind::Optimal, Some(g)) => Box::new(Pair { pursuer, evader: OptimalEvasion(g.clone()) }),
         (EvaderPolicyKind::Optimal, None) => Box::new(OptimalPlay::new(pursuer)),

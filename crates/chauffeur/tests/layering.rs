@@ -61,6 +61,8 @@ const ORDER: &[&str] = &[
     "recording",
     "plan",
     "run",
+    "adversary::cmaes",
+    "adversary",
     "study::games",
     "study",
     "paper",

@@ -155,3 +155,57 @@ impl Players<Torques> for TractionOptimalPlay {
         }
     }
 }
+
+/// The optimal evasion of the game under the traction limit against *any* pursuer, as an
+/// [`EvaderPolicy`]: what lets a game's evader face a pursuer that does not play that game (the
+/// adversary's candidates, [`crate::adversary`]).
+///
+/// The evader sees the pursuer's pose only (as every evader policy does), so it estimates the
+/// game's other state from successive poses: the forward speed from the displacement along the
+/// mean heading over the last sample, and the yaw rate (variant B) from the heading's change.
+/// Off the game's plane it runs straight away, as [`TractionOptimalPlay`]'s evader.
+pub struct TractionEvasion {
+    /// The solved game (variant A or B).
+    pub game: Arc<TractionValue>,
+    start_speed: f64,
+    speed: f64,
+    yaw_rate: f64,
+    last: Option<(f64, Pose)>,
+}
+
+impl TractionEvasion {
+    /// The evader of `game`, which assumes the pursuer starts at `speed`, m/s.
+    pub fn new(game: Arc<TractionValue>, speed: f64) -> Self {
+        Self { game, start_speed: speed, speed, yaw_rate: 0.0, last: None }
+    }
+}
+
+impl EvaderPolicy for TractionEvasion {
+    fn heading(&mut self, t: f64, evader: Point, pursuer: &Pose) -> f64 {
+        if let Some((t0, p0)) = self.last {
+            let dt = t - t0;
+            if dt > 0.0 {
+                let mean = 0.5 * (p0.heading + pursuer.heading);
+                let (sin, cos) = mean.sin_cos();
+                let dx = pursuer.position.x - p0.position.x;
+                let dy = pursuer.position.y - p0.position.y;
+                self.speed = (dx * cos + dy * sin) / dt;
+                self.yaw_rate = (pursuer.heading - p0.heading) / dt;
+            }
+        }
+        self.last = Some((t, *pursuer));
+        let z = reduced(pursuer, evader);
+        let e = GRID_MARGIN * self.game.grid.plane.extent;
+        if z[0].abs() > e || z[1].abs() > e {
+            return pursuer.heading + z[1].atan2(z[0]);
+        }
+        let v = self.speed.clamp(self.game.limits.min_speed, self.game.limits.top_speed);
+        pursuer.heading + self.game.play(z, v, self.yaw_rate).evader_heading
+    }
+
+    fn reset(&mut self) {
+        self.speed = self.start_speed;
+        self.yaw_rate = 0.0;
+        self.last = None;
+    }
+}

@@ -379,26 +379,34 @@ pub enum EvaderPolicyKind {
     Fixed,
     /// The classical game's optimal evasion against the pursuer's actual pose.
     Optimal,
+    /// `evader.schedule`: a heading relative to the line of sight, piecewise linear in time
+    /// ([`crate::evader::HeadingSchedule`]; what `chauffeur challenge` writes for the worst
+    /// evader it found).
+    Schedule,
 }
 
 /// The evader: a simple-motion point.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EvaderSpec {
     /// Speed `w2`, m/s (≥ 0). Default 0.5 (the paper's).
     pub speed: f64,
-    /// Heading policy: `"flee"`, `"fixed"` or `"optimal"`.
+    /// Heading policy: `"flee"`, `"fixed"`, `"optimal"` or `"schedule"`.
     pub policy: EvaderPolicyKind,
     /// Heading of the `"fixed"` policy, rad.
     pub heading: f64,
     /// The game the `"optimal"` policy plays: `"faced"` (the game that guides the pursuer it
     /// faces, default) or `"paper"` (the classical game with `game.turn_radius`).
     pub game: EvaderGame,
+    /// The `"schedule"` policy's headings relative to the line of sight: `step` (s between
+    /// knots) and `headings` (rad, one per knot, held after the last).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<crate::evader::HeadingSchedule>,
 }
 
 impl Default for EvaderSpec {
     fn default() -> Self {
-        Self { speed: 0.5, policy: EvaderPolicyKind::Flee, heading: 0.0, game: EvaderGame::Faced }
+        Self { speed: 0.5, policy: EvaderPolicyKind::Flee, heading: 0.0, game: EvaderGame::Faced, schedule: None }
     }
 }
 

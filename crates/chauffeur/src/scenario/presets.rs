@@ -48,7 +48,13 @@ fn open_loop_turn() -> Scenario {
             }),
             ..PursuerSpec::default()
         },
-        evader: EvaderSpec { speed: 0.0, policy: EvaderPolicyKind::Fixed, heading: 0.0, game: EvaderGame::Faced },
+        evader: EvaderSpec {
+            speed: 0.0,
+            policy: EvaderPolicyKind::Fixed,
+            heading: 0.0,
+            game: EvaderGame::Faced,
+            schedule: None,
+        },
         game: GameSpec { time_limit: 6.0, ..GameSpec::default() },
         ..Scenario::default()
     }
@@ -61,7 +67,13 @@ fn classical() -> Scenario {
         name: "classical".into(),
         description: describe("classical"),
         pursuer: PursuerSpec { kind: PursuerKind::Classical, ..PursuerSpec::default() },
-        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0, game: EvaderGame::Faced },
+        evader: EvaderSpec {
+            speed: 0.5,
+            policy: EvaderPolicyKind::Optimal,
+            heading: 0.0,
+            game: EvaderGame::Faced,
+            schedule: None,
+        },
         ..Scenario::default()
     }
 }
@@ -77,7 +89,13 @@ fn feedback() -> Scenario {
         description: describe("feedback"),
         start: Start { speed: 2.0, ..Start::default() },
         pursuer: PursuerSpec { kind: PursuerKind::Feedback, ..PursuerSpec::default() },
-        evader: EvaderSpec { speed: 0.5, policy: EvaderPolicyKind::Optimal, heading: 0.0, game: EvaderGame::Faced },
+        evader: EvaderSpec {
+            speed: 0.5,
+            policy: EvaderPolicyKind::Optimal,
+            heading: 0.0,
+            game: EvaderGame::Faced,
+            schedule: None,
+        },
         ..Scenario::default()
     }
 }

@@ -50,6 +50,9 @@ fn in_range(key: &str, x: f64, lo: f64, hi: f64, lo_open: bool, allowed: &str) -
 /// The Magic Formula's smallest stiffness factor `B`, rad⁻¹ (module docs).
 pub const MIN_STIFFNESS_FACTOR: f64 = 1.0;
 
+/// The most knots an evader's heading schedule may have (a run of an hour at a knot per 36 ms).
+pub const MAX_SCHEDULE_KNOTS: usize = 100_000;
+
 /// What a pole may be.
 const POLE: &str = "a number in [0.001, 10 000] rad/s";
 /// Where a start may be.
@@ -134,6 +137,7 @@ impl Scenario {
         self.validate_pursuer()?;
         in_range("evader.speed", self.evader.speed, 0.0, 100.0, false, "a number in [0, 100] m/s")?;
         in_range("evader.heading", self.evader.heading, -1e3, 1e3, false, "a number in [-1000, 1000] rad")?;
+        self.validate_evader_schedule()?;
         in_range("game.capture_radius", self.game.capture_radius, 1e-3, 100.0, false, "a number in [0.001, 100] m")?;
         in_range("game.pursuer_speed", self.game.pursuer_speed, 1e-3, 100.0, false, "a number in [0.001, 100] m/s")?;
         in_range("game.turn_radius", self.game.turn_radius, 1e-3, 1e3, false, "a number in [0.001, 1000] m")?;
@@ -271,6 +275,42 @@ impl Scenario {
 
     /// The pursuer's keys, whatever its kind uses: a value out of range is refused even where
     /// this run would not read it (a study that varies the kind, a file edited later).
+    /// The schedule evader's knots: given where the policy reads them, each step and heading
+    /// finite and in range, and few enough to hold.
+    fn validate_evader_schedule(&self) -> Result<(), ScenarioError> {
+        let e = &self.evader;
+        match &e.schedule {
+            None if e.policy == EvaderPolicyKind::Schedule => Err(err(
+                "evader.schedule",
+                "(missing)",
+                "a table `{ step = …, headings = [ … ] }` when evader.policy = \"schedule\"",
+            )),
+            None => Ok(()),
+            Some(schedule) => {
+                in_range("evader.schedule.step", schedule.step, 1e-4, 3600.0, false, "a number in [0.0001, 3600] s")?;
+                let n = schedule.headings.len();
+                if n == 0 || n > MAX_SCHEDULE_KNOTS {
+                    return Err(err(
+                        "evader.schedule.headings",
+                        format!("{n} knots"),
+                        &format!("1 to {MAX_SCHEDULE_KNOTS} headings"),
+                    ));
+                }
+                for (i, h) in schedule.headings.iter().enumerate() {
+                    in_range(
+                        &format!("evader.schedule.headings[{i}]"),
+                        *h,
+                        -1e3,
+                        1e3,
+                        false,
+                        "a number in [-1000, 1000] rad",
+                    )?;
+                }
+                Ok(())
+            }
+        }
+    }
+
     fn validate_pursuer(&self) -> Result<(), ScenarioError> {
         use crate::game::traction::{Variant, validate_settings};
         validate_settings(Variant::InstantTurn, &self.traction_game).map_err(traction_game_key)?;
@@ -443,6 +483,29 @@ mod tests {
             s.numerics.plant_step = s.numerics.control_period;
             s.validate().unwrap();
         }
+    }
+
+    #[test]
+    fn a_heading_schedule_is_checked_knot_by_knot() {
+        use crate::evader::HeadingSchedule;
+        let mut s = preset("near-optimal").unwrap();
+        s.evader.policy = EvaderPolicyKind::Schedule;
+        assert_eq!(s.validate().unwrap_err().key, "evader.schedule");
+        s.evader.schedule = Some(HeadingSchedule { step: 0.1, headings: vec![0.0, 1.0, f64::NAN] });
+        let e = s.validate().unwrap_err();
+        assert_eq!((e.key.as_str(), e.value.as_str()), ("evader.schedule.headings[2]", "NaN"));
+        s.evader.schedule = Some(HeadingSchedule { step: 0.0, headings: vec![0.0] });
+        assert_eq!(s.validate().unwrap_err().key, "evader.schedule.step");
+        s.evader.schedule = Some(HeadingSchedule { step: 0.1, headings: Vec::new() });
+        assert_eq!(s.validate().unwrap_err().key, "evader.schedule.headings");
+        s.evader.schedule = Some(HeadingSchedule { step: 0.1, headings: vec![0.5; MAX_SCHEDULE_KNOTS + 1] });
+        assert_eq!(s.validate().unwrap_err().key, "evader.schedule.headings");
+        s.evader.schedule = Some(HeadingSchedule { step: 0.1, headings: vec![0.5, -0.5] });
+        s.validate().unwrap();
+        // From text: an unknown key inside the table is named.
+        let e = from_toml("[evader]\npolicy = \"schedule\"\nschedule = { step = 0.1, headings = [0.0], knots = 3 }\n")
+            .unwrap_err();
+        assert!(e.contains("knots"), "{e}");
     }
 
     #[test]
