@@ -1,6 +1,7 @@
 //! `chauffeur`: the command-line program. Thin: it parses arguments, loads scenarios, calls the
 //! library and writes files and figures.
 
+mod challenge;
 mod commands;
 mod error;
 mod figures;
@@ -72,6 +73,12 @@ enum Command {
         #[arg(long, default_value_t = 2000.0, value_parser = parse_megabytes)]
         max_output_mb: f64,
     },
+    /// Search for the evader that makes a pursuer's capture latest: every feedback evader, then
+    /// CMA-ES over heading schedules, each run on the plant; the worst case re-played as a run.
+    #[command(
+        after_help = "Examples:\n  chauffeur challenge traction-optimal --mu 0.3 --out out/challenge\n  chauffeur challenge near-optimal --budget 500 --without variant-b --out out/ch-stage3"
+    )]
+    Challenge(challenge::ChallengeArgs),
     /// Print a preset scenario as TOML, to start a scenario file from.
     #[command(after_help = "Examples:\n  chauffeur scenario open-loop-turn\n  chauffeur scenario --list")]
     Scenario {
@@ -141,6 +148,7 @@ fn main() -> ExitCode {
         Command::Run { scenario, out, game, max_output_mb } => {
             runs::run(&scenario, &out, game.as_deref(), max_output_mb)
         }
+        Command::Challenge(a) => challenge::challenge(&a),
         Command::Scenario { preset, list } => commands::print_scenario(preset.as_deref(), list),
         Command::Value(a) if a.game == value_cmd::GameArg::Traction => traction_cmd::value(&a),
         Command::Value(a) => value_cmd::value(&a),

@@ -542,3 +542,56 @@ fn a_run_too_large_to_write_is_refused_before_it_starts_and_names_print_escaped(
     assert!(!said.contains('\u{1b}') && !said.contains('\u{202e}'), "{said:?}");
     assert!(said.contains("x\\u{1b}[2J\\u{202e}evil"), "{said}");
 }
+
+#[test]
+fn challenge_writes_a_worst_case_that_re_plays() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("ch");
+    // Stage 1 (the kinematic pursuer): its runs are cheap, its own game's evader is the
+    // classical game's, and a small search still runs CMA-ES generations.
+    let o = chauffeur(&[
+        "challenge",
+        "classical",
+        "--budget",
+        "60",
+        "--without",
+        "variant-a",
+        "--without",
+        "variant-b",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("challenge.json")).unwrap()).unwrap();
+    let worst = c["worst_capture_time"].as_f64().unwrap();
+    let own = c["own_capture_time"].as_f64().unwrap();
+    // The worst case is never below the own evader's: it is among the evaders re-played.
+    assert!(worst >= own, "{worst} < {own}");
+    assert!(c["evaluations"].as_u64().unwrap() <= 60);
+    let mut r = csv::Reader::from_path(out.join("evaders.csv")).unwrap();
+    assert_eq!(r.headers().unwrap(), vec!["evader", "search_capture_time_s", "capture_time_s", "escaped"]);
+    assert!(r.records().count() >= 3);
+    for f in ["progress.csv", "progress.svg", "progress.png", "worst/view.html", "worst/trajectory.csv"] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    // worst.toml re-plays the worst case as a plain run.
+    let again = tmp.path().join("again");
+    let o = chauffeur(&["run", out.join("worst.toml").to_str().unwrap(), "--out", again.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(again.join("summary.json")).unwrap()).unwrap();
+    let t = s["capture_time"].as_f64().unwrap();
+    assert_eq!(t, c["worst_schedule_time"].as_f64().unwrap(), "the schedule re-plays to the bit");
+    assert!((t - worst).abs() < 1e-9, "re-played {t} against {worst}");
+}
+
+#[test]
+fn challenge_refuses_a_bad_budget_before_any_work() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("ch");
+    let o = chauffeur(&["challenge", "classical", "--budget", "0", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--budget"), "{}", stderr(&o));
+    assert!(!out.exists());
+}

@@ -759,6 +759,90 @@ fn reproduce(py: Python<'_>, game: Option<&PyGame>) -> PyResult<String> {
     })
 }
 
+/// The adversary (`chauffeur challenge` without the files): the evader that makes `scenario`'s
+/// capture latest, from every feedback evader and a CMA-ES search over heading schedules, each a
+/// closed-loop run on the plant. `without` leaves out candidate games (`"classical"`,
+/// `"variant-a"`, `"variant-b"`). Returns JSON text: the library's `Challenge`, and `worst` (the
+/// scenario that re-plays the worst case, as JSON). `progress(evaluations, latest_capture_s)` is
+/// called about ten times a second; Ctrl-C raises once the search ends.
+#[pyfunction]
+#[pyo3(signature = (scenario, budget = 2000, seed = 0, knots = 24, without = Vec::new(), progress = None))]
+fn challenge(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    budget: usize,
+    seed: u64,
+    knots: usize,
+    without: Vec<String>,
+    progress: Option<Bound<'_, PyAny>>,
+) -> PyResult<String> {
+    use chauffeur::adversary::{CandidateGames, ChallengeSettings, ScenarioArena};
+    guarded(|| {
+        let mut extra = CandidateGames::ALL;
+        for w in &without {
+            match w.as_str() {
+                "classical" => extra.classical = false,
+                "variant-a" => extra.variant_a = false,
+                "variant-b" => extra.variant_b = false,
+                other => {
+                    return Err(scenario_error(
+                        format!("without: unknown candidate {other:?}"),
+                        Some("without".into()),
+                        Some(format!("{other:?}")),
+                        Some("\"classical\", \"variant-a\" or \"variant-b\"".into()),
+                    ));
+                }
+            }
+        }
+        let settings = ChallengeSettings { budget, seed, knots, ..Default::default() };
+        settings.validate().map_err(from_scenario_error)?;
+        let s = scenario.inner.clone();
+        let latest: Mutex<Option<(usize, f64)>> = Mutex::new(None);
+        let finished = AtomicBool::new(false);
+        let found = std::thread::scope(|scope| -> PyResult<_> {
+            let worker = scope.spawn(|| {
+                let r = ScenarioArena::new(&s, Default::default(), extra).and_then(|arena| {
+                    let mut report = |p: chauffeur::adversary::ProgressPoint| {
+                        if let Ok(mut l) = latest.lock() {
+                            *l = Some((p.evaluations, p.best));
+                        }
+                    };
+                    let c = chauffeur::adversary::challenge(&arena, &settings, &mut report)?;
+                    let worst = arena.scenario_against(&c.worst_schedule);
+                    Ok((c, worst))
+                });
+                finished.store(true, Ordering::Release);
+                r
+            });
+            let mut failed: Option<PyErr> = None;
+            while !finished.load(Ordering::Acquire) {
+                py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
+                let p = latest.lock().ok().and_then(|mut l| l.take());
+                if failed.is_none() {
+                    failed = py.check_signals().err();
+                }
+                if let (Some(p), Some(cb), None) = (p, &progress, &failed) {
+                    failed = cb.call1(p).err();
+                }
+            }
+            let r = worker.join().map_err(|_| PyRuntimeError::new_err("the search panicked"))?;
+            match failed {
+                Some(e) => Err(e),
+                None => r.map_err(from_scenario_error),
+            }
+        })?;
+        let (c, worst) = found;
+        let out = serde_json::json!({
+            "challenge": c,
+            "worst_capture_time": c.worst_time(),
+            "worst_evader": c.worst_evader(),
+            "own_capture_time": c.own_time(),
+            "worst": worst,
+        });
+        serde_json::to_string(&out).map_err(json_error)
+    })
+}
+
 /// The library's version.
 #[pyfunction]
 fn version() -> &'static str {
@@ -776,6 +860,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(run_study, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(challenge, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add("SEGMENT_NAMES", SEGMENT_NAMES.to_vec())?;
     Ok(())

@@ -150,8 +150,21 @@ pub fn record_streaming(
     sink: &mut dyn RowRecorder,
     keep: usize,
 ) -> Result<RecordedRun, ScenarioError> {
+    record_streaming_with(scenario, GameSet { classical: value, ..GameSet::default() }, sink, keep)
+}
+
+/// [`record_streaming`] with any of the run's games given (each checked against the scenario,
+/// each missing one solved): a run after another that solved them, such as an adversary's
+/// worst case.
+pub fn record_streaming_with(
+    scenario: Scenario,
+    given: GameSet,
+    sink: &mut dyn RowRecorder,
+    keep: usize,
+) -> Result<RecordedRun, ScenarioError> {
     let plan = Plan::new(&scenario)?;
-    let games = plan.games(GameSet { classical: value.clone(), ..GameSet::default() })?;
+    let value = given.classical.clone();
+    let games = plan.games(given)?;
     let sim = plan.simulation(&games)?;
     // A game given to a run that does not play it is still the run's reference (its value at
     // the start is reported).

@@ -115,6 +115,7 @@ fn the_best_response_to_stage_1_is_the_game_s_value() {
     // The winner, as a scenario with a knot per control period, re-plays its run.
     let replay = arena.scenario_against(&c.worst_schedule);
     let again = chauffeur::run::run_scenario(&replay, arena.games().classical.clone(), &mut ()).unwrap();
+    assert_eq!(again.capture_time, c.worst_schedule_time, "the scenario re-plays the schedule to the bit");
     assert!((again.capture_time.unwrap() - worst).abs() < 1e-9, "{:?} against {worst}", again.capture_time);
 }
 

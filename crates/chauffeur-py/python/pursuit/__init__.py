@@ -28,7 +28,7 @@ import math
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Union
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -44,6 +44,7 @@ __all__ = [
     "ScenarioError",
     "Simulation",
     "__version__",
+    "challenge",
     "reproduce",
     "run",
     "run_study",
@@ -634,6 +635,37 @@ def run_study(
 
         return pd.DataFrame(columns)
     return columns
+
+
+def challenge(
+    scenario: ScenarioLike,
+    budget: int = 2000,
+    seed: int = 0,
+    knots: int = 24,
+    without: Sequence[str] = (),
+    progress: Optional[Callable[[int, float], Any]] = None,
+) -> Dict[str, Any]:
+    """The evader's best response to a scenario's pursuer (``chauffeur challenge`` without the
+    files): every feedback evader the library has (the pursuer's own game's, flight, the classical
+    game's at the paper's and the matched radius, the traction game's variants A and B), then a
+    CMA-ES search over heading schedules relative to the line of sight, each a closed-loop run on
+    the plant (``budget`` runs in all), the finalists re-played with the scenario's numerics.
+
+    Returns a dict: ``worst_capture_time`` (s; ``None`` for an escape), ``worst_evader``,
+    ``own_capture_time``, ``tried`` (each evader's ``search_time`` and re-played
+    ``capture_time``), ``progress`` (``evaluations`` and the ``best`` so far), ``evaluations``,
+    ``settings`` and ``worst``: a :class:`Scenario` whose evader (``evader.policy = "schedule"``)
+    re-plays the worst case (``pursuit.run(result["worst"])``). ``without`` leaves out candidate
+    games: ``"classical"``, ``"variant-a"``, ``"variant-b"`` (about 15 s of solving on 2 cores).
+    ``progress(evaluations, latest_capture_s)`` is called about ten times a second. The same
+    ``seed`` gives the same search."""
+    s = Scenario.load(scenario)
+    out = json.loads(_native.challenge(s._native, budget, seed, knots, list(without), progress))
+    result: Dict[str, Any] = dict(out["challenge"])
+    for k in ("worst_capture_time", "worst_evader", "own_capture_time"):
+        result[k] = out[k]
+    result["worst"] = Scenario.from_dict(out["worst"])
+    return result
 
 
 def reproduce(game: Optional[Game] = None) -> Dict[str, Any]:

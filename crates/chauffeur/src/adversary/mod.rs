@@ -23,8 +23,9 @@
 //! re-played with the scenario's own numerics (RK4 at the paper's 0.1-ms step by default) and the
 //! worst case is the latest of those re-played captures, so it is never below the pursuer's own
 //! evader's time. The winner is given as a schedule with a knot per control period taken from its
-//! re-played run ([`Challenge::worst_schedule`]), which re-plays that run as a scenario
-//! (`evader.policy = "schedule"`).
+//! re-played run ([`Challenge::worst_schedule`]): as a scenario's evader (`evader.policy =
+//! "schedule"`, [`ScenarioArena::scenario_against`]) it re-plays that run, to the bit its own
+//! capture time ([`Challenge::worst_schedule_time`]).
 //!
 //! Deterministic for a seed: candidates are drawn in a fixed order, evaluated in any order, and
 //! told in theirs. A capture never reached within the time limit is an escape and scores the
@@ -228,6 +229,10 @@ pub struct Challenge {
     /// The winner as a schedule with a knot per control period, from its re-played run: with it
     /// as `evader.schedule` the scenario re-plays the worst case.
     pub worst_schedule: HeadingSchedule,
+    /// [`Challenge::worst_schedule`]'s own capture, re-played, s: the winner's to rounding
+    /// amplified by the closed loop (its headings are recovered from the evader's displacements;
+    /// 10⁻¹⁴ s for the kinematic pursuer, up to 10⁻⁷ s for the sliding modes of Stage 3).
+    pub worst_schedule_time: Option<f64>,
     /// The best so far against evaluations.
     pub progress: Vec<ProgressPoint>,
     /// The runs' time limit, s.
@@ -243,6 +248,12 @@ impl Challenge {
     /// The worst evader's name.
     pub fn worst_evader(&self) -> &str {
         &self.tried[self.worst].evader
+    }
+
+    /// The capture time against the scenario's own evader ([`Evader::Own`]), re-played, if it
+    /// was tried and captured.
+    pub fn own_time(&self) -> Option<f64> {
+        self.time_against(&Evader::Own.name()).flatten()
     }
 
     /// The capture time against the evader named `name`, re-played, if it was tried.
@@ -412,6 +423,8 @@ pub fn challenge(
     let per_period = relative_headings(&replays[worst].trace);
     let knots = per_period.len().max(1);
     let worst_schedule = schedule_through(&per_period, period, knots);
+    let worst_schedule_time =
+        arena.play(&Evader::Schedule(worst_schedule.clone()), Fidelity::Replay, false).capture_time;
     let tried = finalists
         .iter()
         .zip(search_times.iter().zip(&replays))
@@ -424,6 +437,7 @@ pub fn challenge(
         worst,
         schedule,
         worst_schedule,
+        worst_schedule_time,
         progress: history,
         time_limit: limit,
     })

@@ -13,7 +13,8 @@ pub(crate) fn complete() -> Scenario {
     s.pursuer.model.surface = Some(s.surface);
     s.pursuer.schedule = Some(TorqueTable::default());
     s.pursuer.schedule_file = Some(String::new());
-    s.evader.schedule = Some(crate::evader::HeadingSchedule { step: 1.0, headings: vec![0.0] });
+    // Empty: a list of any length (`scenario::shape`).
+    s.evader.schedule = Some(crate::evader::HeadingSchedule { step: 1.0, headings: Vec::new() });
     let g = &mut s.pursuer.near_optimal;
     g.f3_bound = Some(0.0);
     g.alpha = Some(0.0);

@@ -27,6 +27,7 @@ pub fn ranges() -> Vec<KeyRange> {
     base.evader.policy = EvaderPolicyKind::Optimal;
     base.pursuer.schedule = None;
     base.pursuer.schedule_file = None;
+    base.evader.schedule = Some(crate::evader::HeadingSchedule { step: 0.1, headings: vec![0.0, 0.5] });
     let g = &mut base.pursuer.near_optimal;
     (g.f3_bound, g.alpha, g.esc_gain, g.entry_pole) = (Some(50.0), Some(2.3), Some(10.0), Some(10.0));
     g.curve_speed = Some(0.85);

@@ -11,7 +11,8 @@
 //!   robot's axle is centimetres); speeds `game.pursuer_speed`: 1 mm/s;
 //! * `surface.mu` ≥ 0.01 (wet ice is about 0.05); `robot.drive_load_fraction` ≥ 1 % (below, the
 //!   drive wheels carry nothing and there is no traction to control); the Magic Formula's `B` ≥ 1
-//!   rad⁻¹ (real tyres have 4–20; a smaller one puts the peak past any tyre's slip angle);
+//!   rad⁻¹ (real tyres have 4–20; a smaller one puts the peak past any tyre's slip angle), and at
+//!   most 10⁴ rad⁻¹ (a controller's model's slope `B·C·D` must stay finite);
 //! * time constants and filters (`observer_filter`, `force_time_constant`) ≥ 10 µs, a tenth of the
 //!   plant's step; `numerics.control_period` ≥ 1 µs; `game.time_limit` ≥ 1 ms;
 //! * poles, rates and gains (`pursuer.gains.*_pole`, `lambda`, `entry_pole`,
@@ -50,6 +51,10 @@ fn in_range(key: &str, x: f64, lo: f64, hi: f64, lo_open: bool, allowed: &str) -
 /// The Magic Formula's smallest stiffness factor `B`, rad⁻¹ (module docs).
 pub const MIN_STIFFNESS_FACTOR: f64 = 1.0;
 
+/// Its largest, rad⁻¹: 500 times the stiffest real tyre's. Beyond, the slope `B·C·D` of a
+/// controller's model overflows to infinity near 10³⁰⁸ (the fuzzer found `B` = 1.8·10³⁰⁸).
+pub const MAX_STIFFNESS_FACTOR: f64 = 1e4;
+
 /// The most knots an evader's heading schedule may have (a run of an hour at a knot per 36 ms).
 pub const MAX_SCHEDULE_KNOTS: usize = 100_000;
 
@@ -59,8 +64,8 @@ const POLE: &str = "a number in [0.001, 10 000] rad/s";
 const PLACE: &str = "a number in [-10 000, 10 000] m";
 
 fn check_magic_formula(key: &str, mf: &MagicFormula) -> Result<(), ScenarioError> {
-    if !(mf.b.is_finite() && mf.b >= MIN_STIFFNESS_FACTOR) {
-        return Err(err(&format!("{key}.B"), mf.b, "a finite number ≥ 1 rad⁻¹ (real tyres: 4–20)"));
+    if !(mf.b.is_finite() && (MIN_STIFFNESS_FACTOR..=MAX_STIFFNESS_FACTOR).contains(&mf.b)) {
+        return Err(err(&format!("{key}.B"), mf.b, "a number in [1, 10 000] rad⁻¹ (real tyres: 4–20)"));
     }
     if !(mf.c.is_finite() && mf.c > 1.0 && mf.c < 2.0) {
         return Err(err(&format!("{key}.C"), mf.c, "a number in (1, 2): the curve must have a peak and stay positive"));
