@@ -81,6 +81,7 @@ struct Tables {
     steps: String,
     beyond: String,
     optimum: String,
+    worst_case: String,
 }
 
 /// A time's excess over a reference as a signed percentage with `decimals` digits, where both are
@@ -266,7 +267,27 @@ fn tables(r: &Reproduction) -> Tables {
             over(o.pursuer_capture, t),
         );
     }
-    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond, optimum }
+    // Each pursuer against the evader's best response, beside the games' values on the surface.
+    let mut worst_case = String::from(
+        "| pursuer | own game's evader (s) | flee (s) | worst case found (s) | above its own evader | by | runs |\n|---|---|---|---|---|---|---|\n",
+    );
+    for w in &r.worst_case {
+        let above = w.own.map(|o| excess(w.worst, o, 1)).unwrap_or_default();
+        let worst = match w.worst {
+            Some(t) => format!("{t:.3}"),
+            None => "escapes".into(),
+        };
+        let _ = writeln!(
+            worst_case,
+            "| {} | {} | {} | {worst} | {above} | {} | {} |",
+            w.preset,
+            cell(w.own),
+            cell(w.flee),
+            w.by,
+            w.evaluations
+        );
+    }
+    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond, optimum, worst_case }
 }
 
 /// The figures at the top level, with their captions: stem, title.
@@ -386,11 +407,12 @@ pub fn reproduce(out: &Path, game: Option<&Path>, quiet: bool) -> Result<(), Fai
         ));
     }
     say(format!(
-        "[2/3] {} sensitivity runs, {} step-halving runs and 2 comparison runs; the traction-aware pursuer on {} surfaces and beliefs; the optimum under the traction limit on {} surfaces",
+        "[2/3] {} sensitivity runs, {} step-halving runs and 2 comparison runs; the traction-aware pursuer on {} surfaces and beliefs; the optimum under the traction limit on {} surfaces; {} pursuers against the adversary",
         r.sensitivity.len(),
         r.step_check.len(),
         r.beyond.sensitivity.len(),
-        r.optimum.len()
+        r.optimum.len(),
+        r.worst_case.len()
     ));
     let t = tables(&r);
     let p = dir.path();
@@ -423,6 +445,7 @@ pub fn reproduce(out: &Path, game: Option<&Path>, quiet: bool) -> Result<(), Fai
     std::fs::write(p.join("step_check.md"), &t.steps).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("beyond_traction_aware.md"), &t.beyond).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("optimum_traction_limit.md"), &t.optimum).map_err(|e| runtime(e.to_string()))?;
+    std::fs::write(p.join("worst_case.md"), &t.worst_case).map_err(|e| runtime(e.to_string()))?;
     let bd = p.join("beyond_traction_aware");
     std::fs::create_dir_all(&bd).map_err(|e| runtime(e.to_string()))?;
     write_run(&bd, &r.beyond.run, &chauffeur::run::Counterparts::default())?;
@@ -599,6 +622,8 @@ fn report(
         limits => minijinja::Value::from_safe_string(md_to_html(&t.limits)),
         beyond => minijinja::Value::from_safe_string(md_to_html(&t.beyond)),
         optimum => minijinja::Value::from_safe_string(md_to_html(&t.optimum)),
+        worst_case => minijinja::Value::from_safe_string(md_to_html(&t.worst_case)),
+        worst_case_budget => chauffeur::paper::WORST_CASE_BUDGET,
         optimum_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| f(o.value.values[2], 2)).unwrap_or_else(|| "—".into()),
         optimum_b_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| match o.wheel_forces.extrapolation() { Some((_, e)) => format!("{} ± {}", f(o.wheel_forces.values[2], 2), f(e, 2)), None => format!("{} (no error estimate: {})", f(o.wheel_forces.values[2], 2), o.wheel_forces.verdict.describe()) }).unwrap_or_else(|| "—".into()),
         beyond_nodes => chauffeur::paper::BEYOND_SENSITIVITY_NODES,

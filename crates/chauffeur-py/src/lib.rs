@@ -754,6 +754,7 @@ fn reproduce(py: Python<'_>, game: Option<&PyGame>) -> PyResult<String> {
             "base_mu": r.base_mu,
             "optimum": r.optimum,
             "beyond": r.beyond.sensitivity,
+            "worst_case": r.worst_case,
         });
         serde_json::to_string(&out).map_err(json_error)
     })

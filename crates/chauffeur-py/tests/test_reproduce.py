@@ -37,3 +37,13 @@ def test_reproduce_returns_table_one_and_the_sensitivity(game):
         if b["variant"]["Surface"] >= 0.5:
             a, w = top["instant_turn"]["values"][2], top["wheel_forces"]["values"][2]
             assert w > 1.1 * a, b
+    # Every pursuer against the adversary: its worst case at least its own evader's time.
+    assert [w["preset"] for w in r["worst_case"]] == [
+        "classical",
+        "feedback",
+        "near-optimal",
+        "traction-aware",
+        "traction-optimal",
+    ]
+    for w in r["worst_case"]:
+        assert w["worst"] >= w["own"], w

@@ -9,6 +9,7 @@
 use crate::game::Progress;
 use crate::game::richardson::RichardsonEstimate;
 use crate::game::solver::ValueFunction;
+use crate::plan::GameSet;
 use crate::recording::{RecordedRun, RunStats};
 use crate::run::{Counterparts, record, run_scenario};
 use crate::scenario::{PursuerKind, Scenario, ScenarioError, preset};
@@ -256,6 +257,33 @@ pub const OPTIMUM_ACCURACY: crate::game::traction::TractionAccuracy = crate::gam
 pub const OPTIMUM_B_ACCURACY: crate::game::traction::TractionAccuracy =
     crate::game::traction::TractionAccuracy::Standard;
 
+/// The pursuers of the worst-case table, by preset, all from the paper's start on the base
+/// surface.
+pub const WORST_CASE_PURSUERS: [&str; 5] =
+    ["classical", "feedback", "near-optimal", "traction-aware", "traction-optimal"];
+
+/// The adversary's runs per pursuer in `reproduce`: a quarter of `chauffeur challenge`'s default
+/// 2 000, to keep the reproduction's time (about 40 s for the five pursuers on 2 cores); a longer
+/// search finds later captures (Stage 3 on μ = 0.3: 7.618 s in 500 runs, 7.772 s in 2 000).
+pub const WORST_CASE_BUDGET: usize = 500;
+
+/// One pursuer against the evader's best response ([`crate::adversary`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WorstCaseRow {
+    /// The pursuer's preset.
+    pub preset: &'static str,
+    /// Its capture against its own game's evader (the time the other tables report), s.
+    pub own: Option<f64>,
+    /// Against flight, s.
+    pub flee: Option<f64>,
+    /// The latest capture the adversary found, s (`None`: an escape).
+    pub worst: Option<f64>,
+    /// The evader that made it.
+    pub by: String,
+    /// The adversary's runs.
+    pub evaluations: usize,
+}
+
 /// Everything `chauffeur reproduce` reports.
 #[derive(Debug, Clone)]
 pub struct Reproduction {
@@ -281,6 +309,9 @@ pub struct Reproduction {
     pub beyond: Beyond,
     /// Beyond the paper: the optimum under the traction limit on each of [`SURFACES`].
     pub optimum: Vec<OptimumRow>,
+    /// Beyond the paper: each of [`WORST_CASE_PURSUERS`] against the evader's best response on
+    /// the base surface.
+    pub worst_case: Vec<WorstCaseRow>,
 }
 
 impl Reproduction {
@@ -432,7 +463,11 @@ pub fn reproduce_with_pace(
         .collect::<Result<_, ScenarioError>>()?;
     let game_value = value.richardson_at(crate::plan::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
     let beyond = beyond(&scenarios[Stage::NearOptimal.index()], pace)?;
-    let optimum = optimum(&scenarios[Stage::NearOptimal.index()], pace)?;
+    let (optimum, base_games) = optimum(&scenarios[Stage::NearOptimal.index()], pace)?;
+    let worst_case = match base_games {
+        Some((a, b)) => worst_cases(&scenarios[Stage::NearOptimal.index()], &value, a, b, pace)?,
+        None => Vec::new(),
+    };
     let mut out = Reproduction {
         value,
         stages: Vec::new(),
@@ -445,6 +480,7 @@ pub fn reproduce_with_pace(
         near_optimal_paper_gains: None,
         beyond,
         optimum,
+        worst_case,
     };
     let mut halved = Vec::new();
     // The stages' jobs come first and in Stage::ALL order, and the parallel map keeps the order.
@@ -472,12 +508,20 @@ pub fn reproduce_with_pace(
 
 /// Variants A's and B's optimum from Stage 3's start on each surface (the solver runs its rows
 /// in parallel; the surfaces one after another).
-fn optimum(stage3: &Scenario, pace: &(dyn Fn(&Pace) + Sync)) -> Result<Vec<OptimumRow>, ScenarioError> {
+/// Variant A's and B's solved games on one surface.
+type TractionPair = (Arc<crate::game::traction::TractionValue>, Arc<crate::game::traction::TractionValue>);
+
+/// The optimum table, and the base surface's two games (the adversary's candidates there).
+fn optimum(
+    stage3: &Scenario,
+    pace: &(dyn Fn(&Pace) + Sync),
+) -> Result<(Vec<OptimumRow>, Option<TractionPair>), ScenarioError> {
     use crate::game::traction::{TractionSettings, TractionValue, Variant as Game};
     let z = crate::plan::reduced_start(stage3);
     let total = 2 * SURFACES.len();
     let at = |done: usize| move |p: &Progress| pace(&Pace { part: "optimum", done, total, solve: Some(*p) });
-    SURFACES
+    let mut base_games = None;
+    let rows = SURFACES
         .iter()
         .enumerate()
         .map(|(k, &mu)| {
@@ -493,7 +537,8 @@ fn optimum(stage3: &Scenario, pace: &(dyn Fn(&Pace) + Sync)) -> Result<Vec<Optim
             let mut pursuer = preset("traction-optimal").expect("the preset exists");
             pursuer.start = stage3.start;
             pursuer.surface.mu = mu;
-            let mut sim = crate::run::traction_optimal_simulation_with(&pursuer, Arc::new(v))?;
+            let v = Arc::new(v);
+            let mut sim = crate::run::traction_optimal_simulation_with(&pursuer, v.clone())?;
             let pursuer_capture = sim.run(&mut ()).capture_time;
             let limits_b = s.traction_limits(Game::WheelForces);
             let speed_b = s.start.speed.clamp(limits_b.min_speed, limits_b.top_speed);
@@ -510,9 +555,65 @@ fn optimum(stage3: &Scenario, pace: &(dyn Fn(&Pace) + Sync)) -> Result<Vec<Optim
                 None => wheel_forces,
             };
             pace(&Pace { part: "optimum", done: 2 * k + 2, total, solve: None });
+            if mu == stage3.surface.mu {
+                base_games = Some((v, Arc::new(b)));
+            }
             Ok(OptimumRow { mu, value, wheel_forces, least_speed, pursuer_capture })
         })
-        .collect()
+        .collect::<Result<_, ScenarioError>>()?;
+    Ok((rows, base_games))
+}
+
+/// Each of [`WORST_CASE_PURSUERS`] from Stage 3's start against the adversary, with the
+/// candidates' games solved once: the classical game (the presets'), variants A and B of the
+/// optimum table on the base surface. The traction-optimal pursuer plays that variant A too
+/// (the optimum table's own run), so its own-evader time is the table's.
+fn worst_cases(
+    stage3: &Scenario,
+    value: &Arc<ValueFunction>,
+    a: Arc<crate::game::traction::TractionValue>,
+    b: Arc<crate::game::traction::TractionValue>,
+    pace: &(dyn Fn(&Pace) + Sync),
+) -> Result<Vec<WorstCaseRow>, ScenarioError> {
+    use crate::adversary::{ChallengeSettings, Evader, ScenarioArena, challenge};
+    let total = WORST_CASE_PURSUERS.len();
+    let speed = stage3.start.speed;
+    let mut rows = Vec::new();
+    for (k, preset_name) in WORST_CASE_PURSUERS.into_iter().enumerate() {
+        pace(&Pace { part: "worst case", done: k, total, solve: None });
+        let mut s = preset(preset_name).expect("the worst-case presets exist");
+        s.start = stage3.start;
+        s = s.with_surface_mu(stage3.surface.mu);
+        let mut games = GameSet::default();
+        if s.pursuer.kind == PursuerKind::TractionOptimal {
+            games.traction = Some(a.clone());
+        } else if s.game_params() == value.game && s.solver == value.settings {
+            games.classical = Some(value.clone());
+        }
+        let mut candidates = vec![Evader::Flee];
+        // The classical game's evader, unless it is the pursuer's own already.
+        if !(s.pursuer.kind.follows_classical_game() && s.evader_game_params() == value.game) {
+            candidates.push(Evader::Classical {
+                turn_radius: value.game.turn_radius,
+                guidance: crate::plan::guidance(&s, value.clone()),
+            });
+        }
+        candidates.push(Evader::Traction { game: a.clone(), start_speed: speed });
+        candidates.push(Evader::Traction { game: b.clone(), start_speed: speed });
+        let arena = ScenarioArena::with_candidates(&s, games, candidates)?;
+        let settings = ChallengeSettings { budget: WORST_CASE_BUDGET, ..Default::default() };
+        let c = challenge(&arena, &settings, &mut |_| {})?;
+        rows.push(WorstCaseRow {
+            preset: preset_name,
+            own: c.own_time(),
+            flee: c.time_against(&Evader::Flee.name()).flatten(),
+            worst: c.worst_time(),
+            by: c.worst_evader().to_string(),
+            evaluations: c.evaluations,
+        });
+    }
+    pace(&Pace { part: "worst case", done: total, total, solve: None });
+    Ok(rows)
 }
 
 /// The traction-aware pursuer from Stage 3's start: its run and its sensitivity row, each

@@ -30,7 +30,11 @@
 //! Deterministic for a seed: candidates are drawn in a fixed order, evaluated in any order, and
 //! told in theirs. A capture never reached within the time limit is an escape and scores the
 //! limit; the search stops at the first escape, when its budget of evaluations is spent, or when
-//! the distribution's spread falls below [`CONVERGED_SPREAD`].
+//! the distribution's spread falls below [`CONVERGED_SPREAD`] (and then restarts, while budget
+//! remains). The search's [`HALL_OF_FAME`] best schedules are re-played, and the latest re-play
+//! is its answer: a capture-maximising schedule can sit on a near miss, missed by a hair in the
+//! search's numerics and captured a loop earlier in the reported ones (on Stage 3, μ = 0.3: a
+//! schedule at 7.707 s in the search re-played at 7.386 s).
 
 pub mod cmaes;
 
@@ -51,6 +55,9 @@ use std::sync::Arc;
 /// Below this spread of the search distribution (rad, [`cmaes::Cmaes::spread`]) the search has
 /// converged: a hundredth of a degree changes a capture by well under the control period.
 pub const CONVERGED_SPREAD: f64 = 2e-4;
+
+/// The search's best schedules kept for the re-play ([`challenge`]).
+pub const HALL_OF_FAME: usize = 8;
 
 /// Constant relative headings tried as starts, evenly round the circle (flight, 0, is a
 /// candidate already): one every 22.5°.
@@ -361,6 +368,11 @@ pub fn challenge(
     let mut schedule_time = times[k_best];
     let mut schedule_best = score(schedule_time, limit);
     best = best.max(schedule_best);
+    // The best schedules of the search, kept for the re-play: a schedule that maximises the
+    // capture can sit on a near miss, where the search's numerics miss by a hair and the
+    // reported ones capture a loop earlier, so the reported schedule is the one of these whose
+    // re-play is latest.
+    let mut fame: Vec<(f64, HeadingSchedule, Option<f64>)> = vec![(schedule_best, schedule.clone(), schedule_time)];
     let point = ProgressPoint { evaluations, best };
     history.push(point);
     progress(point);
@@ -391,10 +403,16 @@ pub fn challenge(
             evaluations += xs.len();
             let fitness: Vec<f64> = times.iter().map(|t| -score(*t, limit)).collect();
             for (x, t) in xs.iter().zip(&times) {
-                if score(*t, limit) > schedule_best {
-                    schedule_best = score(*t, limit);
+                let sc = score(*t, limit);
+                if sc > schedule_best {
+                    schedule_best = sc;
                     schedule = HeadingSchedule { step, headings: x.clone() };
                     schedule_time = *t;
+                }
+                if fame.len() < HALL_OF_FAME || sc > fame[fame.len() - 1].0 {
+                    let at = fame.partition_point(|f| f.0 >= sc);
+                    fame.insert(at, (sc, HeadingSchedule { step, headings: x.clone() }, *t));
+                    fame.truncate(HALL_OF_FAME);
                 }
             }
             best = best.max(schedule_best);
@@ -406,6 +424,20 @@ pub fn challenge(
         lambda *= 2;
         restart += 1;
         start = schedule.headings.clone();
+    }
+    // The kept schedules re-played; the latest re-play is the search's answer.
+    let replayed: Vec<f64> = fame
+        .par_iter()
+        .map(|f| score(arena.play(&Evader::Schedule(f.1.clone()), Fidelity::Replay, false).capture_time, limit))
+        .collect();
+    let mut k_fame = 0;
+    for (k, r) in replayed.iter().enumerate() {
+        if *r > replayed[k_fame] {
+            k_fame = k;
+        }
+    }
+    if let Some((_, s, t)) = fame.into_iter().nth(k_fame) {
+        (schedule, schedule_time) = (s, t);
     }
     // Every candidate and the schedule re-played with the reported numerics.
     let mut finalists = candidates;
@@ -478,15 +510,9 @@ impl ScenarioArena {
     /// replace it) with its games from `games` (missing ones solved) and the candidate evaders'
     /// games `extra` solved. The scenario's own evader is always a candidate.
     pub fn new(scenario: &Scenario, games: GameSet, extra: CandidateGames) -> Result<Self, ScenarioError> {
-        let mut own = scenario.clone();
-        own.evader.policy = EvaderPolicyKind::Optimal;
-        own.evader.schedule = None;
+        let own = Self::own(scenario);
         let games = Plan::new(&own)?.games(games)?;
-        let mut search = own.clone();
-        search.numerics.integrator = Integrator::Etdrk4;
-        search.numerics.plant_step = search.numerics.control_period;
-        search.validate()?;
-        let mut candidates = vec![Evader::Own, Evader::Flee];
+        let mut candidates = vec![Evader::Flee];
         if extra.classical && own.evader.speed < own.game.pursuer_speed {
             let paper = own.paper_game_params();
             let mut radii = vec![paper.turn_radius];
@@ -527,8 +553,35 @@ impl ScenarioArena {
             let game = Arc::new(TractionValue::solve(Variant::WheelForces, &limits, &grid)?);
             candidates.push(Evader::Traction { game, start_speed: speed });
         }
+        Self::with_candidates(scenario, games, candidates)
+    }
+
+    /// The arena of `scenario` with its games from `games` (missing ones solved) and the
+    /// candidate evaders given (games solved elsewhere, shared by several pursuers); the
+    /// scenario's own evader ([`Evader::Own`]) comes first.
+    pub fn with_candidates(
+        scenario: &Scenario,
+        games: GameSet,
+        candidates: Vec<Evader>,
+    ) -> Result<Self, ScenarioError> {
+        let own = Self::own(scenario);
+        let games = Plan::new(&own)?.games(games)?;
+        let mut search = own.clone();
+        search.numerics.integrator = Integrator::Etdrk4;
+        search.numerics.plant_step = search.numerics.control_period;
+        search.validate()?;
+        let candidates =
+            std::iter::once(Evader::Own).chain(candidates.into_iter().filter(|e| !matches!(e, Evader::Own))).collect();
         let table = Some(Arc::new(ShapeTable::new(&own.surface.lateral)));
         Ok(Self { search, replay: own, games, candidates, table })
+    }
+
+    /// The scenario with its own evader (the optimal one of its game).
+    fn own(scenario: &Scenario) -> Scenario {
+        let mut own = scenario.clone();
+        own.evader.policy = EvaderPolicyKind::Optimal;
+        own.evader.schedule = None;
+        own
     }
 
     /// The scenario re-played (its own numerics, evader policy "optimal").
