@@ -67,13 +67,8 @@ fn classical() -> Scenario {
         name: "classical".into(),
         description: describe("classical"),
         pursuer: PursuerSpec { kind: PursuerKind::Classical, ..PursuerSpec::default() },
-        evader: EvaderSpec {
-            speed: 0.5,
-            policy: EvaderPolicyKind::Optimal,
-            heading: 0.0,
-            game: EvaderGame::Faced,
-            schedule: None,
-        },
+        // The paper's evader: 0.5 m/s, optimal, against the game the pursuer faces.
+        evader: EvaderSpec { policy: EvaderPolicyKind::Optimal, ..EvaderSpec::default() },
         ..Scenario::default()
     }
 }
@@ -89,13 +84,8 @@ fn feedback() -> Scenario {
         description: describe("feedback"),
         start: Start { speed: 2.0, ..Start::default() },
         pursuer: PursuerSpec { kind: PursuerKind::Feedback, ..PursuerSpec::default() },
-        evader: EvaderSpec {
-            speed: 0.5,
-            policy: EvaderPolicyKind::Optimal,
-            heading: 0.0,
-            game: EvaderGame::Faced,
-            schedule: None,
-        },
+        // The paper's evader: 0.5 m/s, optimal, against the game the pursuer faces.
+        evader: EvaderSpec { policy: EvaderPolicyKind::Optimal, ..EvaderSpec::default() },
         ..Scenario::default()
     }
 }

@@ -462,17 +462,21 @@ mod tests {
         let mut s = preset("open-loop-turn").unwrap();
         s.robot.gravity = 1e300;
         assert_eq!(s.validate().unwrap_err().key, "robot.gravity");
+        // So is a stiffness factor of 1e300 or 1e9 (B ≤ 10⁴ rad⁻¹).
+        for (b, key) in [(1e300, "surface.longitudinal.B"), (1e9, "surface.longitudinal.B")] {
+            let mut s = preset("open-loop-turn").unwrap();
+            s.surface.longitudinal.b = b;
+            assert_eq!(s.validate().unwrap_err().key, key);
+        }
+        let mut s = preset("open-loop-turn").unwrap();
+        s.surface.lateral.b = 1e300;
+        assert_eq!(s.validate().unwrap_err().key, "surface.lateral.B");
         // Within the ranges, a plant can still be too stiff: the budget refuses it.
         type Break = fn(&mut Scenario);
-        let breaks: [(&str, Break); 4] = [
-            ("surface.longitudinal.B = 1e300", |s| s.surface.longitudinal.b = 1e300),
-            ("surface.longitudinal.B = 1e9", |s| s.surface.longitudinal.b = 1e9),
-            ("robot.wheel_inertia = 1e-9 with surface.longitudinal.B = 1e5", |s| {
-                s.robot.wheel_inertia = 1e-9;
-                s.surface.longitudinal.b = 1e5;
-            }),
-            ("surface.lateral.B = 1e300", |s| s.surface.lateral.b = 1e300),
-        ];
+        let breaks: [(&str, Break); 1] = [("robot.wheel_inertia = 1e-9 with surface.longitudinal.B = 1e4", |s| {
+            s.robot.wheel_inertia = 1e-9;
+            s.surface.longitudinal.b = 1e4;
+        })];
         for (what, f) in breaks {
             let mut s = preset("open-loop-turn").unwrap();
             f(&mut s);
