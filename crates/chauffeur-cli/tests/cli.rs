@@ -432,7 +432,7 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
     // The worst-case table: every pursuer, its worst case at least its own evader's time (the
     // own evader is among the finalists re-played; a worst case below it would be a bug).
     let worst = std::fs::read_to_string(out.join("worst_case.md")).unwrap();
-    for pursuer in chauffeur_pursuers() {
+    for pursuer in chauffeur::paper::WORST_CASE_PURSUERS {
         let row =
             worst.lines().find(|l| l.starts_with(&format!("| {pursuer} |"))).unwrap_or_else(|| panic!("{pursuer}"));
         let cells: Vec<&str> = row.split('|').map(str::trim).collect();
@@ -442,11 +442,6 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
         assert!(!cells[5].starts_with('-'), "{row}");
     }
     assert!(html.contains("The worst case"));
-}
-
-/// The worst-case table's pursuers.
-fn chauffeur_pursuers() -> [&'static str; 5] {
-    ["classical", "feedback", "near-optimal", "traction-aware", "traction-optimal"]
 }
 
 /// A Python with numpy, if there is one: `CHAUFFEUR_PYTHON` (CI's virtual environment) or

@@ -164,7 +164,9 @@ pub trait Arena: Sync {
 /// What the search is allowed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ChallengeSettings {
-    /// Closed-loop runs in all (the feedback evaders' included), at least the candidates'.
+    /// Closed-loop runs of the search in all: the feedback evaders, the warm start and the
+    /// [`CONSTANT_STARTS`] always run (about 20), CMA-ES generations while they fit. The
+    /// re-plays are not counted.
     pub budget: usize,
     /// The search's seed.
     pub seed: u64,
@@ -274,6 +276,17 @@ fn score(capture: Option<f64>, limit: f64) -> f64 {
     capture.unwrap_or(limit)
 }
 
+/// The index of the latest capture among `captures` (the first of equals; 0 if empty).
+fn latest(captures: impl IntoIterator<Item = Option<f64>>, limit: f64) -> usize {
+    let mut best = (0, f64::NEG_INFINITY);
+    for (k, t) in captures.into_iter().enumerate() {
+        if score(t, limit) > best.1 {
+            best = (k, score(t, limit));
+        }
+    }
+    best.0
+}
+
 /// The relative headings of a traced play: the evader's direction over each sample (its
 /// displacement to the next) less the line of sight, unwrapped along the run.
 pub fn relative_headings(trace: &[TraceSample]) -> Vec<(f64, f64)> {
@@ -332,12 +345,8 @@ pub fn challenge(
     let search: Vec<Option<f64>> =
         candidates.par_iter().map(|e| arena.play(e, Fidelity::Search, false).capture_time).collect();
     let mut evaluations = search.len();
-    let (mut best_k, mut best) = (0, f64::NEG_INFINITY);
-    for (k, t) in search.iter().enumerate() {
-        if score(*t, limit) > best {
-            (best_k, best) = (k, score(*t, limit));
-        }
-    }
+    let best_k = latest(search.iter().copied(), limit);
+    let mut best = score(search[best_k], limit);
     // The warm start: the best feedback evader's own headings, on a horizon a quarter past its
     // capture; against it, constant headings relative to the line of sight all round (what
     // reaches a region a feedback evader never tries, such as the inside of a turning circle).
@@ -355,24 +364,17 @@ pub fn challenge(
         .map(|s| arena.play(&Evader::Schedule(s.clone()), Fidelity::Search, false).capture_time)
         .collect();
     evaluations += 1 + starts.len();
-    let mut k_best = 0;
-    for (k, t) in times.iter().enumerate() {
-        if score(*t, limit) > score(times[k_best], limit) {
-            k_best = k;
-        }
-    }
+    let k_best = latest(times.iter().copied(), limit);
     // The first search starts from the feedback evader's headings (its neighbourhood holds the
     // better schedules more often than a constant's); the restarts from the best so far.
     let mut start = starts[0].headings.clone();
-    let mut schedule = starts.swap_remove(k_best);
-    let mut schedule_time = times[k_best];
-    let mut schedule_best = score(schedule_time, limit);
-    best = best.max(schedule_best);
-    // The best schedules of the search, kept for the re-play: a schedule that maximises the
-    // capture can sit on a near miss, where the search's numerics miss by a hair and the
-    // reported ones capture a loop earlier, so the reported schedule is the one of these whose
-    // re-play is latest.
-    let mut fame: Vec<(f64, HeadingSchedule, Option<f64>)> = vec![(schedule_best, schedule.clone(), schedule_time)];
+    // The best schedules of the search, latest first: `fame[0]` is the best so far. They are
+    // kept for the re-play: a schedule that maximises the capture can sit on a near miss, where
+    // the search's numerics miss by a hair and the reported ones capture a loop earlier, so the
+    // reported schedule is the one of these whose re-play is latest.
+    let mut fame: Vec<(f64, HeadingSchedule, Option<f64>)> =
+        vec![(score(times[k_best], limit), starts.swap_remove(k_best), times[k_best])];
+    best = best.max(fame[0].0);
     let point = ProgressPoint { evaluations, best };
     history.push(point);
     progress(point);
@@ -404,18 +406,13 @@ pub fn challenge(
             let fitness: Vec<f64> = times.iter().map(|t| -score(*t, limit)).collect();
             for (x, t) in xs.iter().zip(&times) {
                 let sc = score(*t, limit);
-                if sc > schedule_best {
-                    schedule_best = sc;
-                    schedule = HeadingSchedule { step, headings: x.clone() };
-                    schedule_time = *t;
-                }
                 if fame.len() < HALL_OF_FAME || sc > fame[fame.len() - 1].0 {
                     let at = fame.partition_point(|f| f.0 >= sc);
                     fame.insert(at, (sc, HeadingSchedule { step, headings: x.clone() }, *t));
                     fame.truncate(HALL_OF_FAME);
                 }
             }
-            best = best.max(schedule_best);
+            best = best.max(fame[0].0);
             es.tell(&fitness);
             let point = ProgressPoint { evaluations, best };
             history.push(point);
@@ -423,34 +420,21 @@ pub fn challenge(
         }
         lambda *= 2;
         restart += 1;
-        start = schedule.headings.clone();
+        start = fame[0].1.headings.clone();
     }
     // The kept schedules re-played; the latest re-play is the search's answer.
-    let replayed: Vec<f64> = fame
+    let replayed: Vec<Option<f64>> = fame
         .par_iter()
-        .map(|f| score(arena.play(&Evader::Schedule(f.1.clone()), Fidelity::Replay, false).capture_time, limit))
+        .map(|f| arena.play(&Evader::Schedule(f.1.clone()), Fidelity::Replay, false).capture_time)
         .collect();
-    let mut k_fame = 0;
-    for (k, r) in replayed.iter().enumerate() {
-        if *r > replayed[k_fame] {
-            k_fame = k;
-        }
-    }
-    if let Some((_, s, t)) = fame.into_iter().nth(k_fame) {
-        (schedule, schedule_time) = (s, t);
-    }
+    let (_, schedule, schedule_time) = fame.swap_remove(latest(replayed, limit));
     // Every candidate and the schedule re-played with the reported numerics.
     let mut finalists = candidates;
     finalists.push(Evader::Schedule(schedule.clone()));
     let mut search_times = search;
     search_times.push(schedule_time);
     let replays: Vec<Play> = finalists.par_iter().map(|e| arena.play(e, Fidelity::Replay, true)).collect();
-    let mut worst = 0;
-    for (k, r) in replays.iter().enumerate() {
-        if score(r.capture_time, limit) > score(replays[worst].capture_time, limit) {
-            worst = k;
-        }
-    }
+    let worst = latest(replays.iter().map(|r| r.capture_time), limit);
     let period = arena.control_period();
     let per_period = relative_headings(&replays[worst].trace);
     let knots = per_period.len().max(1);
