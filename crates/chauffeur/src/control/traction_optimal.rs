@@ -79,8 +79,7 @@ impl TractionOptimalPlay {
     /// Whether the reduced state lies well inside the game's plane (beyond
     /// [`GRID_MARGIN`]·extent its values are the edge's, clamped, and say nothing).
     fn on_grid(&self, z: [f64; 2]) -> bool {
-        let e = GRID_MARGIN * self.game.grid.plane.extent;
-        z[0].abs() <= e && z[1].abs() <= e
+        on_plane(&self.game, z)
     }
 
     /// Far from the evader (off the game's plane): closing in at the limits, the yaw rate
@@ -98,6 +97,24 @@ impl TractionOptimalPlay {
 
 /// The part of the game's plane whose optimal play is used (the edge's values are clamped).
 pub const GRID_MARGIN: f64 = 0.9;
+
+/// Whether the reduced state `z` lies within [`GRID_MARGIN`] of the game's plane.
+fn on_plane(game: &TractionValue, z: [f64; 2]) -> bool {
+    let e = GRID_MARGIN * game.grid.plane.extent;
+    z[0].abs() <= e && z[1].abs() <= e
+}
+
+/// The game's optimal evasion (world heading, rad) against a pursuer at `pursuer` with forward
+/// speed `speed` (clamped into the game's band) and yaw rate `yaw_rate`; off the game's plane,
+/// straight away from the pursuer.
+fn evasion(game: &TractionValue, pursuer: &Pose, evader: Point, speed: f64, yaw_rate: f64) -> f64 {
+    let z = reduced(pursuer, evader);
+    if !on_plane(game, z) {
+        return pursuer.heading + z[1].atan2(z[0]);
+    }
+    let v = speed.clamp(game.limits.min_speed, game.limits.top_speed);
+    pursuer.heading + game.play(z, v, yaw_rate).evader_heading
+}
 
 /// Yaw rate per radian of bearing when closing in from off the game's plane, 1/s.
 pub const FAR_TURN_GAIN: f64 = 4.0;
@@ -138,12 +155,7 @@ impl Players<Torques> for TractionOptimalPlay {
         if let Some(policy) = self.evader.as_mut() {
             return policy.heading(t, evader, pursuer);
         }
-        let z = reduced(pursuer, evader);
-        if !self.on_grid(z) {
-            // Off the game's plane: straight away from the pursuer.
-            return pursuer.heading + z[1].atan2(z[0]);
-        }
-        pursuer.heading + self.game.play(z, self.speed_in_game(self.speed), self.yaw_rate).evader_heading
+        evasion(&self.game, pursuer, evader, self.speed, self.yaw_rate)
     }
 
     fn reset(&mut self) {
@@ -194,13 +206,7 @@ impl EvaderPolicy for TractionEvasion {
             }
         }
         self.last = Some((t, *pursuer));
-        let z = reduced(pursuer, evader);
-        let e = GRID_MARGIN * self.game.grid.plane.extent;
-        if z[0].abs() > e || z[1].abs() > e {
-            return pursuer.heading + z[1].atan2(z[0]);
-        }
-        let v = self.speed.clamp(self.game.limits.min_speed, self.game.limits.top_speed);
-        pursuer.heading + self.game.play(z, v, self.yaw_rate).evader_heading
+        evasion(&self.game, pursuer, evader, self.speed, self.yaw_rate)
     }
 
     fn reset(&mut self) {
