@@ -171,3 +171,54 @@ fn main() -> ExitCode {
         }
     }
 }
+
+/// The command line's reference page of the guide, made from the parser itself.
+#[cfg(test)]
+mod reference {
+    use super::Cli;
+    use clap::CommandFactory;
+    use std::fmt::Write as _;
+    use std::path::Path;
+
+    /// Every command's `--help`, depth first, as Markdown: a heading and the help text each.
+    fn page() -> String {
+        let mut out = String::from(
+            "# The command line\n\nMade from the program's own argument parser (`chauffeur <command> --help` prints the same; \
+             regenerate with `CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur-cli reference`). Every option's default is shown \
+             in brackets.\n",
+        );
+        fn visit(cmd: &mut clap::Command, path: &str, out: &mut String) {
+            let name = if path.is_empty() { cmd.get_name().to_string() } else { format!("{path} {}", cmd.get_name()) };
+            let help = cmd.render_long_help().to_string();
+            let _ = write!(out, "\n## `{name}`\n\n```text\n{}\n```\n", help.trim_end());
+            let mut subs: Vec<clap::Command> =
+                cmd.get_subcommands().filter(|c| c.get_name() != "help").cloned().collect();
+            for sub in &mut subs {
+                visit(sub, &name, out);
+            }
+        }
+        let mut cmd = Cli::command();
+        cmd.build();
+        visit(&mut cmd, "", &mut out);
+        out
+    }
+
+    #[test]
+    fn the_guide_s_command_line_page_is_the_parser_s_help() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/guide/src/reference/cli.md");
+        let made = page();
+        // Every command is on the page, each with its examples.
+        for c in ["reproduce", "run", "challenge", "value", "sweep", "region", "view", "merge", "plot traction"] {
+            assert!(made.contains(&format!("## `chauffeur {c}`")), "{c}");
+        }
+        if std::env::var_os("CHAUFFEUR_WRITE_DOCS").is_some() {
+            std::fs::write(&path, &made).unwrap();
+        }
+        let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            on_disk == made,
+            "{} is not the parser's help: regenerate it with CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur-cli reference",
+            path.display()
+        );
+    }
+}

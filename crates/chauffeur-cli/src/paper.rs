@@ -82,6 +82,7 @@ struct Tables {
     beyond: String,
     optimum: String,
     worst_case: String,
+    headline: String,
 }
 
 /// A time's excess over a reference as a signed percentage with `decimals` digits, where both are
@@ -287,7 +288,44 @@ fn tables(r: &Reproduction) -> Tables {
             w.evaluations
         );
     }
-    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond, optimum, worst_case }
+    let headline = headline(r);
+    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond, optimum, worst_case, headline }
+}
+
+/// The project's headline in one table (`headline.md`, which the README shows): every pursuer
+/// from the paper's start on the base surface, the paper's time where it has one, ours against
+/// the pursuer's own game's evader and against the worst evader the adversary found, and the
+/// optimum under the traction limit (variant B) on the same surface.
+fn headline(r: &Reproduction) -> String {
+    let mut out = format!(
+        "| pursuer, from the paper's start on μ = {} | the paper (s) | ours: its own game's evader (s) | ours: the worst evader in {} runs (s) |\n|---|---|---|---|\n",
+        r.base_mu,
+        chauffeur::paper::WORST_CASE_BUDGET
+    );
+    for w in &r.worst_case {
+        let paper = r.table.iter().find(|t| t.stage.preset() == w.preset).map(|t| format!("{}", t.paper));
+        let name = match Stage::ALL.iter().find(|s| s.preset() == w.preset) {
+            Some(s) => format!("Stage {}: `{}`", s.index() + 1, w.preset),
+            None => format!("`{}` (beyond the paper)", w.preset),
+        };
+        let worst = w.worst.map(|t| format!("{t:.3}")).unwrap_or_else(|| "escapes".into());
+        let _ = writeln!(
+            out,
+            "| {name} | {} | {} | {worst} |",
+            paper.unwrap_or_else(|| "—".into()),
+            w.own.map(|t| format!("{t:.3}")).unwrap_or_else(|| "not captured".into())
+        );
+    }
+    if let Some(o) = r.optimum.iter().find(|o| o.mu == r.base_mu) {
+        let b = &o.wheel_forces;
+        let _ = writeln!(
+            out,
+            "| the optimum under the traction limit, T*_B (both players optimal; three-grid error {} s) | — | {} | |",
+            plus_minus(b),
+            if b.values[2].is_finite() { format!("{:.3}", b.values[2]) } else { "not captured".into() }
+        );
+    }
+    out
 }
 
 /// The figures at the top level, with their captions: stem, title.
@@ -446,6 +484,10 @@ pub fn reproduce(out: &Path, game: Option<&Path>, quiet: bool) -> Result<(), Fai
     std::fs::write(p.join("beyond_traction_aware.md"), &t.beyond).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("optimum_traction_limit.md"), &t.optimum).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("worst_case.md"), &t.worst_case).map_err(|e| runtime(e.to_string()))?;
+    std::fs::write(p.join("headline.md"), &t.headline).map_err(|e| runtime(e.to_string()))?;
+    // The tables as data, the record `pursuit.reproduce()` returns.
+    let data = serde_json::to_string_pretty(&r.data()).map_err(|e| runtime(e.to_string()))?;
+    std::fs::write(p.join("reproduction.json"), data).map_err(|e| runtime(e.to_string()))?;
     let bd = p.join("beyond_traction_aware");
     std::fs::create_dir_all(&bd).map_err(|e| runtime(e.to_string()))?;
     write_run(&bd, &r.beyond.run, &chauffeur::run::Counterparts::default())?;
@@ -454,6 +496,7 @@ pub fn reproduce(out: &Path, game: Option<&Path>, quiet: bool) -> Result<(), Fai
     let target = dir.commit().map_err(runtime)?;
     say(format!("[3/3] outputs in {} ({:.1} s)", crate::terminal::shown(target.display()), t0.elapsed().as_secs_f64()));
     say(format!("\nTable I (capture times)\n\n{}\nSensitivity (capture time, s)\n\n{}", t.table1_md, t.sensitivity));
+    say(format!("Every pursuer against its own evader and the worst one found\n\n{}", t.headline));
     // The headline beyond the paper: the optimum under the traction limit on the base surface.
     let mut rows = t.optimum.lines();
     let (head, rule) = (rows.next().unwrap_or(""), rows.next().unwrap_or(""));

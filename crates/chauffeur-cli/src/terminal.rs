@@ -57,9 +57,9 @@ pub fn pace_bar(quiet: bool) -> indicatif::ProgressBar {
     if quiet {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("[2/3] {prefix:14} {bar:30} {pos}/{len} {msg} ({elapsed})")
-    {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "[2/3] {prefix:14} {bar:30} {pos}/{len} {msg} ({elapsed}, about {eta} left)",
+    ) {
         bar.set_style(style);
     }
     bar.enable_steady_tick(std::time::Duration::from_millis(500));

@@ -351,13 +351,47 @@ fn a_saved_traction_game_gives_the_solved_run_and_is_refused_where_it_does_not_f
     assert!(t >= 0.9 * t_star && t <= 1.25 * t_star, "{t} against T*_B = {t_star}");
 }
 
-#[test]
-fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order() {
+/// The reproduction the tests read, and the program's standard output when it made it. The test
+/// suite (`scripts/test`) runs `chauffeur reproduce` once into `$CHAUFFEUR_REPRODUCTION/paper`,
+/// its output in `$CHAUFFEUR_REPRODUCTION/stdout.txt`, for these tests and the Python package's;
+/// without that variable the reproduction is made here, in a temporary folder.
+fn reproduction() -> (Option<tempfile::TempDir>, std::path::PathBuf, String) {
+    if let Some(dir) = std::env::var_os("CHAUFFEUR_REPRODUCTION") {
+        let dir = std::path::PathBuf::from(dir);
+        let stdout = std::fs::read_to_string(dir.join("stdout.txt"))
+            .unwrap_or_else(|e| panic!("CHAUFFEUR_REPRODUCTION={}: no stdout.txt ({e})", dir.display()));
+        return (None, dir.join("paper"), stdout);
+    }
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("paper");
     let o = chauffeur(&["reproduce", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    (Some(tmp), out, stdout)
+}
+
+/// The README's headline table is the reproduction's `headline.md`, between its two markers
+/// (`CHAUFFEUR_WRITE_DOCS=1` puts the reproduction's table there).
+fn check_readme_headline(headline: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md");
+    let readme = std::fs::read_to_string(&path).unwrap();
+    let (begin, end) = ("<!-- headline: made by `chauffeur reproduce` (headline.md) -->\n", "<!-- headline end -->");
+    let start = readme.find(begin).expect("the README's headline marker") + begin.len();
+    let stop = start + readme[start..].find(end).expect("the README's headline end marker");
+    if std::env::var_os("CHAUFFEUR_WRITE_DOCS").is_some() {
+        std::fs::write(&path, format!("{}{headline}{}", &readme[..start], &readme[stop..])).unwrap();
+        return;
+    }
+    assert_eq!(
+        &readme[start..stop],
+        headline,
+        "the README's headline table is not the reproduction's headline.md: regenerate it with CHAUFFEUR_WRITE_DOCS=1 cargo test -p chauffeur-cli --test cli reproduce"
+    );
+}
+
+#[test]
+fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order() {
+    let (_tmp, out, stdout) = reproduction();
     assert!(stdout.contains("Table I"));
     // The summary ends with the headline beyond the paper (the optimum table's base-surface row)
     // and where to look first.
@@ -442,6 +476,20 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
         assert!(!cells[5].starts_with('-'), "{row}");
     }
     assert!(html.contains("The worst case"));
+    // The headline: a row per worst-case pursuer and the optimum's, the same numbers as the
+    // worst-case table; the README shows it as it is.
+    let headline = std::fs::read_to_string(out.join("headline.md")).unwrap();
+    assert_eq!(headline.lines().count(), 2 + chauffeur::paper::WORST_CASE_PURSUERS.len() + 1, "{headline}");
+    assert!(headline.contains("| Stage 3: `near-optimal` | 6.8 |"), "{headline}");
+    assert!(stdout.contains(&headline), "the summary prints the headline");
+    check_readme_headline(&headline);
+    // The tables as data: the record the Python package's reproduce() returns.
+    let data: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("reproduction.json")).unwrap()).unwrap();
+    for key in ["table", "game_value", "sensitivity", "base_mu", "optimum", "beyond", "worst_case"] {
+        assert!(data.get(key).is_some(), "reproduction.json has no `{key}`");
+    }
+    assert_eq!(data["worst_case"].as_array().unwrap().len(), chauffeur::paper::WORST_CASE_PURSUERS.len());
 }
 
 /// A Python with numpy, if there is one: `CHAUFFEUR_PYTHON` (CI's virtual environment) or

@@ -1,6 +1,7 @@
 //! The repository's documents stand alone: every relative link in the README, the top-level
-//! documents and `docs/` resolves to a file inside the repository, and none points to a path
-//! outside it (a clone has nothing beside it).
+//! documents, `docs/` and the guide (`docs/guide/src`, with its includes) resolves to a file
+//! inside the repository, none points to a path outside it (a clone has nothing beside it), and
+//! the guide's table of contents names every page it has.
 
 use std::path::{Path, PathBuf};
 
@@ -19,7 +20,20 @@ fn documents(root: &Path) -> Vec<PathBuf> {
             }
         }
     }
+    let mut guide = Vec::new();
+    files_under(&root.join("docs/guide/src"), &["md"], &mut guide);
+    out.extend(guide);
     out
+}
+
+/// The files a guide page includes (mdBook's `{{#include path}}`).
+fn includes(text: &str) -> Vec<String> {
+    text.match_indices("{{#include ")
+        .filter_map(|(i, m)| {
+            let rest = &text[i + m.len()..];
+            rest.find("}}").map(|end| rest[..end].trim().split(':').next().unwrap_or("").to_string())
+        })
+        .collect()
 }
 
 /// The targets of the Markdown links `[text](target)` and images `![alt](target)` of a text.
@@ -54,11 +68,49 @@ fn every_link_of_the_documents_resolves_inside_the_repository() {
             let path = doc.parent().unwrap().join(file);
             let resolved = path.canonicalize().unwrap_or_else(|e| panic!("{}: link `{target}`: {e}", doc.display()));
             assert!(resolved.starts_with(&root), "{}: link `{target}` leaves the repository", doc.display());
+            // The guide's pages link within the guide: the built book has nothing else.
+            if doc.starts_with(root.join("docs/guide/src")) {
+                assert!(
+                    resolved.starts_with(root.join("docs/guide/src")),
+                    "{}: link `{target}` leaves the guide (the built book would not have it)",
+                    doc.display()
+                );
+            }
+            checked += 1;
+        }
+        for target in includes(&text) {
+            let path = doc.parent().unwrap().join(&target);
+            let resolved = path.canonicalize().unwrap_or_else(|e| panic!("{}: include `{target}`: {e}", doc.display()));
+            assert!(resolved.starts_with(&root), "{}: include `{target}` leaves the repository", doc.display());
             checked += 1;
         }
     }
     // The README links its documents, licences and figures.
     assert!(checked >= 10, "only {checked} relative links found");
+}
+
+#[test]
+fn the_guide_s_contents_name_every_page_and_only_pages_it_has() {
+    let src = root().join("docs/guide/src");
+    let summary = std::fs::read_to_string(src.join("SUMMARY.md")).unwrap();
+    let listed: Vec<String> = link_targets(&summary);
+    let mut pages = Vec::new();
+    files_under(&src, &["md"], &mut pages);
+    for page in &pages {
+        let rel = page.strip_prefix(&src).unwrap().to_string_lossy().replace('\\', "/");
+        if rel != "SUMMARY.md" {
+            assert!(listed.contains(&rel), "docs/guide/src/{rel} is not in SUMMARY.md");
+        }
+    }
+    for l in &listed {
+        assert!(src.join(l).is_file(), "SUMMARY.md lists {l}, which does not exist");
+    }
+    assert!(listed.len() >= 15, "{listed:?}");
+}
+
+#[test]
+fn the_include_parser_finds_included_files() {
+    assert_eq!(includes("a {{#include ../../x.md}} b {{#include y.rs:3:5}}"), ["../../x.md", "y.rs"]);
 }
 
 #[test]

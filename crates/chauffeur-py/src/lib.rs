@@ -747,16 +747,7 @@ fn reproduce(py: Python<'_>, game: Option<&PyGame>) -> PyResult<String> {
                 chauffeur::paper::reproduce(value)
             })
             .map_err(from_scenario_error)?;
-        let out = serde_json::json!({
-            "table": r.table,
-            "game_value": r.game_value,
-            "sensitivity": r.sensitivity,
-            "base_mu": r.base_mu,
-            "optimum": r.optimum,
-            "beyond": r.beyond.sensitivity,
-            "worst_case": r.worst_case,
-        });
-        serde_json::to_string(&out).map_err(json_error)
+        serde_json::to_string(&r.data()).map_err(json_error)
     })
 }
 

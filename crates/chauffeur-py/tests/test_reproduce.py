@@ -2,11 +2,36 @@
 
 from __future__ import annotations
 
+import json
+import os
+from pathlib import Path
+
+import pytest
+
 import pursuit
 
 
-def test_reproduce_returns_table_one_and_the_sensitivity(game):
-    r = pursuit.reproduce(game)
+@pytest.fixture(scope="module")
+def reproduction(game):
+    """The reproduction's record: `reproduction.json` of the one reproduction the test suite makes
+    (`scripts/test` runs `chauffeur reproduce` into `$CHAUFFEUR_REPRODUCTION/paper`; it is the
+    library's `Reproduction::data`, the record `pursuit.reproduce()` returns), else
+    `pursuit.reproduce()` itself (a few minutes)."""
+    shared = os.environ.get("CHAUFFEUR_REPRODUCTION")
+    if shared:
+        return json.loads((Path(shared) / "paper" / "reproduction.json").read_text(encoding="utf-8"))
+    return pursuit.reproduce(game)
+
+
+def test_reproduce_refuses_a_game_that_is_not_the_presets(coarse_game):
+    # The binding's own door, checked before any run: the presets' game is 401² nodes.
+    with pytest.raises(pursuit.ScenarioError) as e:
+        pursuit.reproduce(coarse_game)
+    assert e.value.key == "solver.nodes"
+
+
+def test_reproduce_returns_table_one_and_the_sensitivity(game, reproduction):
+    r = reproduction
     table = {row["preset"]: row for row in r["table"]}
     assert {"classical", "feedback", "near-optimal"} <= set(table)
     # Our column is the stage's run (the same library call as pursuit.run).

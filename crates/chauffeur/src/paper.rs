@@ -333,6 +333,40 @@ impl Reproduction {
     pub fn sensitivity(&self, stage: Stage, variant: Variant) -> Option<&SensitivityRun> {
         self.sensitivity.iter().find(|r| r.preset == stage.preset() && r.variant == variant)
     }
+
+    /// The reproduction's numbers as one record: what the Python package's `reproduce()` returns
+    /// and `chauffeur reproduce` writes as `reproduction.json`, so that the two carry the same
+    /// data by construction.
+    pub fn data(&self) -> ReproductionData<'_> {
+        ReproductionData {
+            table: &self.table,
+            game_value: &self.game_value,
+            sensitivity: &self.sensitivity,
+            base_mu: self.base_mu,
+            optimum: &self.optimum,
+            beyond: &self.beyond.sensitivity,
+            worst_case: &self.worst_case,
+        }
+    }
+}
+
+/// [`Reproduction::data`]: the tables of the reproduction without its runs' rows.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct ReproductionData<'a> {
+    /// Table I.
+    pub table: &'a [TableRow],
+    /// `T` at the paper's start on three grids, extrapolated.
+    pub game_value: &'a RichardsonEstimate,
+    /// The sensitivity runs.
+    pub sensitivity: &'a [SensitivityRun],
+    /// The base surface's μ.
+    pub base_mu: f64,
+    /// The optimum under the traction limit per surface.
+    pub optimum: &'a [OptimumRow],
+    /// The traction-aware pursuer per surface and belief.
+    pub beyond: &'a [BeyondRun],
+    /// Each pursuer against the evader's best response.
+    pub worst_case: &'a [WorstCaseRow],
 }
 
 /// The count of a part's finished items, told to `pace` as each finishes: what a parallel job
