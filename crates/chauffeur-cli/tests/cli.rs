@@ -7,6 +7,30 @@ fn chauffeur(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_chauffeur")).args(args).output().expect("the program runs")
 }
 
+/// A CSV file's header is the one the guide's output reference gives it
+/// (docs/guide/src/reference/outputs.md: each header as a `text` block of its own). For
+/// `results.csv` the varied keys' columns come first and only the fixed tail is compared.
+fn assert_documented(csv: &std::path::Path) {
+    let page = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/guide/src/reference/outputs.md"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(csv).unwrap();
+    let header = text.lines().next().unwrap_or_default();
+    let shown = if csv.file_name().is_some_and(|n| n == "results.csv") {
+        let fixed = ",captured,capture_time,final_distance,peak_traction_ratio,saturation_time,failure";
+        assert!(header.ends_with(fixed), "{}: {header}", csv.display());
+        &fixed[1..]
+    } else {
+        header
+    };
+    assert!(
+        page.contains(&format!("```text\n{shown}\n```")),
+        "{}'s header `{shown}` is not in the guide's output reference",
+        csv.display()
+    );
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -207,6 +231,8 @@ fn value_command_writes_a_readable_grid() {
     let out = tmp.path().join("v");
     let o = chauffeur(&["value", "--accuracy", "coarse", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert_documented(&out.join("value.csv"));
+    assert_documented(&out.join("barrier.csv"));
     let mut r = csv::Reader::from_path(out.join("value.csv")).unwrap();
     assert_eq!(r.headers().unwrap().iter().collect::<Vec<_>>(), ["x", "y", "T"]);
     let n = r.records().map(|x| x.unwrap()[2].parse::<f64>().unwrap()).filter(|t| t.is_finite()).count();
@@ -249,6 +275,8 @@ fn traction_value_writes_the_optimum_its_slices_and_its_play() {
     assert!(j["value"]["error"].as_f64().unwrap() < 0.02 * t);
     let capture = j["play_capture_time"].as_f64().unwrap();
     assert!((capture - t).abs() < 0.02 * t, "play {capture} against T* {t}");
+    assert_documented(&out.join("play.csv"));
+    assert_documented(&out.join("slices.csv"));
     let mut r = csv::Reader::from_path(out.join("play.csv")).unwrap();
     assert_eq!(r.headers().unwrap().iter().collect::<Vec<_>>(), ["t", "x", "y", "speed", "yaw_rate", "accel", "value"]);
     assert!(r.records().count() > 10);
@@ -309,6 +337,7 @@ fn a_saved_traction_game_gives_the_solved_run_and_is_refused_where_it_does_not_f
     .unwrap();
     let o = chauffeur(&["sweep", &p("study.toml"), "--game", &npz, "--out", &p("sweep")]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert_documented(std::path::Path::new(&(p("sweep") + "/results.csv")));
     let rows = std::fs::read_to_string(p("sweep") + "/results.csv").unwrap();
     assert_eq!(rows.lines().count(), 3, "{rows}");
     // Another surface's robot, or a pursuer that does not play it: refused, naming the key.
@@ -431,6 +460,8 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
         assert_eq!(s["provenance"]["command"][1], "reproduce", "{stage}");
         assert!(d.join("view.html").is_file(), "{stage}: its replay page");
     }
+    assert_documented(&out.join("table1.csv"));
+    assert_documented(&out.join("sensitivity.csv"));
     // The sensitivity table as data: one row per run.
     let mut r = csv::Reader::from_path(out.join("sensitivity.csv")).unwrap();
     assert_eq!(
@@ -630,6 +661,8 @@ fn challenge_writes_a_worst_case_that_re_plays() {
     // The worst case is never below the own evader's: it is among the evaders re-played.
     assert!(worst >= own, "{worst} < {own}");
     assert!(c["evaluations"].as_u64().unwrap() <= 60);
+    assert_documented(&out.join("evaders.csv"));
+    assert_documented(&out.join("progress.csv"));
     let mut r = csv::Reader::from_path(out.join("evaders.csv")).unwrap();
     assert_eq!(r.headers().unwrap(), vec!["evader", "search_capture_time_s", "capture_time_s", "escaped"]);
     assert!(r.records().count() >= 3);
@@ -655,4 +688,22 @@ fn challenge_refuses_a_bad_budget_before_any_work() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--budget"), "{}", stderr(&o));
     assert!(!out.exists());
+}
+
+#[test]
+fn region_writes_its_map_with_the_documented_columns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("region");
+    let o = chauffeur(&["region", "--pursuer", "classical", "--nodes", "3", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_documented(&out.join("region.csv"));
+    let mut r = csv::Reader::from_path(out.join("region.csv")).unwrap();
+    // A 3 × 3 grid of starts: nine rows, each finite where captured.
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 9);
+    for row in &rows {
+        if &row[2] == "true" {
+            assert!(row[3].parse::<f64>().unwrap() >= 0.0, "{row:?}");
+        }
+    }
 }

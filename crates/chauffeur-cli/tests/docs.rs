@@ -126,7 +126,8 @@ fn files_under(dir: &Path, exts: &[&str], out: &mut Vec<PathBuf>) {
         let p = e.path();
         let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
         if p.is_dir() {
-            if !name.starts_with('.') && name != "target" && name != "__pycache__" {
+            // Not the build outputs: the Rust target, Python's caches, the built guide.
+            if !name.starts_with('.') && !["target", "__pycache__", "book"].contains(&name) {
                 files_under(&p, exts, out);
             }
         } else if p.extension().and_then(|x| x.to_str()).is_some_and(|x| exts.contains(&x)) {
@@ -175,7 +176,7 @@ fn no_file_tells_its_history_in_place_of_a_reason() {
             let numbered = pair[1].trim_start_matches('#').chars().next().is_some_and(|c| c.is_ascii_digit());
             assert!(!(pair[0] == "issue" && numbered), "{}: \"{} {}\"", f.display(), pair[0], pair[1]);
             assert!(
-                !(ordinals.contains(&pair[0]) && pair[1] == "session"),
+                !(ordinals.contains(&pair[0]) && ["session", "round", "build", "issue"].contains(&pair[1])),
                 "{}: \"{} {}\"",
                 f.display(),
                 pair[0],
@@ -184,4 +185,12 @@ fn no_file_tells_its_history_in_place_of_a_reason() {
         }
     }
     assert!(checked > 100, "only {checked} files read");
+    // The documents a reader opens first describe the project as it is: no ordinal past the
+    // fifth at all there (the labels a diary of work numbers its entries with).
+    for doc in documents(&root) {
+        let lower = std::fs::read_to_string(&doc).unwrap().to_lowercase();
+        for w in lower.split(|c: char| !c.is_alphanumeric()) {
+            assert!(!ordinals[5..].contains(&w), "{}: \"{w}\"", doc.display());
+        }
+    }
 }

@@ -41,10 +41,19 @@ fn it_brakes_to_turn_and_captures_sooner_than_every_pursuer_of_the_classical_gam
 
 #[test]
 fn another_evader_policy_is_caught_too() {
-    let mut s = on("traction-optimal", 0.3);
+    use chauffeur::plan::ScenarioSimulation;
+    use chauffeur::run::traction_optimal_simulation_with;
+    let own = on("traction-optimal", 0.3);
+    let mut s = own.clone();
     s.evader.policy = EvaderPolicyKind::Flee;
-    let optimal = run_scenario(&on("traction-optimal", 0.3), None, &mut ()).unwrap().capture_time.unwrap();
-    let flee = run_scenario(&s, None, &mut ()).unwrap().capture_time.expect("captured");
+    // One game for both runs (the evader's policy does not enter it).
+    let game = solve_traction_game(&own).unwrap();
+    let run = |s: &Scenario| match traction_optimal_simulation_with(s, game.clone()).unwrap() {
+        ScenarioSimulation::Slip(mut sim) => sim.run(&mut ()).capture_time(),
+        _ => panic!("the traction-optimal pursuer drives the slip plant"),
+    };
+    let optimal = run(&own).unwrap();
+    let flee = run(&s).expect("captured");
     // Fleeing straight away from the pursuer is not the optimal evasion: it is caught sooner.
     assert!(flee < optimal, "flee {flee}, optimal {optimal}");
 }
@@ -66,8 +75,10 @@ fn a_surface_it_cannot_turn_on_is_refused_or_escapes_without_a_hang() {
 fn a_study_solves_each_distinct_traction_game_once_and_its_runs_equal_single_runs() {
     use chauffeur::study::{Games, Job, run_job};
     let mut scenarios = Vec::new();
+    // Coarse grids (the preset's is 135²): sharing a game and solving it alone give the same
+    // run on any grid, and these solve in about a second each instead of seven.
     for (mu, evader, nodes) in
-        [(0.3, [0.0, 0.0], 135), (0.3, [1.0, -1.0], 135), (0.5, [0.0, 0.0], 135), (0.3, [0.0, 0.0], 67)]
+        [(0.3, [0.0, 0.0], 67), (0.3, [1.0, -1.0], 67), (0.5, [0.0, 0.0], 67), (0.3, [0.0, 0.0], 53)]
     {
         let mut s = on("traction-optimal", mu);
         s.start.evader = evader;
