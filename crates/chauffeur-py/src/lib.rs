@@ -444,6 +444,37 @@ impl PySimulation {
         })
     }
 
+    /// One step of the reinforcement-learning environment (`chauffeur::env::step`): the
+    /// pursuer's normalised torques `action` and/or the evader's heading, `action_repeat`
+    /// periods. Returns `(observation, reward, terminated, truncated, distance, summary JSON or
+    /// None)`.
+    #[pyo3(signature = (action, evader_heading, capture_bonus, action_repeat))]
+    fn env_step<'py>(
+        &self,
+        py: Python<'py>,
+        action: Option<(f64, f64)>,
+        evader_heading: Option<f64>,
+        capture_bonus: f64,
+        action_repeat: usize,
+    ) -> PyResult<EnvStepOut<'py>> {
+        guarded(|| {
+            let mut sim = lock(&self.sim)?;
+            let options = chauffeur::env::EnvOptions { capture_bonus, action_repeat };
+            let out =
+                chauffeur::env::step(&mut sim, &self.scenario, action.map(|a| [a.0, a.1]), evader_heading, &options)
+                    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            let summary = out.summary.as_ref().map(serde_json::to_string).transpose().map_err(json_error)?;
+            Ok((
+                PyArray1::from_vec(py, out.observation.to_vec()),
+                out.reward,
+                out.terminated,
+                out.truncated,
+                out.distance,
+                summary,
+            ))
+        })
+    }
+
     /// Steps to the end with the scenario's own players; returns the summary as JSON text.
     fn run_to_end(&self, py: Python<'_>) -> PyResult<String> {
         guarded(|| {
@@ -502,6 +533,144 @@ impl PySimulation {
     #[getter]
     fn scenario(&self) -> PyScenario {
         PyScenario { inner: self.scenario.clone() }
+    }
+}
+
+/// What `Simulation.env_step` returns.
+type EnvStepOut<'py> = (Bound<'py, PyArray1<f64>>, f64, bool, bool, f64, Option<String>);
+
+/// A batch of environments of one scenario (`chauffeur::env::Envs`), stepped by one call across
+/// threads into arrays the caller owns: the native half of `pursuit.envs.SlipPursuitVector`.
+#[pyclass(name = "Envs", module = "pursuit._native")]
+struct PyEnvs {
+    envs: Mutex<chauffeur::env::Envs>,
+}
+
+/// An outcome as a small code for an `int8` array: −1 still running, then `sim::Ending`'s order.
+fn outcome_code(s: &Option<chauffeur::sim::RunSummary>) -> i8 {
+    match s.as_ref().map(|s| s.outcome) {
+        None => -1,
+        Some(chauffeur::sim::Ending::Captured) => 0,
+        Some(chauffeur::sim::Ending::TimeLimit) => 1,
+        Some(chauffeur::sim::Ending::Diverged) => 2,
+    }
+}
+
+#[pymethods]
+impl PyEnvs {
+    /// `count` environments of `scenario` sharing `game` (solved here if needed and not given;
+    /// the lock is released while it solves).
+    #[new]
+    #[pyo3(signature = (scenario, game, count, capture_bonus, action_repeat))]
+    fn new(
+        py: Python<'_>,
+        scenario: &PyScenario,
+        game: Option<&PyGame>,
+        count: usize,
+        capture_bonus: f64,
+        action_repeat: usize,
+    ) -> PyResult<Self> {
+        guarded(|| {
+            let s = scenario.inner.clone();
+            let value = game.map(|g| g.inner.clone());
+            let options = chauffeur::env::EnvOptions { capture_bonus, action_repeat };
+            let envs =
+                py.detach(|| chauffeur::env::Envs::new(&s, value, count, options)).map_err(from_scenario_error)?;
+            Ok(Self { envs: Mutex::new(envs) })
+        })
+    }
+
+    /// Starts environment `index` afresh, its evader at `evader` (m, world frame) or the
+    /// scenario's start; writes its first observation into row `index` of `observations` and
+    /// returns the players' distance (m).
+    #[pyo3(signature = (index, evader, observations))]
+    fn reset(
+        &self,
+        index: usize,
+        evader: Option<(f64, f64)>,
+        mut observations: numpy::PyReadwriteArray2<'_, f64>,
+    ) -> PyResult<f64> {
+        guarded(|| {
+            let mut envs = lock(&self.envs)?;
+            if index >= envs.len() {
+                return Err(PyValueError::new_err(format!("no environment {index} of {}", envs.len())));
+            }
+            let (obs, distance) = envs.reset(index, evader.map(|e| [e.0, e.1])).map_err(from_scenario_error)?;
+            let mut o = observations.as_array_mut();
+            if o.shape() != [envs.len(), chauffeur::env::OBSERVATION_LEN] {
+                return Err(PyValueError::new_err(format!("observations must be [{}, 11]", envs.len())));
+            }
+            for (k, v) in obs.iter().enumerate() {
+                o[[index, k]] = *v;
+            }
+            Ok(distance)
+        })
+    }
+
+    /// One step of the environments whose `active` entry is true, with their rows of `actions`
+    /// (`[N, 2]`, normalised torques), in parallel with the lock released; writes their rows of
+    /// `observations` (`[N, 11]`), `rewards`, `terminated`, `truncated`, `distance`,
+    /// `capture_time` (NaN until captured) and `outcome` (−1 running, 0 captured, 1 time
+    /// limit, 2 diverged). A non-finite action raises `ValueError` naming it before any moves.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (actions, active, observations, rewards, terminated, truncated, distance, capture_time, outcome))]
+    fn step(
+        &self,
+        py: Python<'_>,
+        actions: numpy::PyReadonlyArray2<'_, f64>,
+        active: PyReadonlyArray1<'_, bool>,
+        mut observations: numpy::PyReadwriteArray2<'_, f64>,
+        mut rewards: numpy::PyReadwriteArray1<'_, f64>,
+        mut terminated: numpy::PyReadwriteArray1<'_, bool>,
+        mut truncated: numpy::PyReadwriteArray1<'_, bool>,
+        mut distance: numpy::PyReadwriteArray1<'_, f64>,
+        mut capture_time: numpy::PyReadwriteArray1<'_, f64>,
+        mut outcome: numpy::PyReadwriteArray1<'_, i8>,
+    ) -> PyResult<()> {
+        guarded(|| {
+            let mut envs = lock(&self.envs)?;
+            let n = envs.len();
+            let a = actions.as_array();
+            if a.shape() != [n, 2] || active.len()? != n {
+                return Err(PyValueError::new_err(format!(
+                    "actions must be [{n}, 2] and active [{n}], not {:?} and [{}]",
+                    a.shape(),
+                    active.len()?
+                )));
+            }
+            let acts: Vec<[f64; 2]> = (0..n).map(|i| [a[[i, 0]], a[[i, 1]]]).collect();
+            let on: Vec<bool> = active.as_array().iter().copied().collect();
+            let mut out = vec![None; n];
+            let envs: &mut chauffeur::env::Envs = &mut envs;
+            py.detach(|| envs.step(&acts, &on, &mut out)).map_err(|e| PyValueError::new_err(e.to_string()))?;
+            let (mut o, mut r, mut te, mut tr, mut d, mut ct, mut oc) = (
+                observations.as_array_mut(),
+                rewards.as_array_mut(),
+                terminated.as_array_mut(),
+                truncated.as_array_mut(),
+                distance.as_array_mut(),
+                capture_time.as_array_mut(),
+                outcome.as_array_mut(),
+            );
+            for (i, step) in out.iter().enumerate() {
+                let Some(step) = step else { continue };
+                for (k, v) in step.observation.iter().enumerate() {
+                    o[[i, k]] = *v;
+                }
+                r[i] = step.reward;
+                te[i] = step.terminated;
+                tr[i] = step.truncated;
+                d[i] = step.distance;
+                ct[i] = step.summary.as_ref().and_then(|s| s.capture_time).unwrap_or(f64::NAN);
+                oc[i] = outcome_code(&step.summary);
+            }
+            Ok(())
+        })
+    }
+
+    /// The number of environments.
+    fn __len__(&self) -> PyResult<usize> {
+        Ok(lock(&self.envs)?.len())
     }
 }
 
@@ -653,15 +822,16 @@ impl PyEvader {
 /// sweep`'s `results.csv` in run order. `progress(done, total)` is called about ten times a
 /// second from the calling thread; Ctrl-C (or an exception from `progress`) stops the runs not
 /// yet started and raises. The lock is released while the runs go, on `threads` threads (all
-/// cores by default).
+/// cores by default). `shard = (k, n)` runs only the program's `sweep --shard k/n`.
 #[pyfunction]
-#[pyo3(signature = (study_json, base = None, threads = None, progress = None))]
+#[pyo3(signature = (study_json, base = None, threads = None, progress = None, shard = None))]
 fn run_study(
     py: Python<'_>,
     study_json: &str,
     base: Option<&PyScenario>,
     threads: Option<usize>,
     progress: Option<Bound<'_, PyAny>>,
+    shard: Option<(usize, usize)>,
 ) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
     guarded(|| {
         let tree: serde_json::Value =
@@ -672,7 +842,19 @@ fn run_study(
             Some(b) => b.inner.clone(),
             None => PyScenario::preset(&study.base)?.inner,
         };
-        let jobs = study.expand(&base).map_err(|e| scenario_error(e.to_string(), None, None, None))?;
+        let mut jobs = study.expand(&base).map_err(|e| scenario_error(e.to_string(), None, None, None))?;
+        if let Some((k, n)) = shard {
+            if !(1..=n).contains(&k) {
+                return Err(scenario_error(
+                    format!("shard {k}/{n} is not a shard k/n with 1 ≤ k ≤ n"),
+                    Some("shard".into()),
+                    Some(format!("{k}/{n}")),
+                    Some("1 ≤ k ≤ n".into()),
+                ));
+            }
+            // The program's `sweep --shard k/n`: the runs whose index is k − 1 modulo n.
+            jobs.retain(|j| j.index % n == k - 1);
+        }
         let header = chauffeur::study::header(&study, &jobs);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))
@@ -726,6 +908,20 @@ fn run_study(
             .collect();
         Ok((header, rows))
     })
+}
+
+/// A study's rows as the text of `chauffeur sweep`'s `results.csv`: the header, then the rows in
+/// the order given, written by the same CSV writer as the program's.
+#[pyfunction]
+fn results_csv(header: Vec<String>, rows: Vec<Vec<String>>) -> PyResult<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let err = |e: csv::Error| PyValueError::new_err(e.to_string());
+    w.write_record(&header).map_err(err)?;
+    for r in &rows {
+        w.write_record(r).map_err(err)?;
+    }
+    let bytes = w.into_inner().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    String::from_utf8(bytes).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
 /// The paper's reproduction (`chauffeur reproduce` without files): Table I, the game's value
@@ -847,10 +1043,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_class::<PyGame>()?;
     m.add_class::<PySimulation>()?;
+    m.add_class::<PyEnvs>()?;
     m.add_class::<PyController>()?;
     m.add_class::<PyEvader>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(run_study, m)?)?;
+    m.add_function(wrap_pyfunction!(results_csv, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(challenge, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;

@@ -47,6 +47,8 @@
 //! * [`plan`] — one plan per run: a scenario validated once, its games, plant, controller and
 //!   simulation.
 //! * [`run`] — running and recording through a plan.
+//! * [`env`] — the reinforcement-learning environment's step (observation, reward, ends), one
+//!   at a time or batched across threads.
 //! * `study`, `paper` — studies and the paper's reproduction (feature `study`).
 //!
 //! The repository's ARCHITECTURE.md gives the layer order the imports follow (each module uses
@@ -57,6 +59,7 @@
 #[cfg(feature = "study")]
 pub mod adversary;
 pub mod control;
+pub mod env;
 pub mod evader;
 pub mod frame;
 pub mod game;

@@ -61,6 +61,7 @@ const ORDER: &[&str] = &[
     "recording",
     "plan",
     "run",
+    "env",
     "adversary::cmaes",
     "adversary",
     "study::games",

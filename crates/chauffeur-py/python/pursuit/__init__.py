@@ -424,6 +424,28 @@ class Simulation:
         self._done = self._sim.step(tq, eh, tn)
         return self._done
 
+    def env_step(
+        self,
+        action: Optional[Iterable[float]],
+        evader_heading: Optional[float] = None,
+        capture_bonus: float = 10.0,
+        action_repeat: int = 1,
+    ) -> Tuple[np.ndarray, float, bool, bool, float, Optional[Dict[str, Any]]]:
+        """One step of the environments (the library's ``env::step``, the one definition that
+        ``SlipPursuit-v0`` and ``SlipPursuitVector`` share): ``action`` the two torques over their
+        bound (clipped to [-1, 1]) or ``None`` for the scenario's pursuer, ``evader_heading`` the
+        evader's (rad) or ``None``, ``action_repeat`` control periods. Returns the observation,
+        the reward, terminated, truncated, the distance and the summary once ended."""
+        a = None if action is None else tuple(float(x) for x in action)
+        if a is not None and len(a) != 2:
+            raise ValueError(f"an action is two numbers, not {len(a)}")
+        eh = None if evader_heading is None else float(evader_heading)
+        obs, reward, terminated, truncated, distance, summary = self._sim.env_step(
+            a, eh, float(capture_bonus), int(action_repeat)
+        )
+        self._done = summary is not None
+        return obs, reward, terminated, truncated, distance, None if summary is None else json.loads(summary)
+
     def run(self) -> Dict[str, Any]:
         """Steps to the end with the scenario's own players; returns the summary."""
         out = json.loads(self._sim.run_to_end())
@@ -595,6 +617,10 @@ def run_study(
     threads: Optional[int] = None,
     progress: Optional[Callable[[int, int], Any]] = None,
     as_frame: bool = False,
+    executor: Optional[Any] = None,
+    shards: Optional[int] = None,
+    checkpoint: Optional[Union[str, os.PathLike]] = None,
+    results_csv: Optional[Union[str, os.PathLike]] = None,
 ) -> Any:
     """Runs a study: a dict of the study file's structure (``{"base": "near-optimal", "vary":
     [{"key": "surface.mu", "values": [0.3, 0.7]}]}``), its TOML text or a study file.
@@ -602,10 +628,40 @@ def run_study(
     Returns the rows of ``chauffeur sweep``'s ``results.csv`` (the same text, parsed) as a dict
     of arrays, column by column (a pandas DataFrame with ``as_frame=True``). ``base``: the base
     scenario, else the study's ``base`` (a preset name, or a scenario file beside a study file).
-    ``progress(done, total)`` is called about ten times a second. Ctrl-C stops the runs not yet
-    started and raises ``KeyboardInterrupt``. The runs go on ``threads`` threads (all cores by
-    default) with the interpreter lock released.
+    ``progress(done, total)`` is called about ten times a second with the runs done (with an
+    executor, as each shard ends, with the shards done). Ctrl-C stops the runs not yet started and raises ``KeyboardInterrupt``. The runs go on
+    ``threads`` threads (all cores by default) with the interpreter lock released.
+
+    ``executor``: any :class:`concurrent.futures.Executor` (a Dask ``Client.get_executor()``, a
+    Ray-backed executor, a local ``ProcessPoolExecutor``): the study is cut into ``shards`` parts
+    (16 by default; part ``k`` of ``n`` is ``chauffeur sweep --shard k/n``'s, the runs whose index
+    is ``k - 1`` modulo ``n``), each a task that runs on ``threads`` threads of its worker (1 by
+    default there). ``checkpoint``: a folder where each finished shard is kept, so that a study
+    interrupted and started again runs only the shards not done. ``results_csv``: a path to write
+    the rows to exactly as ``chauffeur sweep`` writes ``results.csv`` (sorted by run, written
+    whole), the same bytes whichever way it was run.
     """
+    tree, native_base = _study_input(study, base)
+    if executor is None:
+        header, rows = _native.run_study(json.dumps(tree), native_base, threads, progress)
+    else:
+        header, rows = _run_sharded(tree, native_base, executor, shards, threads, progress, checkpoint)
+    if results_csv is not None:
+        text = _native.results_csv(header, rows)
+        out = Path(results_csv)
+        tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+        tmp.write_text(text, encoding="utf-8", newline="")
+        os.replace(tmp, out)
+    columns = {name: _parse_column(name, [r[i] for r in rows]) for i, name in enumerate(header)}
+    if as_frame:
+        import pandas as pd
+
+        return pd.DataFrame(columns)
+    return columns
+
+
+def _study_input(study: Union[Mapping[str, Any], str, os.PathLike], base: Optional[ScenarioLike]) -> Tuple[Dict[str, Any], Any]:
+    """A study's tree and its base scenario (native), from any of run_study's forms."""
     base_dir: Optional[Path] = None
     if isinstance(study, os.PathLike) or (isinstance(study, str) and "\n" not in study and Path(study).is_file()):
         p = Path(study)
@@ -627,14 +683,65 @@ def run_study(
         candidate = base_dir / tree["base"]
         if candidate.is_file():
             base = candidate
-    native_base = Scenario.load(base)._native if base is not None else None
-    header, rows = _native.run_study(json.dumps(tree), native_base, threads, progress)
-    columns = {name: _parse_column(name, [r[i] for r in rows]) for i, name in enumerate(header)}
-    if as_frame:
-        import pandas as pd
+    return tree, (Scenario.load(base)._native if base is not None else None)
 
-        return pd.DataFrame(columns)
-    return columns
+
+def _study_shard(study_json: str, base_toml: Optional[str], k: int, n: int, threads: Optional[int]):
+    """One shard of a study, as an executor's task runs it (module level, so that any executor
+    can pickle it): ``(header, rows)`` of the runs whose index is ``k - 1`` modulo ``n``."""
+    base = None if base_toml is None else Scenario.from_toml(base_toml)._native
+    return _native.run_study(study_json, base, threads, None, (k, n))
+
+
+def _run_sharded(tree, native_base, executor, shards, threads, progress, checkpoint):
+    """run_study's executor path: the shards as tasks, the finished ones kept in ``checkpoint``."""
+    import concurrent.futures as cf
+    import hashlib
+
+    n = 16 if shards is None else int(shards)
+    if n < 1:
+        raise ScenarioError(f"shards must be at least 1, not {shards}", key="shards", value=str(shards), allowed="an integer ≥ 1")
+    study_json = json.dumps(tree, sort_keys=True)
+    base_toml = None if native_base is None else Scenario(native_base).to_toml()
+    # A shard kept in the checkpoint is reused only for the same study, base and cut.
+    fingerprint = hashlib.sha256(f"{study_json}\n{base_toml}\n{n}".encode()).hexdigest()[:16]
+    folder = None if checkpoint is None else Path(checkpoint)
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+    parts: Dict[int, Tuple[List[str], List[List[str]]]] = {}
+
+    def kept(k: int) -> Path:
+        return folder / f"shard-{fingerprint}-{k}-of-{n}.json"  # type: ignore[operator]
+
+    for k in range(1, n + 1):
+        if folder is not None and kept(k).is_file():
+            d = json.loads(kept(k).read_text(encoding="utf-8"))
+            parts[k] = (d["header"], d["rows"])
+    futures = {
+        executor.submit(_study_shard, study_json, base_toml, k, n, 1 if threads is None else threads): k
+        for k in range(1, n + 1)
+        if k not in parts
+    }
+    try:
+        for f in cf.as_completed(futures):
+            k = futures[f]
+            header, rows = f.result()
+            parts[k] = (list(header), [list(r) for r in rows])
+            if folder is not None:
+                tmp = kept(k).with_suffix(".tmp")
+                tmp.write_text(json.dumps({"header": parts[k][0], "rows": parts[k][1]}), encoding="utf-8")
+                os.replace(tmp, kept(k))
+            if progress is not None:
+                progress(len(parts), n)
+    except BaseException:
+        for f in futures:
+            f.cancel()
+        raise
+    # The shards' rows in run order, under the header of a shard that has runs (an empty shard's
+    # has no varied columns).
+    header = max((p[0] for p in parts.values()), key=len)
+    rows = sorted((r for p in parts.values() for r in p[1]), key=lambda r: int(r[0]))
+    return header, rows
 
 
 def challenge(

@@ -47,6 +47,7 @@ __all__ = [
     "OBSERVATION_FIELDS",
     "PursuitEvasionEnv",
     "SlipPursuitEnv",
+    "SlipPursuitVector",
     "evader_in_body_frame",
 ]
 
@@ -73,6 +74,34 @@ def evader_in_body_frame(measurement: np.ndarray, evader: np.ndarray) -> np.ndar
     return np.array([c * dx + s * dy, -s * dx + c * dy])
 
 
+def _with_integrator(scenario: Scenario, study_integrator: bool) -> Scenario:
+    """The scenario, or with ``study_integrator`` the same on the study integrator: ETDRK4 with
+    one plant step per control period (7× cheaper than the presets' RK4 at 0.1 ms, capture times
+    within about a millisecond on μ = 0.3; the guide's "Studies" chapter)."""
+    if not study_integrator:
+        return scenario
+    return scenario.replace({"numerics.integrator": "etdrk4", "numerics.plant_step": scenario.control_period})
+
+
+def _evader_start(
+    scenario: Scenario,
+    rng: np.random.Generator,
+    options: Optional[Dict[str, Any]],
+    random_start: bool,
+    ring: Tuple[float, float],
+) -> Optional[Tuple[float, float]]:
+    """An episode's evader start: ``options["evader"]``, else with ``random_start`` a point drawn
+    uniformly in the ring around the pursuer by ``rng``, else ``None`` (the scenario's)."""
+    evader = (options or {}).get("evader")
+    if evader is None and random_start:
+        lo, hi = ring
+        r = math.sqrt(rng.uniform(lo * lo, hi * hi))
+        a = rng.uniform(-math.pi, math.pi)
+        p = scenario.to_dict()["start"]["pursuer"]
+        evader = (p[0] + r * math.cos(a), p[1] + r * math.sin(a))
+    return None if evader is None else (float(evader[0]), float(evader[1]))
+
+
 class _Chase:
     """The run shared by both environments: a simulation, its start and the drawn paths."""
 
@@ -83,8 +112,9 @@ class _Chase:
         action_repeat: int,
         random_start: bool,
         start_ring: Tuple[float, float],
+        study_integrator: bool = False,
     ) -> None:
-        self.scenario = Scenario.load(scenario)
+        self.scenario = _with_integrator(Scenario.load(scenario), study_integrator)
         if action_repeat < 1:
             raise ValueError(f"action_repeat must be at least 1, not {action_repeat}")
         lo, hi = start_ring
@@ -102,16 +132,11 @@ class _Chase:
 
     def start(self, rng: np.random.Generator, options: Optional[Dict[str, Any]]) -> None:
         s = self.scenario
-        evader = (options or {}).get("evader")
-        if evader is None and self.random_start:
-            lo, hi = self.start_ring
-            r = math.sqrt(rng.uniform(lo * lo, hi * hi))
-            a = rng.uniform(-math.pi, math.pi)
-            p = s.to_dict()["start"]["pursuer"]
-            evader = (p[0] + r * math.cos(a), p[1] + r * math.sin(a))
+        evader = _evader_start(s, rng, options, self.random_start, self.start_ring)
         if evader is not None:
             s = s.replace({"start.evader": [float(evader[0]), float(evader[1])]})
         self.sim = Simulation(s, self.game)
+        self.observation: Optional[np.ndarray] = None
         if self.sim.kinematic:
             raise ValueError("the environments drive the slip-model pursuer: use a scenario with a slip pursuer")
         self.paths = [self._positions()]
@@ -120,38 +145,28 @@ class _Chase:
         m, e = self.sim.measurement(), self.sim.evader()
         return np.array([m[1], m[2], e[0], e[1], m[3]])
 
-    def advance(self, torques: Optional[np.ndarray], heading: Optional[float]) -> Tuple[float, bool, bool, Dict]:
-        """``action_repeat`` periods; returns (elapsed time, terminated, truncated, info)."""
-        sim = self.sim
-        t0 = sim.time
-        tq = None if torques is None else (float(torques[0]), float(torques[1]))
-        for _ in range(self.action_repeat):
-            if sim.step(torques=tq, evader_heading=heading):
-                break
-        if not sim.done and sim.time + 0.5 * self.scenario.control_period >= self.scenario.time_limit:
-            # The last period is done: this step ends the run at the time limit (no motion).
-            sim.step()
+    def advance(self, action: Optional[np.ndarray], heading: Optional[float], capture_bonus: float) -> Tuple[float, bool, bool, Dict]:
+        """One environment step (the library's ``env::step``: ``action_repeat`` periods, the
+        normalised torques ``action``, the evader's ``heading``); returns (reward, terminated,
+        truncated, info)."""
+        a = None if action is None else (float(action[0]), float(action[1]))
+        obs, reward, terminated, truncated, distance, summary = self.sim.env_step(
+            a, heading, capture_bonus, self.action_repeat
+        )
+        self.observation = obs
         self.paths.append(self._positions())
-        summary = sim.summary()
-        info: Dict[str, Any] = {"distance": sim.distance()}
-        terminated = truncated = False
+        info: Dict[str, Any] = {"distance": distance}
         if summary is not None:
             info.update(summary)
-            info["outcome"] = outcome = Outcome(summary["outcome"])
-            if outcome is Outcome.CAPTURED:
-                terminated = True
-                elapsed = summary["capture_time"] - t0
-            else:
-                terminated = outcome is Outcome.DIVERGED
-                truncated = not terminated
-                elapsed = summary["end_time"] - t0
-        else:
-            elapsed = sim.time - t0
-        return elapsed, terminated, truncated, info
+            info["outcome"] = Outcome(summary["outcome"])
+        return reward, terminated, truncated, info
 
     def pursuer_observation(self) -> np.ndarray:
-        m = self.sim.measurement()
-        return np.concatenate([m, evader_in_body_frame(m, self.sim.evader())])
+        """The observation after the last step (the library's ``env::observe``), or at the start."""
+        if self.observation is None:
+            m = self.sim.measurement()
+            self.observation = np.concatenate([m, evader_in_body_frame(m, self.sim.evader())])
+        return self.observation
 
     def evader_observation(self) -> np.ndarray:
         m, e = self.sim.measurement(), self.sim.evader()
@@ -216,12 +231,13 @@ class SlipPursuitEnv(gym.Env):
         action_repeat: int = 1,
         random_start: bool = False,
         start_ring: Tuple[float, float] = (3.0, 6.0),
+        study_integrator: bool = False,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, not {render_mode!r}")
         self.render_mode = render_mode
         self.capture_bonus = float(capture_bonus)
-        self._chase = _Chase(scenario, game, action_repeat, random_start, start_ring)
+        self._chase = _Chase(scenario, game, action_repeat, random_start, start_ring, study_integrator)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION_FIELDS),), dtype=np.float64)
 
@@ -247,8 +263,7 @@ class SlipPursuitEnv(gym.Env):
 
     def step(self, action):
         a = np.clip(_finite("action", np.asarray(action, dtype=np.float64).reshape(2)), -1.0, 1.0)
-        elapsed, terminated, truncated, info = self._chase.advance(a * self._chase.torque_limit, None)
-        reward = -elapsed + (self.capture_bonus if info.get("captured") else 0.0)
+        reward, terminated, truncated, info = self._chase.advance(a, None, self.capture_bonus)
         return self._chase.pursuer_observation(), float(reward), terminated, truncated, info
 
     def render(self):
@@ -332,15 +347,13 @@ if ParallelEnv is not None:
         def step(self, actions):
             if not self.agents:
                 raise RuntimeError("the episode has ended: call reset()")
-            torques = None
+            a = None
             if "pursuer" in actions:
                 a = np.clip(_finite('actions["pursuer"]', np.asarray(actions["pursuer"], dtype=np.float64).reshape(2)), -1.0, 1.0)
-                torques = a * self._chase.torque_limit
             heading = None
             if "evader" in actions:
                 heading = float(_finite('actions["evader"]', np.asarray(actions["evader"], dtype=np.float64).reshape(1))[0])
-            elapsed, terminated, truncated, info = self._chase.advance(torques, heading)
-            r = -elapsed + (self.capture_bonus if info.get("captured") else 0.0)
+            r, terminated, truncated, info = self._chase.advance(a, heading, self.capture_bonus)
             agents = self.agents
             obs = self._observations()
             rewards = {"pursuer": float(r), "evader": float(-r)}
@@ -366,5 +379,128 @@ if ParallelEnv is not None:
             pass
 
 
+class SlipPursuitVector(gym.vector.VectorEnv):
+    """``num_envs`` copies of ``SlipPursuit-v0`` stepped by one call in Rust, across threads with
+    the interpreter lock released, into preallocated arrays: the same observation, action,
+    reward and ends as :class:`SlipPursuitEnv` (the library's ``env::step`` for both, so an
+    environment of the batch gives the single environment's numbers to the bit).
+
+    ``gymnasium.make_vec("SlipPursuit-v0", num_envs=N)`` makes one (the id's vector entry point;
+    ``vectorization_mode="sync"`` or ``"async"`` still gives Gymnasium's own wrappers of the
+    single environment).
+
+    * **Autoreset**: Gymnasium's ``NEXT_STEP`` mode (``metadata["autoreset_mode"]``): after an
+      environment ends, the next ``step`` resets it, ignores its action and returns its first
+      observation with reward 0 and neither end flag.
+    * **Seeds**: ``reset(seed=s)`` seeds environment ``i`` with ``s + i`` (or ``seed`` is a list
+      of one seed each), as Gymnasium's vector environments do; the random starts of later
+      episodes come from the same generators.
+    * **infos**: ``distance`` (m) every step; where an environment ended, ``outcome``
+      (``int8``: 0 captured, 1 time limit, 2 diverged, -1 running) and ``capture_time`` (s,
+      NaN if not captured), each with its ``_``-prefixed mask.
+    * ``study_integrator=True`` runs the plant on the study integrator (ETDRK4 at the control
+      period) instead of the scenario's.
+    """
+
+    metadata = {"autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        scenario: ScenarioLike = "near-optimal",
+        game: Optional[Game] = None,
+        capture_bonus: float = 10.0,
+        action_repeat: int = 1,
+        random_start: bool = False,
+        start_ring: Tuple[float, float] = (3.0, 6.0),
+        study_integrator: bool = False,
+    ) -> None:
+        from . import _native
+
+        if int(num_envs) < 1:
+            raise ValueError(f"num_envs must be at least 1, not {num_envs}")
+        # The checks and the shared game of the single environment.
+        chase = _Chase(scenario, game, action_repeat, random_start, start_ring, study_integrator)
+        self.scenario = chase.scenario
+        self.game = chase.game
+        self.num_envs = n = int(num_envs)
+        self.capture_bonus = float(capture_bonus)
+        self.random_start = random_start
+        self.start_ring = chase.start_ring
+        self._native = _native.Envs(
+            self.scenario._native,
+            None if self.game is None else self.game._native,
+            n,
+            self.capture_bonus,
+            int(action_repeat),
+        )
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION_FIELDS),), dtype=np.float64)
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, n)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, n)
+        self._obs = np.zeros((n, len(OBSERVATION_FIELDS)))
+        self._rewards = np.zeros(n)
+        self._terminated = np.zeros(n, dtype=bool)
+        self._truncated = np.zeros(n, dtype=bool)
+        self._distance = np.zeros(n)
+        self._capture_time = np.full(n, np.nan)
+        self._outcome = np.full(n, -1, dtype=np.int8)
+        self._ended = np.zeros(n, dtype=bool)
+        self._rngs = [np.random.default_rng() for _ in range(n)]
+
+    def _start(self, i: int, options: Optional[Dict[str, Any]]) -> None:
+        evader = _evader_start(self.scenario, self._rngs[i], options, self.random_start, self.start_ring)
+        self._distance[i] = self._native.reset(i, evader, self._obs)
+
+    def reset(self, *, seed: Optional[Any] = None, options: Optional[Dict[str, Any]] = None):
+        from gymnasium.utils import seeding
+
+        if seed is not None:
+            seeds = list(seed) if isinstance(seed, (list, tuple)) else [int(seed) + i for i in range(self.num_envs)]
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be one int or {self.num_envs} of them, not {len(seeds)}")
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        for i in range(self.num_envs):
+            self._start(i, options)
+        self._ended[:] = False
+        return self._obs.copy(), {"distance": self._distance.copy(), "_distance": np.ones(self.num_envs, dtype=bool)}
+
+    def step(self, actions):
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        active = ~self._ended
+        if not np.all(np.isfinite(a[active])):
+            raise ValueError(f"actions must be finite, got {a.tolist()}")
+        restarted = np.flatnonzero(self._ended)
+        for i in restarted:
+            self._start(int(i), None)
+        self._rewards[restarted] = 0.0
+        self._terminated[restarted] = self._truncated[restarted] = False
+        self._outcome[restarted] = -1
+        self._capture_time[restarted] = np.nan
+        self._native.step(
+            np.ascontiguousarray(a),
+            active,
+            self._obs,
+            self._rewards,
+            self._terminated,
+            self._truncated,
+            self._distance,
+            self._capture_time,
+            self._outcome,
+        )
+        self._ended = self._terminated | self._truncated
+        infos: Dict[str, Any] = {"distance": self._distance.copy(), "_distance": np.ones(self.num_envs, dtype=bool)}
+        if self._ended.any():
+            infos["outcome"] = self._outcome.copy()
+            infos["_outcome"] = self._ended.copy()
+            infos["capture_time"] = self._capture_time.copy()
+            infos["_capture_time"] = self._ended.copy()
+        return self._obs.copy(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
+
+
 if "SlipPursuit-v0" not in gym.registry:
-    gym.register(id="SlipPursuit-v0", entry_point="pursuit.envs:SlipPursuitEnv")
+    gym.register(
+        id="SlipPursuit-v0",
+        entry_point="pursuit.envs:SlipPursuitEnv",
+        vector_entry_point="pursuit.envs:SlipPursuitVector",
+    )
