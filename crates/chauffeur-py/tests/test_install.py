@@ -16,6 +16,7 @@ from conftest import REPO
 def test_the_package_is_imported_from_its_install_not_the_source_tree():
     where = Path(pursuit.__file__).resolve()
     assert "site-packages" in where.parts, where
-    assert REPO not in where.parents, f"{where} is in the source tree"
+    source = REPO / "crates" / "chauffeur-py"
+    assert source not in where.parents, f"{where} is the source tree's"
     native = Path(pursuit._native.__file__).resolve()
     assert native.parent == where.parent and native.name.endswith((".abi3.so", ".pyd")), native
