@@ -83,6 +83,7 @@ struct Tables {
     optimum: String,
     worst_case: String,
     headline: String,
+    robustness: String,
 }
 
 /// A time's excess over a reference as a signed percentage with `decimals` digits, where both are
@@ -289,7 +290,73 @@ fn tables(r: &Reproduction) -> Tables {
         );
     }
     let headline = headline(r);
-    Tables { table1_md: md, table1_csv: csv, sensitivity: sens, limits, steps, beyond, optimum, worst_case, headline }
+    let robustness = robustness_table(r);
+    Tables {
+        table1_md: md,
+        table1_csv: csv,
+        sensitivity: sens,
+        limits,
+        steps,
+        beyond,
+        optimum,
+        worst_case,
+        headline,
+        robustness,
+    }
+}
+
+/// The robustness table: a row per slip pursuer, a column per disturbance, its capture time
+/// against its own evader.
+fn robustness_table(r: &Reproduction) -> String {
+    let labels: Vec<&str> = chauffeur::paper::robustness_disturbances().iter().map(|d| d.0).collect();
+    let mut out = format!("| pursuer | {} |\n|---|{}\n", labels.join(" | "), "---|".repeat(labels.len()));
+    for row in &r.robustness {
+        let cells: Vec<String> = row.capture.iter().map(|t| capture_cell(*t)).collect();
+        let _ = writeln!(out, "| {} | {} |", row.preset, cells.join(" | "));
+    }
+    out
+}
+
+fn capture_cell(t: Option<f64>) -> String {
+    t.map(|t| format!("{t:.3}")).unwrap_or_else(|| "not captured".into())
+}
+
+/// What the robustness table says in words: which pursuer does not capture under which
+/// disturbance, and why the wheel encoders' noise matters most to the linearizing laws, with
+/// the numbers of this robot and surface.
+fn robustness_sentence(r: &Reproduction, s: &chauffeur::scenario::Scenario) -> String {
+    let labels: Vec<&str> = chauffeur::paper::robustness_disturbances().iter().map(|d| d.0).collect();
+    let failed: Vec<String> = r
+        .robustness
+        .iter()
+        .flat_map(|row| {
+            row.capture
+                .iter()
+                .zip(&labels)
+                .filter(|(t, _)| t.is_none())
+                .map(|(_, l)| format!("{} with {l}", row.preset))
+        })
+        .collect();
+    let mut out = if failed.is_empty() {
+        "Every slip pursuer captures under every disturbance.".to_string()
+    } else {
+        format!("Not captured within the time limit: {}.", failed.join("; "))
+    };
+    // The encoders' noise as the linearizing law sees it: a slip-ratio error r·σ/v, and the
+    // model's longitudinal force at the slip it computes, on the curve's slope B·C·D at zero.
+    let v = s.game.pursuer_speed;
+    let sr = s.robot.wheel_radius * chauffeur::paper::ENCODER_NOISE / v;
+    let lon = s.surface.longitudinal;
+    let d = s.surface.mu * s.robot.drive_load_fraction * s.robot.mass * s.robot.gravity / 2.0;
+    let _ = write!(
+        out,
+        " The linearizing law (Stage 2, and Stage 3 on its straights) evaluates the model's wheel forces at the measured slip ratios: at {v} m/s a wheel-spin error of {:.2} rad/s is a slip-ratio error of {sr:.3}, which on the longitudinal curve's slope at zero (B·C·D = {:.0} N per unit slip on μ = {}) is {:.1} N of force against a wheel's peak of {d:.1} N, re-drawn every millisecond.",
+        chauffeur::paper::ENCODER_NOISE,
+        lon.b * lon.c * d,
+        s.surface.mu,
+        lon.b * lon.c * d * sr,
+    );
+    out
 }
 
 /// The project's headline in one table (`headline.md`, which the README shows): every pursuer
@@ -445,12 +512,14 @@ pub fn reproduce(out: &Path, game: Option<&Path>, quiet: bool) -> Result<(), Fai
         ));
     }
     say(format!(
-        "[2/3] {} sensitivity runs, {} step-halving runs and 2 comparison runs; the traction-aware pursuer on {} surfaces and beliefs; the optimum under the traction limit on {} surfaces; {} pursuers against the adversary",
+        "[2/3] {} sensitivity runs, {} step-halving runs and 2 comparison runs; the traction-aware pursuer on {} surfaces and beliefs; the optimum under the traction limit on {} surfaces; {} pursuers against the adversary; {} slip pursuers under {} disturbances",
         r.sensitivity.len(),
         r.step_check.len(),
         r.beyond.sensitivity.len(),
         r.optimum.len(),
-        r.worst_case.len()
+        r.worst_case.len(),
+        r.robustness.len(),
+        chauffeur::paper::robustness_disturbances().len()
     ));
     let t = tables(&r);
     let p = dir.path();
@@ -485,6 +554,7 @@ pub fn reproduce(out: &Path, game: Option<&Path>, quiet: bool) -> Result<(), Fai
     std::fs::write(p.join("optimum_traction_limit.md"), &t.optimum).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("worst_case.md"), &t.worst_case).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("headline.md"), &t.headline).map_err(|e| runtime(e.to_string()))?;
+    std::fs::write(p.join("robustness.md"), &t.robustness).map_err(|e| runtime(e.to_string()))?;
     // The tables as data, the record `pursuit.reproduce()` returns.
     let data = serde_json::to_string_pretty(&r.data()).map_err(|e| runtime(e.to_string()))?;
     std::fs::write(p.join("reproduction.json"), data).map_err(|e| runtime(e.to_string()))?;
@@ -666,6 +736,14 @@ fn report(
         beyond => minijinja::Value::from_safe_string(md_to_html(&t.beyond)),
         optimum => minijinja::Value::from_safe_string(md_to_html(&t.optimum)),
         worst_case => minijinja::Value::from_safe_string(md_to_html(&t.worst_case)),
+        robustness => minijinja::Value::from_safe_string(md_to_html(&t.robustness)),
+        robustness_sentence => robustness_sentence(r, s),
+        encoder_noise => f(chauffeur::paper::ENCODER_NOISE, 2),
+        gyro_noise => f(chauffeur::paper::GYRO_NOISE, 4),
+        heading_noise => f(chauffeur::paper::HEADING_NOISE, 4),
+        odometry_position_noise => f(chauffeur::paper::ODOMETRY_NOISE.0, 3),
+        odometry_speed_noise => f(chauffeur::paper::ODOMETRY_NOISE.1, 2),
+        evader_tracking_noise => f(chauffeur::paper::EVADER_TRACKING_NOISE, 2),
         worst_case_budget => chauffeur::paper::WORST_CASE_BUDGET,
         optimum_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| f(o.value.values[2], 2)).unwrap_or_else(|| "—".into()),
         optimum_b_start => r.optimum.iter().find(|o| o.mu == r.base_mu).map(|o| match o.wheel_forces.extrapolation() { Some((_, e)) => format!("{} ± {}", f(o.wheel_forces.values[2], 2), f(e, 2)), None => format!("{} (no error estimate: {})", f(o.wheel_forces.values[2], 2), o.wheel_forces.verdict.describe()) }).unwrap_or_else(|| "—".into()),

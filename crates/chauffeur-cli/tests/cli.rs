@@ -514,10 +514,35 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
     assert!(headline.contains("| Stage 3: `near-optimal` | 6.8 |"), "{headline}");
     assert!(stdout.contains(&headline), "the summary prints the headline");
     check_readme_headline(&headline);
+    // The robustness table: a row per slip pursuer, the undisturbed column its Table I or
+    // worst-case own time, and the report names every disturbance a pursuer does not capture
+    // under.
+    let robust = std::fs::read_to_string(out.join("robustness.md")).unwrap();
+    let labels: Vec<&str> = chauffeur::paper::robustness_disturbances().iter().map(|d| d.0).collect();
+    assert_eq!(labels[0], "none");
+    for pursuer in chauffeur::paper::ROBUSTNESS_PURSUERS {
+        let row =
+            robust.lines().find(|l| l.starts_with(&format!("| {pursuer} |"))).unwrap_or_else(|| panic!("{pursuer}"));
+        let cells: Vec<&str> = row.split('|').map(str::trim).filter(|c| !c.is_empty()).collect();
+        assert_eq!(cells.len(), 1 + labels.len(), "{row}");
+        let own = worst.lines().find(|l| l.starts_with(&format!("| {pursuer} |"))).unwrap();
+        let own: f64 = own.split('|').map(str::trim).nth(2).unwrap().parse().unwrap();
+        // Undisturbed is the pursuer's own run: the worst-case table shows it to 2 decimals.
+        assert!((cells[1].parse::<f64>().unwrap() - own).abs() <= 0.005, "{row} against {own}");
+        for (cell, label) in cells[2..].iter().zip(&labels[1..]) {
+            if *cell == "not captured" {
+                assert!(
+                    html.contains(&format!("{pursuer} with {label}")),
+                    "the report does not name {pursuer} with {label}"
+                );
+            }
+        }
+    }
+    assert!(html.contains("Robustness"));
     // The tables as data: the record the Python package's reproduce() returns.
     let data: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("reproduction.json")).unwrap()).unwrap();
-    for key in ["table", "game_value", "sensitivity", "base_mu", "optimum", "beyond", "worst_case"] {
+    for key in ["table", "game_value", "sensitivity", "base_mu", "optimum", "beyond", "worst_case", "robustness"] {
         assert!(data.get(key).is_some(), "reproduction.json has no `{key}`");
     }
     assert_eq!(data["worst_case"].as_array().unwrap().len(), chauffeur::paper::WORST_CASE_PURSUERS.len());

@@ -72,3 +72,9 @@ def test_reproduce_returns_table_one_and_the_sensitivity(game, reproduction):
     ]
     for w in r["worst_case"]:
         assert w["worst"] >= w["own"], w
+    # The slip pursuers under disturbances: undisturbed is their own run (the worst-case table's
+    # own time), and each row has every disturbance.
+    own = {w["preset"]: w["own"] for w in r["worst_case"]}
+    assert [x["preset"] for x in r["robustness"]] == ["feedback", "near-optimal", "traction-aware", "traction-optimal"]
+    for x in r["robustness"]:
+        assert len(x["capture"]) == 9 and x["capture"][0] == own[x["preset"]], x

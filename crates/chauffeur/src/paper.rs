@@ -312,6 +312,9 @@ pub struct Reproduction {
     /// Beyond the paper: each of [`WORST_CASE_PURSUERS`] against the evader's best response on
     /// the base surface.
     pub worst_case: Vec<WorstCaseRow>,
+    /// Beyond the paper: each of [`ROBUSTNESS_PURSUERS`] against its own evader under each of
+    /// [`robustness_disturbances`].
+    pub robustness: Vec<RobustnessRow>,
 }
 
 impl Reproduction {
@@ -346,6 +349,7 @@ impl Reproduction {
             optimum: &self.optimum,
             beyond: &self.beyond.sensitivity,
             worst_case: &self.worst_case,
+            robustness: &self.robustness,
         }
     }
 }
@@ -367,6 +371,8 @@ pub struct ReproductionData<'a> {
     pub beyond: &'a [BeyondRun],
     /// Each pursuer against the evader's best response.
     pub worst_case: &'a [WorstCaseRow],
+    /// Each slip pursuer under each disturbance.
+    pub robustness: &'a [RobustnessRow],
 }
 
 /// The count of a part's finished items, told to `pace` as each finishes: what a parallel job
@@ -392,8 +398,9 @@ pub fn stage_scenarios() -> Vec<Scenario> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pace {
     /// The part under way: `"runs"` (the stages, the sensitivity, step-halving and comparison
-    /// runs), `"traction-aware"` (its matched games and runs) or `"optimum"` (the games under the
-    /// traction limit, two per surface).
+    /// runs), `"traction-aware"` (its matched games and runs), `"optimum"` (the games under the
+    /// traction limit, two per surface), `"robustness"` (the slip pursuers under disturbances)
+    /// or `"worst case"` (the pursuers against the adversary).
     pub part: &'static str,
     /// Items of the part done.
     pub done: usize,
@@ -498,9 +505,13 @@ pub fn reproduce_with_pace(
     let game_value = value.richardson_at(crate::plan::reduced_start(&scenarios[0])).map_err(ScenarioError::from)?;
     let beyond = beyond(&scenarios[Stage::NearOptimal.index()], pace)?;
     let (optimum, base_games) = optimum(&scenarios[Stage::NearOptimal.index()], pace)?;
-    let worst_case = match base_games {
-        Some((a, b)) => worst_cases(&scenarios[Stage::NearOptimal.index()], &value, a, b, pace)?,
-        None => Vec::new(),
+    let (worst_case, robustness) = match base_games {
+        Some((a, b)) => {
+            let stage3 = &scenarios[Stage::NearOptimal.index()];
+            let robustness = robustness(stage3, &value, a.clone(), pace)?;
+            (worst_cases(stage3, &value, a, b, pace)?, robustness)
+        }
+        None => (Vec::new(), Vec::new()),
     };
     let mut out = Reproduction {
         value,
@@ -515,6 +526,7 @@ pub fn reproduce_with_pace(
         beyond,
         optimum,
         worst_case,
+        robustness,
     };
     let mut halved = Vec::new();
     // The stages' jobs come first and in Stage::ALL order, and the parallel map keeps the order.
@@ -596,6 +608,123 @@ fn optimum(
         })
         .collect::<Result<_, ScenarioError>>()?;
     Ok((rows, base_games))
+}
+
+/// The slip pursuers of the robustness table, by preset.
+pub const ROBUSTNESS_PURSUERS: [&str; 4] = ["feedback", "near-optimal", "traction-aware", "traction-optimal"];
+
+/// The noise of a wheel encoder's spin rate, rad/s: a 1024-line quadrature encoder (4096 edges a
+/// revolution, common on small robots' drive motors) differentiated over one 1-ms period
+/// quantises the rate in steps of 2π/4096/1 ms = 1.53 rad/s, a uniform error of standard
+/// deviation 1.53/√12.
+pub const ENCODER_NOISE: f64 = std::f64::consts::TAU / 4096.0 / 1e-3 / 3.464_101_615_137_754_6;
+
+/// The noise of a MEMS gyroscope's yaw rate, rad/s: a noise density of 0.014 °/s/√Hz (the Bosch
+/// BMI088's datasheet figure) over the 500-Hz band of a 1-kHz sample.
+pub const GYRO_NOISE: f64 = 0.014 * std::f64::consts::PI / 180.0 * 22.360_679_774_997_898;
+
+/// The noise of the heading an IMU gives (its gyroscope integrated and corrected), rad: 0.1°.
+pub const HEADING_NOISE: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+/// The noise of the odometry's position, m (5 mm), and of its forward and lateral speeds, m/s
+/// (2 cm/s): figures chosen for a robot tracked by wheel odometry fused with the IMU.
+pub const ODOMETRY_NOISE: (f64, f64) = (0.005, 0.02);
+
+/// The noise of the evader's tracked position, m: 2 cm (a camera or a lidar at a few metres).
+pub const EVADER_TRACKING_NOISE: f64 = 0.02;
+
+/// The disturbances of the robustness table, each with its label: none, each sensor's noise
+/// alone, all of them, a 5-ms measurement delay, a 10-ms actuator lag, and everything at once
+/// (seed 1 for every noise).
+pub fn robustness_disturbances() -> Vec<(&'static str, crate::sim::Disturbances)> {
+    use crate::sim::Disturbances;
+    let none = Disturbances { seed: 1, ..Disturbances::default() };
+    let encoders = Disturbances { wheel_spin_noise: ENCODER_NOISE, ..none };
+    let imu = Disturbances { yaw_rate_noise: GYRO_NOISE, heading_noise: HEADING_NOISE, ..none };
+    let odometry = Disturbances { position_noise: ODOMETRY_NOISE.0, speed_noise: ODOMETRY_NOISE.1, ..none };
+    let tracking = Disturbances { evader_noise: EVADER_TRACKING_NOISE, ..none };
+    let noise = Disturbances {
+        wheel_spin_noise: ENCODER_NOISE,
+        yaw_rate_noise: GYRO_NOISE,
+        heading_noise: HEADING_NOISE,
+        position_noise: ODOMETRY_NOISE.0,
+        speed_noise: ODOMETRY_NOISE.1,
+        evader_noise: EVADER_TRACKING_NOISE,
+        ..none
+    };
+    let delay = Disturbances { delay_periods: 5, ..none };
+    let lag = Disturbances { actuator_lag: 0.01, ..none };
+    let all = Disturbances { delay_periods: 5, actuator_lag: 0.01, ..noise };
+    vec![
+        ("none", none),
+        ("encoder noise", encoders),
+        ("IMU noise", imu),
+        ("odometry noise", odometry),
+        ("evader tracking noise", tracking),
+        ("all sensor noise", noise),
+        ("5-ms delay", delay),
+        ("10-ms actuator lag", lag),
+        ("all of them", all),
+    ]
+}
+
+/// A slip pursuer under each of [`robustness_disturbances`], against its own evader.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RobustnessRow {
+    /// The pursuer's preset.
+    pub preset: &'static str,
+    /// Its capture time under each disturbance, in their order, s (`None`: not captured within
+    /// the time limit).
+    pub capture: Vec<Option<f64>>,
+}
+
+/// Each of [`ROBUSTNESS_PURSUERS`] from Stage 3's start under each disturbance, against its own
+/// evader, each pursuer's games solved once (the traction-optimal pursuer plays the optimum
+/// table's variant A).
+fn robustness(
+    stage3: &Scenario,
+    value: &Arc<ValueFunction>,
+    a: Arc<crate::game::traction::TractionValue>,
+    pace: &(dyn Fn(&Pace) + Sync),
+) -> Result<Vec<RobustnessRow>, ScenarioError> {
+    let disturbances = robustness_disturbances();
+    let total = ROBUSTNESS_PURSUERS.len() * disturbances.len();
+    pace(&Pace { part: "robustness", done: 0, total, solve: None });
+    let mut jobs = Vec::new();
+    for preset_name in ROBUSTNESS_PURSUERS {
+        let mut s = preset(preset_name).expect("the robustness presets exist");
+        s.start = stage3.start;
+        s = s.with_surface_mu(stage3.surface.mu);
+        let mut given = GameSet::default();
+        if s.pursuer.kind == PursuerKind::TractionOptimal {
+            given.traction = Some(a.clone());
+        } else if s.game_params() == value.game && s.solver == value.settings {
+            given.classical = Some(value.clone());
+        }
+        let games = crate::plan::Plan::new(&s)?.games(given)?;
+        for (_, d) in &disturbances {
+            let mut sd = s.clone();
+            sd.disturbance = *d;
+            jobs.push((preset_name, sd, games.clone()));
+        }
+    }
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    let captures: Vec<(&'static str, Option<f64>)> = jobs
+        .into_par_iter()
+        .map(|(name, s, games)| {
+            let done = job_done(&finished, total, "robustness", pace);
+            let t = crate::plan::Plan::new(&s)?.simulation(&games)?.run(&mut ()).capture_time;
+            done();
+            Ok((name, t))
+        })
+        .collect::<Result<_, ScenarioError>>()?;
+    Ok(ROBUSTNESS_PURSUERS
+        .iter()
+        .map(|&preset| RobustnessRow {
+            preset,
+            capture: captures.iter().filter(|(n, _)| *n == preset).map(|(_, t)| *t).collect(),
+        })
+        .collect())
 }
 
 /// Each of [`WORST_CASE_PURSUERS`] from Stage 3's start against the adversary, with the

@@ -28,8 +28,8 @@ use crate::recording::RunStats;
 use crate::robot::{RobotState, SlipRobot, Torques};
 use crate::scenario::{EvaderPolicyKind, PursuerKind, Scenario, ScenarioError};
 use crate::sim::{
-    Control, EvaderPolicy, Measurement, Pair, Players, Pursuer, Recorder, RunSummary, Simulation, SimulationSettings,
-    SlipPlant, SlipRecord, Unicycle, UnicycleRecord,
+    Control, Disturbed, EvaderPolicy, Measurement, Pair, Players, Pursuer, Recorder, RunSummary, Simulation,
+    SimulationSettings, SlipPlant, SlipRecord, Unicycle, UnicycleRecord,
 };
 use crate::tire::ShapeTable;
 use crate::trajectory::{RowRecorder, Rows};
@@ -185,12 +185,17 @@ impl<'a> Plan<'a> {
         };
         let evader = Point::new(s.start.evader[0], s.start.evader[1]);
         let engine = self.engine();
+        // The disturbances between a slip pursuer and its plant; none: the players as they are.
+        let disturbed = |players: Box<dyn Players<Torques> + Send>| -> Box<dyn Players<Torques> + Send> {
+            if s.disturbance.any() { Box::new(Disturbed::new(players, s.disturbance)) } else { players }
+        };
         if let Some(game) = &games.traction {
             let (plant, x0) = self.plant();
             let policy =
                 policy.or_else(|| (s.evader.policy != EvaderPolicyKind::Optimal).then(|| evader_policy(s, None)));
             let players: Box<dyn Players<Torques> + Send> =
                 Box::new(TractionOptimalPlay::new(self.controller(), game.clone(), s.start.speed, policy));
+            let players = disturbed(players);
             return Ok(ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader)));
         }
         let evader_guide = games.evader.as_ref().map(|v| guidance(s, v.clone()));
@@ -205,7 +210,7 @@ impl<'a> Plan<'a> {
                 } else {
                     guided_players(s, FeedbackPursuer::new(self.controller(), g, speed), evader_guide.as_ref(), policy)
                 };
-                ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader))
+                ScenarioSimulation::Slip(Simulation::new(plant, disturbed(players), engine, x0.to_array(), evader))
             }
             (PursuerKind::Classical, Some(g)) => {
                 let body = Unicycle { speed: s.game.pursuer_speed, min_radius: s.game.turn_radius };
@@ -222,7 +227,7 @@ impl<'a> Plan<'a> {
                     pursuer: OpenLoop { table },
                     evader: policy.unwrap_or_else(|| evader_policy(s, guide.as_ref())),
                 });
-                ScenarioSimulation::Slip(Simulation::new(plant, players, engine, x0.to_array(), evader))
+                ScenarioSimulation::Slip(Simulation::new(plant, disturbed(players), engine, x0.to_array(), evader))
             }
         })
     }

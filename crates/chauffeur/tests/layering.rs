@@ -37,6 +37,7 @@ const ORDER: &[&str] = &[
     "sim::ode",
     "sim::outcome",
     "sim::interface",
+    "sim::disturbance",
     "sim::engine",
     "sim::kinematic",
     "sim::plant",

@@ -21,7 +21,9 @@ fn it_brakes_to_turn_and_captures_sooner_than_every_pursuer_of_the_classical_gam
         let game = solve_traction_game(&s).unwrap();
         let t_star = game.value(chauffeur::plan::reduced_start(&s), s.start.speed, 0.0);
         let mut rows: Vec<TrajectoryRow> = Vec::new();
-        let t = run_scenario(&s, None, &mut rows).unwrap().capture_time.expect("captured");
+        // The run plays the game just solved (the one its own run would solve).
+        let mut sim = chauffeur::run::traction_optimal_simulation_with(&s, game.clone()).unwrap();
+        let t = sim.run(&mut rows).capture_time.expect("captured");
         // The game is a lower bound up to its own assumptions (instant turns, no slip-angle
         // dynamics; its friction ellipse is stricter than the plant's tyre, so not strictly):
         // measured 21 % and 29 % above it on μ = 0.2 and 0.3.
@@ -64,6 +66,9 @@ fn a_surface_it_cannot_turn_on_is_refused_or_escapes_without_a_hang() {
     // evader 1 m behind escapes it: the run ends at the time limit, uncaptured.
     let mut s = on("traction-optimal", 0.01);
     s.game.time_limit = 5.0;
+    // A coarse game (the preset's is 135²): the escape and the end without a hang do not depend
+    // on the grid, and the front of this surface's game crawls to its horizon on every node.
+    s.traction_game.nodes = 67;
     let r = run_scenario(&s, None, &mut ()).unwrap();
     assert!(r.capture_time.is_none());
     // Below it, refused by the key.

@@ -70,6 +70,9 @@ pub struct Scenario {
     /// The grid of the game under the traction limit that the traction-optimal pursuer plays
     /// (variant A for the controller's model; read only by that pursuer).
     pub traction_game: TractionSettings,
+    /// Measurement noise, delay and actuator lag between a slip pursuer and its plant (all off
+    /// by default; [`crate::sim::disturbance`]).
+    pub disturbance: crate::sim::Disturbances,
 }
 
 impl Default for Scenario {
@@ -87,6 +90,7 @@ impl Default for Scenario {
             solver: SolverSettings::default(),
             strategy: StrategySettings::default(),
             traction_game: TractionSettings::default(),
+            disturbance: crate::sim::Disturbances::default(),
         }
     }
 }

@@ -49,7 +49,13 @@ pub fn ranges() -> Vec<KeyRange> {
         let integer = v.is_integer();
         let mut t = tree.clone();
         set_toml(&mut t, &key, if integer { toml::Value::Integer(0) } else { probe });
-        let text = toml::to_string(&t).expect("serializes");
+        let mut text = toml::to_string(&t).expect("serializes");
+        if integer && matches!(from_toml(&text).map(|s| s.validate()), Ok(Ok(()))) {
+            // An integer key whose 0 is allowed (a count that may be none, a seed): its range's
+            // other end.
+            set_toml(&mut t, &key, toml::Value::Integer(i64::MAX));
+            text = toml::to_string(&t).expect("serializes");
+        }
         let allowed = match from_toml(&text).map(|s| s.validate()) {
             Ok(Err(e)) if e.key == key || e.key.starts_with(&format!("{key}[")) => e.allowed,
             Ok(Err(e)) => format!("checked with `{}`: {}", e.key, e.allowed),
@@ -92,7 +98,7 @@ pub fn ranges_markdown() -> String {
          validation itself); a test keeps this file in step. A key left out of a scenario file \
          takes its default; a value outside its range is refused, naming the key, the value and \
          this range. Non-numeric keys (kinds, policies, integrators) are listed with their \
-         choices in the README.\n\n| key | default | allowed |\n|---|---|---|\n",
+         choices in the guide (\"Writing a scenario\").\n\n| key | default | allowed |\n|---|---|---|\n",
     );
     for r in ranges() {
         s.push_str(&format!(

@@ -55,6 +55,12 @@ pub const MIN_STIFFNESS_FACTOR: f64 = 1.0;
 /// controller's model overflows to infinity near 10³⁰⁸ (the fuzzer found `B` = 1.8·10³⁰⁸).
 pub const MAX_STIFFNESS_FACTOR: f64 = 1e4;
 
+/// The largest seed of a scenario's noise: 2⁵³, so that it is exact as a JSON or Python float.
+pub const MAX_SEED: u64 = 1 << 53;
+
+/// The longest measurement delay, control periods (a second at the default 1 ms).
+pub const MAX_DELAY_PERIODS: u64 = 1000;
+
 /// The most knots an evader's heading schedule may have (a run of an hour at a knot per 36 ms).
 pub const MAX_SCHEDULE_KNOTS: usize = 100_000;
 
@@ -140,6 +146,7 @@ impl Scenario {
             "a number in [0.001, 10 000] N·m",
         )?;
         self.validate_pursuer()?;
+        self.validate_disturbance()?;
         in_range("evader.speed", self.evader.speed, 0.0, 100.0, false, "a number in [0, 100] m/s")?;
         in_range("evader.heading", self.evader.heading, -1e3, 1e3, false, "a number in [-1000, 1000] rad")?;
         self.validate_evader_schedule()?;
@@ -314,6 +321,36 @@ impl Scenario {
                 Ok(())
             }
         }
+    }
+
+    fn validate_disturbance(&self) -> Result<(), ScenarioError> {
+        let d = &self.disturbance;
+        for (key, x, hi, unit) in [
+            ("disturbance.position_noise", d.position_noise, 10.0, "m"),
+            ("disturbance.heading_noise", d.heading_noise, 1.0, "rad"),
+            ("disturbance.speed_noise", d.speed_noise, 10.0, "m/s"),
+            ("disturbance.yaw_rate_noise", d.yaw_rate_noise, 10.0, "rad/s"),
+            ("disturbance.wheel_spin_noise", d.wheel_spin_noise, 100.0, "rad/s"),
+            ("disturbance.evader_noise", d.evader_noise, 10.0, "m"),
+            ("disturbance.actuator_lag", d.actuator_lag, 10.0, "s"),
+        ] {
+            in_range(key, x, 0.0, hi, false, &format!("a number in [0, {hi}] {unit}"))?;
+        }
+        if d.delay_periods > MAX_DELAY_PERIODS {
+            return Err(err(
+                "disturbance.delay_periods",
+                d.delay_periods,
+                &format!("a whole number of control periods in [0, {MAX_DELAY_PERIODS}]"),
+            ));
+        }
+        if d.seed > MAX_SEED {
+            return Err(err(
+                "disturbance.seed",
+                d.seed,
+                "a whole number in [0, 2⁵³] (exact as a JSON or Python float too)",
+            ));
+        }
+        Ok(())
     }
 
     fn validate_pursuer(&self) -> Result<(), ScenarioError> {
