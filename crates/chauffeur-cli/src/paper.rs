@@ -356,6 +356,17 @@ fn robustness_sentence(r: &Reproduction, s: &chauffeur::scenario::Scenario) -> S
         s.surface.mu,
         lon.b * lon.c * d * sr,
     );
+    // The odometry's lateral-speed noise as a slip-angle error σ/v on the lateral curve.
+    let lat = s.surface.lateral;
+    let sa = chauffeur::paper::ODOMETRY_NOISE.1 / v;
+    let _ = write!(
+        out,
+        " Likewise the lateral force at the measured slip angle: a lateral-speed error of {} m/s is a slip-angle error of {sa:.3} rad, on the lateral curve's slope B·C·D = {:.0} N/rad, {:.1} N against the axle's peak of {:.1} N.",
+        chauffeur::paper::ODOMETRY_NOISE.1,
+        lat.b * lat.c * 2.0 * d,
+        lat.b * lat.c * 2.0 * d * sa,
+        2.0 * d,
+    );
     out
 }
 
