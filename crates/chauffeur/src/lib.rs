@@ -47,7 +47,7 @@
 //! * [`plan`] — one plan per run: a scenario validated once, its games, plant, controller and
 //!   simulation.
 //! * [`run`] — running and recording through a plan.
-//! * [`env`] — the reinforcement-learning environment's step (observation, reward, ends), one
+//! * [`mod@env`] — the reinforcement-learning environment's step (observation, reward, ends), one
 //!   at a time or batched across threads.
 //! * `study`, `paper` — studies and the paper's reproduction (feature `study`).
 //!
