@@ -309,10 +309,16 @@ fn tables(r: &Reproduction) -> Tables {
 /// against its own evader.
 fn robustness_table(r: &Reproduction) -> String {
     let labels: Vec<&str> = chauffeur::paper::robustness_disturbances().iter().map(|d| d.0).collect();
-    let mut out = format!("| pursuer | {} |\n|---|{}\n", labels.join(" | "), "---|".repeat(labels.len()));
+    let mut out = format!(
+        "| pursuer | {} | {}: the worst evader in {} runs |\n|---|{}\n",
+        labels.join(" | "),
+        labels.last().copied().unwrap_or_default(),
+        chauffeur::paper::ROBUSTNESS_BUDGET,
+        "---|".repeat(labels.len() + 1)
+    );
     for row in &r.robustness {
         let cells: Vec<String> = row.capture.iter().map(|t| capture_cell(*t)).collect();
-        let _ = writeln!(out, "| {} | {} |", row.preset, cells.join(" | "));
+        let _ = writeln!(out, "| {} | {} | {} |", row.preset, cells.join(" | "), capture_cell(row.worst_with_all));
     }
     out
 }
@@ -330,11 +336,16 @@ fn robustness_sentence(r: &Reproduction, s: &chauffeur::scenario::Scenario) -> S
         .robustness
         .iter()
         .flat_map(|row| {
-            row.capture
+            let own = row
+                .capture
                 .iter()
                 .zip(&labels)
                 .filter(|(t, _)| t.is_none())
-                .map(|(_, l)| format!("{} with {l}", row.preset))
+                .map(|(_, l)| format!("{} with {l}", row.preset));
+            let all = labels.last().copied().unwrap_or_default();
+            let adversary = (row.worst_with_all.is_none() && row.capture.last().is_some_and(Option::is_some))
+                .then(|| format!("{} with {all} against the adversary", row.preset));
+            own.chain(adversary).collect::<Vec<_>>()
         })
         .collect();
     let mut out = if failed.is_empty() {
@@ -749,6 +760,7 @@ fn report(
         worst_case => minijinja::Value::from_safe_string(md_to_html(&t.worst_case)),
         robustness => minijinja::Value::from_safe_string(md_to_html(&t.robustness)),
         robustness_sentence => robustness_sentence(r, s),
+        robustness_budget => chauffeur::paper::ROBUSTNESS_BUDGET,
         encoder_noise => f(chauffeur::paper::ENCODER_NOISE, 2),
         gyro_noise => f(chauffeur::paper::GYRO_NOISE, 4),
         heading_noise => f(chauffeur::paper::HEADING_NOISE, 4),

@@ -524,7 +524,7 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
         let row =
             robust.lines().find(|l| l.starts_with(&format!("| {pursuer} |"))).unwrap_or_else(|| panic!("{pursuer}"));
         let cells: Vec<&str> = row.split('|').map(str::trim).filter(|c| !c.is_empty()).collect();
-        assert_eq!(cells.len(), 1 + labels.len(), "{row}");
+        assert_eq!(cells.len(), 2 + labels.len(), "{row}");
         let own = worst.lines().find(|l| l.starts_with(&format!("| {pursuer} |"))).unwrap();
         let own: f64 = own.split('|').map(str::trim).nth(2).unwrap().parse().unwrap();
         // Undisturbed is the pursuer's own run: the worst-case table shows it to 2 decimals.
@@ -536,6 +536,16 @@ fn reproduce_writes_every_file_well_formed_and_table_one_keeps_the_papers_order(
                     "the report does not name {pursuer} with {label}"
                 );
             }
+        }
+        // Against the adversary with every disturbance: at least the own evader's time, or an
+        // escape that the report names.
+        let (all, worst) = (cells[cells.len() - 2], cells[cells.len() - 1]);
+        match (all.parse::<f64>(), worst.parse::<f64>()) {
+            (Ok(a), Ok(w)) => assert!(w >= a - 0.0005, "{row}"),
+            (Ok(_), Err(_)) => {
+                assert!(html.contains(&format!("{pursuer} with all of them against the adversary")), "{row}")
+            }
+            (Err(_), _) => assert_eq!(worst, "not captured", "{row}"),
         }
     }
     assert!(html.contains("Robustness"));

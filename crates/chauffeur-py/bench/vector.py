@@ -52,9 +52,7 @@ def native_rate(vec: SlipPursuitVector, steps: int) -> float:
         actions = rng.uniform(-1, 1, size=(steps, N, 2))
         t0 = time.perf_counter()
         for a in actions:
-            vec._native.step(
-                a, active, vec._obs, vec._rewards, vec._terminated, vec._truncated, vec._distance, vec._capture_time, vec._outcome
-            )
+            vec._native.step(a, active, vec._values, vec._flags)
         best = max(best, steps * N / (time.perf_counter() - t0))
     return best
 

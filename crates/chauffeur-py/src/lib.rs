@@ -597,8 +597,8 @@ impl PyEnvs {
             }
             let (obs, distance) = envs.reset(index, evader.map(|e| [e.0, e.1])).map_err(from_scenario_error)?;
             let mut o = observations.as_array_mut();
-            if o.shape() != [envs.len(), chauffeur::env::OBSERVATION_LEN] {
-                return Err(PyValueError::new_err(format!("observations must be [{}, 11]", envs.len())));
+            if o.shape().len() != 2 || o.shape()[0] != envs.len() || o.shape()[1] < chauffeur::env::OBSERVATION_LEN {
+                return Err(PyValueError::new_err(format!("observations must be [{}, 11 or more]", envs.len())));
             }
             for (k, v) in obs.iter().enumerate() {
                 o[[index, k]] = *v;
@@ -608,61 +608,53 @@ impl PyEnvs {
     }
 
     /// One step of the environments whose `active` entry is true, with their rows of `actions`
-    /// (`[N, 2]`, normalised torques), in parallel with the lock released; writes their rows of
-    /// `observations` (`[N, 11]`), `rewards`, `terminated`, `truncated`, `distance`,
-    /// `capture_time` (NaN until captured) and `outcome` (−1 running, 0 captured, 1 time
-    /// limit, 2 diverged). A non-finite action raises `ValueError` naming it before any moves.
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (actions, active, observations, rewards, terminated, truncated, distance, capture_time, outcome))]
+    /// (`[N, 2]`, normalised torques), in parallel with the lock released. Writes each stepped
+    /// environment's row of `values` (`[N, 14]`: the 11 observations, the reward, the distance,
+    /// the capture time or NaN) and of `flags` (`[N, 3]`, `int8`: terminated, truncated, the
+    /// outcome: −1 running, 0 captured, 1 time limit, 2 diverged); two arrays, so that a step
+    /// crosses the boundary with four. A non-finite action raises `ValueError` naming it before
+    /// any environment moves.
+    #[pyo3(signature = (actions, active, values, flags))]
     fn step(
         &self,
         py: Python<'_>,
         actions: numpy::PyReadonlyArray2<'_, f64>,
         active: PyReadonlyArray1<'_, bool>,
-        mut observations: numpy::PyReadwriteArray2<'_, f64>,
-        mut rewards: numpy::PyReadwriteArray1<'_, f64>,
-        mut terminated: numpy::PyReadwriteArray1<'_, bool>,
-        mut truncated: numpy::PyReadwriteArray1<'_, bool>,
-        mut distance: numpy::PyReadwriteArray1<'_, f64>,
-        mut capture_time: numpy::PyReadwriteArray1<'_, f64>,
-        mut outcome: numpy::PyReadwriteArray1<'_, i8>,
+        mut values: numpy::PyReadwriteArray2<'_, f64>,
+        mut flags: numpy::PyReadwriteArray2<'_, i8>,
     ) -> PyResult<()> {
         guarded(|| {
             let mut envs = lock(&self.envs)?;
             let n = envs.len();
-            let a = actions.as_array();
-            if a.shape() != [n, 2] || active.len()? != n {
+            let width = chauffeur::env::OBSERVATION_LEN + 3;
+            let (a, on) = (actions.as_array(), active.as_array());
+            let (mut v, mut f) = (values.as_array_mut(), flags.as_array_mut());
+            if a.shape() != [n, 2] || on.len() != n || v.shape() != [n, width] || f.shape() != [n, 3] {
                 return Err(PyValueError::new_err(format!(
-                    "actions must be [{n}, 2] and active [{n}], not {:?} and [{}]",
+                    "actions [{n}, 2], active [{n}], values [{n}, {width}] and flags [{n}, 3] are needed, not {:?}, [{}], {:?} and {:?}",
                     a.shape(),
-                    active.len()?
+                    on.len(),
+                    v.shape(),
+                    f.shape()
                 )));
             }
             let acts: Vec<[f64; 2]> = (0..n).map(|i| [a[[i, 0]], a[[i, 1]]]).collect();
-            let on: Vec<bool> = active.as_array().iter().copied().collect();
+            let on: Vec<bool> = on.iter().copied().collect();
             let mut out = vec![None; n];
             let envs: &mut chauffeur::env::Envs = &mut envs;
             py.detach(|| envs.step(&acts, &on, &mut out)).map_err(|e| PyValueError::new_err(e.to_string()))?;
-            let (mut o, mut r, mut te, mut tr, mut d, mut ct, mut oc) = (
-                observations.as_array_mut(),
-                rewards.as_array_mut(),
-                terminated.as_array_mut(),
-                truncated.as_array_mut(),
-                distance.as_array_mut(),
-                capture_time.as_array_mut(),
-                outcome.as_array_mut(),
-            );
             for (i, step) in out.iter().enumerate() {
                 let Some(step) = step else { continue };
-                for (k, v) in step.observation.iter().enumerate() {
-                    o[[i, k]] = *v;
+                for (k, x) in step.observation.iter().enumerate() {
+                    v[[i, k]] = *x;
                 }
-                r[i] = step.reward;
-                te[i] = step.terminated;
-                tr[i] = step.truncated;
-                d[i] = step.distance;
-                ct[i] = step.summary.as_ref().and_then(|s| s.capture_time).unwrap_or(f64::NAN);
-                oc[i] = outcome_code(&step.summary);
+                let obs = chauffeur::env::OBSERVATION_LEN;
+                v[[i, obs]] = step.reward;
+                v[[i, obs + 1]] = step.distance;
+                v[[i, obs + 2]] = step.summary.as_ref().and_then(|s| s.capture_time).unwrap_or(f64::NAN);
+                f[[i, 0]] = i8::from(step.terminated);
+                f[[i, 1]] = i8::from(step.truncated);
+                f[[i, 2]] = outcome_code(&step.summary);
             }
             Ok(())
         })

@@ -78,3 +78,6 @@ def test_reproduce_returns_table_one_and_the_sensitivity(game, reproduction):
     assert [x["preset"] for x in r["robustness"]] == ["feedback", "near-optimal", "traction-aware", "traction-optimal"]
     for x in r["robustness"]:
         assert len(x["capture"]) == 9 and x["capture"][0] == own[x["preset"]], x
+        # With every disturbance on, the adversary's worst case is at least the own evader's.
+        if x["capture"][-1] is not None and x["worst_with_all"] is not None:
+            assert x["worst_with_all"] >= x["capture"][-1], x

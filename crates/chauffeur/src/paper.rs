@@ -508,7 +508,7 @@ pub fn reproduce_with_pace(
     let (worst_case, robustness) = match base_games {
         Some((a, b)) => {
             let stage3 = &scenarios[Stage::NearOptimal.index()];
-            let robustness = robustness(stage3, &value, a.clone(), pace)?;
+            let robustness = robustness(stage3, &value, a.clone(), b.clone(), pace)?;
             (worst_cases(stage3, &value, a, b, pace)?, robustness)
         }
         None => (Vec::new(), Vec::new()),
@@ -676,7 +676,14 @@ pub struct RobustnessRow {
     /// Its capture time under each disturbance, in their order, s (`None`: not captured within
     /// the time limit).
     pub capture: Vec<Option<f64>>,
+    /// With every disturbance on (the last of them), the latest capture the adversary found in
+    /// [`ROBUSTNESS_BUDGET`] runs, s (`None`: an escape).
+    pub worst_with_all: Option<f64>,
 }
+
+/// The adversary's runs per pursuer in the robustness table (with every disturbance on): a
+/// tenth of `chauffeur challenge`'s default, to keep the reproduction's time.
+pub const ROBUSTNESS_BUDGET: usize = 200;
 
 /// Each of [`ROBUSTNESS_PURSUERS`] from Stage 3's start under each disturbance, against its own
 /// evader, each pursuer's games solved once (the traction-optimal pursuer plays the optimum
@@ -685,28 +692,27 @@ fn robustness(
     stage3: &Scenario,
     value: &Arc<ValueFunction>,
     a: Arc<crate::game::traction::TractionValue>,
+    b: Arc<crate::game::traction::TractionValue>,
     pace: &(dyn Fn(&Pace) + Sync),
 ) -> Result<Vec<RobustnessRow>, ScenarioError> {
     let disturbances = robustness_disturbances();
-    let total = ROBUSTNESS_PURSUERS.len() * disturbances.len();
+    let total = ROBUSTNESS_PURSUERS.len() * (disturbances.len() + 1);
     pace(&Pace { part: "robustness", done: 0, total, solve: None });
     let mut jobs = Vec::new();
+    let mut everything = Vec::new();
     for preset_name in ROBUSTNESS_PURSUERS {
         let mut s = preset(preset_name).expect("the robustness presets exist");
         s.start = stage3.start;
         s = s.with_surface_mu(stage3.surface.mu);
-        let mut given = GameSet::default();
-        if s.pursuer.kind == PursuerKind::TractionOptimal {
-            given.traction = Some(a.clone());
-        } else if s.game_params() == value.game && s.solver == value.settings {
-            given.classical = Some(value.clone());
-        }
-        let games = crate::plan::Plan::new(&s)?.games(given)?;
+        let games = crate::plan::Plan::new(&s)?.games(shared_games(&s, value, &a))?;
         for (_, d) in &disturbances {
             let mut sd = s.clone();
             sd.disturbance = *d;
             jobs.push((preset_name, sd, games.clone()));
         }
+        let mut all = s.clone();
+        all.disturbance = disturbances.last().expect("the table has its disturbances").1;
+        everything.push((all, games));
     }
     let finished = std::sync::atomic::AtomicUsize::new(0);
     let captures: Vec<(&'static str, Option<f64>)> = jobs
@@ -718,13 +724,19 @@ fn robustness(
             Ok((name, t))
         })
         .collect::<Result<_, ScenarioError>>()?;
-    Ok(ROBUSTNESS_PURSUERS
-        .iter()
-        .map(|&preset| RobustnessRow {
-            preset,
-            capture: captures.iter().filter(|(n, _)| *n == preset).map(|(_, t)| *t).collect(),
-        })
-        .collect())
+    let mut rows = Vec::new();
+    for (k, (&preset, (all, games))) in ROBUSTNESS_PURSUERS.iter().zip(everything).enumerate() {
+        let capture: Vec<Option<f64>> = captures.iter().filter(|(n, _)| *n == preset).map(|(_, t)| *t).collect();
+        // Against the adversary with every disturbance on, unless its own evader escapes
+        // already (then so does the worst case).
+        let worst = match capture.last().copied().flatten() {
+            Some(_) => challenge_of(&all, games, value, &a, &b, ROBUSTNESS_BUDGET)?.worst_time(),
+            None => None,
+        };
+        pace(&Pace { part: "robustness", done: total - ROBUSTNESS_PURSUERS.len() + k + 1, total, solve: None });
+        rows.push(RobustnessRow { preset, capture, worst_with_all: worst });
+    }
+    Ok(rows)
 }
 
 /// Each of [`WORST_CASE_PURSUERS`] from Stage 3's start against the adversary, with the
@@ -738,34 +750,15 @@ fn worst_cases(
     b: Arc<crate::game::traction::TractionValue>,
     pace: &(dyn Fn(&Pace) + Sync),
 ) -> Result<Vec<WorstCaseRow>, ScenarioError> {
-    use crate::adversary::{ChallengeSettings, Evader, ScenarioArena, challenge};
+    use crate::adversary::Evader;
     let total = WORST_CASE_PURSUERS.len();
-    let speed = stage3.start.speed;
     let mut rows = Vec::new();
     for (k, preset_name) in WORST_CASE_PURSUERS.into_iter().enumerate() {
         pace(&Pace { part: "worst case", done: k, total, solve: None });
         let mut s = preset(preset_name).expect("the worst-case presets exist");
         s.start = stage3.start;
         s = s.with_surface_mu(stage3.surface.mu);
-        let mut games = GameSet::default();
-        if s.pursuer.kind == PursuerKind::TractionOptimal {
-            games.traction = Some(a.clone());
-        } else if s.game_params() == value.game && s.solver == value.settings {
-            games.classical = Some(value.clone());
-        }
-        let mut candidates = vec![Evader::Flee];
-        // The classical game's evader, unless it is the pursuer's own already.
-        if !(s.pursuer.kind.follows_classical_game() && s.evader_game_params() == value.game) {
-            candidates.push(Evader::Classical {
-                turn_radius: value.game.turn_radius,
-                guidance: crate::plan::guidance(&s, value.clone()),
-            });
-        }
-        candidates.push(Evader::Traction { game: a.clone(), start_speed: speed });
-        candidates.push(Evader::Traction { game: b.clone(), start_speed: speed });
-        let arena = ScenarioArena::with_candidates(&s, games, candidates)?;
-        let settings = ChallengeSettings { budget: WORST_CASE_BUDGET, ..Default::default() };
-        let c = challenge(&arena, &settings, &mut |_| {})?;
+        let c = challenge_of(&s, shared_games(&s, value, &a), value, &a, &b, WORST_CASE_BUDGET)?;
         rows.push(WorstCaseRow {
             preset: preset_name,
             own: c.own_time(),
@@ -777,6 +770,45 @@ fn worst_cases(
     }
     pace(&Pace { part: "worst case", done: total, total, solve: None });
     Ok(rows)
+}
+
+/// The games of the reproduction a pursuer of the tables can share: variant A of the optimum
+/// table for the traction-optimal pursuer, the presets' classical game for a pursuer that plays
+/// it; the others' are solved when their runs are built.
+fn shared_games(s: &Scenario, value: &Arc<ValueFunction>, a: &Arc<crate::game::traction::TractionValue>) -> GameSet {
+    let mut games = GameSet::default();
+    if s.pursuer.kind == PursuerKind::TractionOptimal {
+        games.traction = Some(a.clone());
+    } else if s.game_params() == value.game && s.solver == value.settings {
+        games.classical = Some(value.clone());
+    }
+    games
+}
+
+/// The adversary against `s`'s pursuer with `budget` runs: the feedback evaders (flight, the
+/// classical game's unless it is the pursuer's own, variants A's and B's) and the search.
+fn challenge_of(
+    s: &Scenario,
+    games: GameSet,
+    value: &Arc<ValueFunction>,
+    a: &Arc<crate::game::traction::TractionValue>,
+    b: &Arc<crate::game::traction::TractionValue>,
+    budget: usize,
+) -> Result<crate::adversary::Challenge, ScenarioError> {
+    use crate::adversary::{ChallengeSettings, Evader, ScenarioArena, challenge};
+    let speed = s.start.speed;
+    let mut candidates = vec![Evader::Flee];
+    // The classical game's evader, unless it is the pursuer's own already.
+    if !(s.pursuer.kind.follows_classical_game() && s.evader_game_params() == value.game) {
+        candidates.push(Evader::Classical {
+            turn_radius: value.game.turn_radius,
+            guidance: crate::plan::guidance(s, value.clone()),
+        });
+    }
+    candidates.push(Evader::Traction { game: a.clone(), start_speed: speed });
+    candidates.push(Evader::Traction { game: b.clone(), start_speed: speed });
+    let arena = ScenarioArena::with_candidates(s, games, candidates)?;
+    challenge(&arena, &ChallengeSettings { budget, ..Default::default() }, &mut |_| {})
 }
 
 /// The traction-aware pursuer from Stage 3's start: its run and its sensitivity row, each

@@ -438,19 +438,25 @@ class SlipPursuitVector(gym.vector.VectorEnv):
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, n)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, n)
-        self._obs = np.zeros((n, len(OBSERVATION_FIELDS)))
-        self._rewards = np.zeros(n)
-        self._terminated = np.zeros(n, dtype=bool)
-        self._truncated = np.zeros(n, dtype=bool)
-        self._distance = np.zeros(n)
-        self._capture_time = np.full(n, np.nan)
-        self._outcome = np.full(n, -1, dtype=np.int8)
+        k = len(OBSERVATION_FIELDS)
+        # What a native step writes: the observations, the reward, the distance and the capture
+        # time in one float array, the end flags and the outcome in one int8 array (views name
+        # their columns).
+        self._values = np.zeros((n, k + 3))
+        self._values[:, k + 2] = np.nan
+        self._flags = np.zeros((n, 3), dtype=np.int8)
+        self._flags[:, 2] = -1
+        self._obs = self._values[:, :k]
+        self._rewards = self._values[:, k]
+        self._distance = self._values[:, k + 1]
+        self._capture_time = self._values[:, k + 2]
         self._ended = np.zeros(n, dtype=bool)
+        self._all = np.ones(n, dtype=bool)
         self._rngs = [np.random.default_rng() for _ in range(n)]
 
     def _start(self, i: int, options: Optional[Dict[str, Any]]) -> None:
         evader = _evader_start(self.scenario, self._rngs[i], options, self.random_start, self.start_ring)
-        self._distance[i] = self._native.reset(i, evader, self._obs)
+        self._distance[i] = self._native.reset(i, evader, self._values)
 
     def reset(self, *, seed: Optional[Any] = None, options: Optional[Dict[str, Any]] = None):
         from gymnasium.utils import seeding
@@ -463,39 +469,38 @@ class SlipPursuitVector(gym.vector.VectorEnv):
         for i in range(self.num_envs):
             self._start(i, options)
         self._ended[:] = False
-        return self._obs.copy(), {"distance": self._distance.copy(), "_distance": np.ones(self.num_envs, dtype=bool)}
+        self._flags[:] = (0, 0, -1)
+        self._capture_time[:] = np.nan
+        return self._obs.copy(), {"distance": self._distance.copy(), "_distance": self._all.copy()}
 
     def step(self, actions):
-        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
-        active = ~self._ended
-        if not np.all(np.isfinite(a[active])):
-            raise ValueError(f"actions must be finite, got {a.tolist()}")
-        restarted = np.flatnonzero(self._ended)
-        for i in restarted:
-            self._start(int(i), None)
-        self._rewards[restarted] = 0.0
-        self._terminated[restarted] = self._truncated[restarted] = False
-        self._outcome[restarted] = -1
-        self._capture_time[restarted] = np.nan
-        self._native.step(
-            np.ascontiguousarray(a),
-            active,
-            self._obs,
-            self._rewards,
-            self._terminated,
-            self._truncated,
-            self._distance,
-            self._capture_time,
-            self._outcome,
-        )
-        self._ended = self._terminated | self._truncated
-        infos: Dict[str, Any] = {"distance": self._distance.copy(), "_distance": np.ones(self.num_envs, dtype=bool)}
+        a = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        ended = self._ended
+        restarted = np.flatnonzero(ended)
+        if restarted.size:
+            if not np.isfinite(a[~ended]).all():
+                raise ValueError(f"actions must be finite, got {a.tolist()}")
+            for i in restarted:
+                self._start(int(i), None)
+            self._rewards[restarted] = 0.0
+            self._capture_time[restarted] = np.nan
+            self._flags[restarted] = (0, 0, -1)
+            active = ~ended
+        else:
+            if not np.isfinite(a).all():
+                raise ValueError(f"actions must be finite, got {a.tolist()}")
+            active = self._all
+        self._native.step(a, active, self._values, self._flags)
+        terminated = self._flags[:, 0].astype(bool)
+        truncated = self._flags[:, 1].astype(bool)
+        self._ended = terminated | truncated
+        infos: Dict[str, Any] = {"distance": self._distance.copy(), "_distance": self._all.copy()}
         if self._ended.any():
-            infos["outcome"] = self._outcome.copy()
+            infos["outcome"] = self._flags[:, 2].copy()
             infos["_outcome"] = self._ended.copy()
             infos["capture_time"] = self._capture_time.copy()
             infos["_capture_time"] = self._ended.copy()
-        return self._obs.copy(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
+        return self._obs.copy(), self._rewards.copy(), terminated, truncated, infos
 
 
 if "SlipPursuit-v0" not in gym.registry:
