@@ -192,10 +192,21 @@ pub const TOP_SPEED_PLANE: (f64, usize) = (8.0, 135);
 /// game's instant turn on that band; B builds the yaw rate up, but without slip-angle dynamics (its
 /// lateral force follows the turn at once), so it is the pursuer's reference, not a strict bound.
 pub fn top_speed_games(s: &Scenario, least_speed: f64) -> Result<TopSpeedGames, ScenarioError> {
+    top_speed_games_with_progress(s, least_speed, &mut |_, _| {})
+}
+
+/// [`top_speed_games`], telling `progress` which of the two games it is solving (0: variant A,
+/// 1: variant B) and how far its finest grid's solve has come.
+pub fn top_speed_games_with_progress(
+    s: &Scenario,
+    least_speed: f64,
+    progress: &mut dyn FnMut(usize, &Progress),
+) -> Result<TopSpeedGames, ScenarioError> {
     use crate::game::traction::{TractionAccuracy, TractionSettings, TractionValue, Variant as Game};
     let z = crate::plan::reduced_start(s);
     let band_low = least_speed.clamp(0.0, 0.99 * s.game.pursuer_speed);
-    let one = |game: Game| -> Result<RichardsonEstimate, ScenarioError> {
+    let mut one = |game: Game| -> Result<RichardsonEstimate, ScenarioError> {
+        let which = usize::from(game == Game::WheelForces);
         let mut limits = s.traction_limits(game);
         limits.min_speed = band_low;
         let (extent, nodes) = TOP_SPEED_PLANE;
@@ -205,7 +216,7 @@ pub fn top_speed_games(s: &Scenario, least_speed: f64) -> Result<TopSpeedGames, 
             speed_nodes: TOP_SPEED_NODES,
             ..TractionSettings::preset(game, TractionAccuracy::Standard)
         };
-        let v = TractionValue::solve(game, &limits, &settings)?;
+        let v = TractionValue::solve_with_progress(game, &limits, &settings, &mut |p| progress(which, p))?;
         let speed = s.start.speed.clamp(limits.min_speed, limits.top_speed);
         Ok(v.richardson_at(z, speed, 0.0)?)
     };
@@ -398,7 +409,8 @@ pub fn stage_scenarios() -> Vec<Scenario> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pace {
     /// The part under way: `"runs"` (the stages, the sensitivity, step-halving and comparison
-    /// runs), `"traction-aware"` (its matched games and runs), `"optimum"` (the games under the
+    /// runs), `"traction-aware"` (its matched games and runs), `"top-speed games"` (the games
+    /// on its speed band, two per surface), `"optimum"` (the games under the
     /// traction limit, two per surface), `"robustness"` (the slip pursuers under disturbances)
     /// or `"worst case"` (the pursuers against the adversary).
     pub part: &'static str,
@@ -881,6 +893,8 @@ fn beyond(stage3: &Scenario, pace: &(dyn Fn(&Pace) + Sync)) -> Result<Beyond, Sc
     let mut run = None;
     let mut sensitivity = Vec::new();
     let (mut turn_radius, mut game_value) = (f64::NAN, f64::NAN);
+    let games = 2 * SURFACES.len();
+    let mut solved = 0;
     for (variant, recorded, mut row, s) in done {
         match (variant, recorded) {
             (None, Some(r)) => {
@@ -890,7 +904,11 @@ fn beyond(stage3: &Scenario, pace: &(dyn Fn(&Pace) + Sync)) -> Result<Beyond, Sc
             _ => {
                 // These solves run one after another (each is parallel inside).
                 if let Variant::Surface(_) = row.variant {
-                    row.top_speed = Some(top_speed_games(&s, row.least_speed)?);
+                    let mut tell = |which: usize, p: &Progress| {
+                        pace(&Pace { part: "top-speed games", done: solved + which, total: games, solve: Some(*p) })
+                    };
+                    row.top_speed = Some(top_speed_games_with_progress(&s, row.least_speed, &mut tell)?);
+                    solved += 2;
                 }
                 sensitivity.push(row)
             }
