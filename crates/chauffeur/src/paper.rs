@@ -713,9 +713,7 @@ fn robustness(
     let mut jobs = Vec::new();
     let mut everything = Vec::new();
     for preset_name in ROBUSTNESS_PURSUERS {
-        let mut s = preset(preset_name).expect("the robustness presets exist");
-        s.start = stage3.start;
-        s = s.with_surface_mu(stage3.surface.mu);
+        let s = at_stage3_start(preset_name, stage3);
         let games = crate::plan::Plan::new(&s)?.games(shared_games(&s, value, &a))?;
         for (_, d) in &disturbances {
             let mut sd = s.clone();
@@ -767,9 +765,7 @@ fn worst_cases(
     let mut rows = Vec::new();
     for (k, preset_name) in WORST_CASE_PURSUERS.into_iter().enumerate() {
         pace(&Pace { part: "worst case", done: k, total, solve: None });
-        let mut s = preset(preset_name).expect("the worst-case presets exist");
-        s.start = stage3.start;
-        s = s.with_surface_mu(stage3.surface.mu);
+        let s = at_stage3_start(preset_name, stage3);
         let c = challenge_of(&s, shared_games(&s, value, &a), value, &a, &b, WORST_CASE_BUDGET)?;
         rows.push(WorstCaseRow {
             preset: preset_name,
@@ -782,6 +778,13 @@ fn worst_cases(
     }
     pace(&Pace { part: "worst case", done: total, total, solve: None });
     Ok(rows)
+}
+
+/// A preset of the tables from Stage 3's start, on its surface.
+fn at_stage3_start(name: &str, stage3: &Scenario) -> Scenario {
+    let mut s = preset(name).expect("the tables' presets exist");
+    s.start = stage3.start;
+    s.with_surface_mu(stage3.surface.mu)
 }
 
 /// The games of the reproduction a pursuer of the tables can share: variant A of the optimum
