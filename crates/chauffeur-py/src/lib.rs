@@ -475,6 +475,13 @@ impl PySimulation {
         })
     }
 
+    /// The environments' observation now (`chauffeur::env::observe`): the measurement and the
+    /// evader in the pursuer's body frame.
+    fn observe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let sim = lock(&self.sim)?;
+        Ok(PyArray1::from_vec(py, chauffeur::env::observe(&sim).to_vec()))
+    }
+
     /// Steps to the end with the scenario's own players; returns the summary as JSON text.
     fn run_to_end(&self, py: Python<'_>) -> PyResult<String> {
         guarded(|| {

@@ -141,3 +141,53 @@ fn with_the_axle_at_the_centre_of_mass_the_observer_gives_no_nan_and_the_pursuer
     // Without an estimate the near-optimal pursuer is Stage 2 on curves and on straights.
     assert!((r.capture_time.unwrap() - r2.capture_time.unwrap()).abs() < 1e-9, "{r:?} {r2:?}");
 }
+
+#[test]
+fn a_seeded_disturbance_repeats_to_the_bit_and_an_empty_one_is_no_disturbance() {
+    use chauffeur::run::run_scenario;
+    use chauffeur::sim::Disturbances;
+    let mut s = preset("near-optimal").unwrap();
+    s.solver.nodes = 101;
+    s.numerics.integrator = chauffeur::sim::Integrator::Etdrk4;
+    s.numerics.plant_step = s.numerics.control_period;
+    let value = chauffeur::plan::solve_game(&s).unwrap();
+    let capture = |s: &Scenario| {
+        let mut rows: Vec<Sample> = Vec::new();
+        let t = run_scenario(s, Some(value.clone()), &mut rows).unwrap().capture_time;
+        (t, rows)
+    };
+    let (clean, clean_rows) = capture(&s);
+    // A section with a seed but nothing on is not a disturbance: the same run to the bit.
+    let mut seeded = s.clone();
+    seeded.disturbance.seed = 9;
+    assert_eq!(capture(&seeded).0, clean);
+    // Gyroscope noise, a delay and a lag: the same seed gives the same run, another seed
+    // another, and every row stays finite.
+    let mut d = s.clone();
+    d.disturbance = Disturbances {
+        yaw_rate_noise: 0.0055,
+        delay_periods: 2,
+        actuator_lag: 0.005,
+        seed: 1,
+        ..Disturbances::default()
+    };
+    let (a, rows_a) = capture(&d);
+    let (b, rows_b) = capture(&d);
+    assert_eq!(a, b);
+    let tau = |r: &Sample| r.tau1.expect("a slip run records its torques");
+    assert!(rows_a.iter().zip(&rows_b).all(|(x, y)| tau(x).to_bits() == tau(y).to_bits()));
+    d.disturbance.seed = 2;
+    let (_, rows_c) = capture(&d);
+    assert!(rows_a.iter().zip(&rows_c).any(|(x, y)| tau(x) != tau(y)), "another seed, other torques");
+    assert!(rows_a.iter().all(|r| r.px.is_finite() && tau(r).is_finite() && r.tau2.is_some_and(f64::is_finite)));
+    // The lag smooths the torques: the largest change between samples is smaller than the
+    // undisturbed run's (where a sliding mode may switch by the whole bound in one period).
+    let jump = |rows: &[Sample]| rows.windows(2).map(|w| (tau(&w[1]) - tau(&w[0])).abs()).fold(0.0, f64::max);
+    let mut lag = s.clone();
+    lag.disturbance.actuator_lag = 0.01;
+    let (_, rows_lag) = capture(&lag);
+    assert!(jump(&rows_lag) < jump(&clean_rows), "{} against {}", jump(&rows_lag), jump(&clean_rows));
+    // With a lag T and period Δ a step moves at most (1 − e^{−Δ/T}) of the torque range 2·τmax.
+    let bound = -(-s.numerics.control_period / 0.01f64).exp_m1() * 2.0 * s.pursuer.torque_limit;
+    assert!(jump(&rows_lag) <= bound * (1.0 + 1e-12), "{} against {bound}", jump(&rows_lag));
+}

@@ -782,6 +782,9 @@ def reproduce(game: Optional[Game] = None) -> Dict[str, Any]:
     controller's model μ ±20 %), ``base_mu``, ``optimum`` (the game under the traction limit on
     each surface) and ``beyond`` (the traction-aware pursuer per surface and belief: its matched
     game's value, its capture, its least speed and, per surface, ``top_speed``: variants A and B of
-    the game under the traction limit on its speed band). Solves the presets' 401² game unless
-    ``game`` gives it; a few minutes on 2 cores."""
+    the game under the traction limit on its speed band), ``worst_case`` (each pursuer against its
+    own evader, flight and the adversary) and ``robustness`` (each slip pursuer's ``capture`` under
+    each disturbance and ``worst_with_all``, the adversary's with every disturbance on). The same
+    record ``chauffeur reproduce`` writes as ``reproduction.json``. Solves the presets' 401² game
+    unless ``game`` gives it; a few minutes on 2 cores."""
     return json.loads(_native.reproduce(game._native if game is not None else None))

@@ -164,8 +164,7 @@ class _Chase:
     def pursuer_observation(self) -> np.ndarray:
         """The observation after the last step (the library's ``env::observe``), or at the start."""
         if self.observation is None:
-            m = self.sim.measurement()
-            self.observation = np.concatenate([m, evader_in_body_frame(m, self.sim.evader())])
+            self.observation = self.sim._sim.observe()
         return self.observation
 
     def evader_observation(self) -> np.ndarray:
