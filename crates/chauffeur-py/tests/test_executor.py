@@ -89,3 +89,7 @@ def test_a_bad_shard_count_is_refused_by_name():
         with pytest.raises(pursuit.ScenarioError) as e:
             pursuit.run_study(study(2), executor=pool, shards=0)
     assert e.value.key == "shards"
+    # Shards and a checkpoint belong to an executor: without one they are refused, not ignored.
+    with pytest.raises(pursuit.ScenarioError) as e:
+        pursuit.run_study(study(2), checkpoint="ck")
+    assert e.value.key == "checkpoint"

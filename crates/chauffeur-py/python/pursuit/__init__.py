@@ -446,6 +446,11 @@ class Simulation:
         self._done = summary is not None
         return obs, reward, terminated, truncated, distance, None if summary is None else json.loads(summary)
 
+    def observe(self) -> np.ndarray:
+        """The environments' observation now (the library's ``env::observe``): the measurement
+        and the evader in the pursuer's body frame (ahead, to the left), 11 numbers."""
+        return self._sim.observe()
+
     def run(self) -> Dict[str, Any]:
         """Steps to the end with the scenario's own players; returns the summary."""
         out = json.loads(self._sim.run_to_end())
@@ -629,8 +634,9 @@ def run_study(
     of arrays, column by column (a pandas DataFrame with ``as_frame=True``). ``base``: the base
     scenario, else the study's ``base`` (a preset name, or a scenario file beside a study file).
     ``progress(done, total)`` is called about ten times a second with the runs done (with an
-    executor, as each shard ends, with the shards done). Ctrl-C stops the runs not yet started and raises ``KeyboardInterrupt``. The runs go on
-    ``threads`` threads (all cores by default) with the interpreter lock released.
+    executor, as each shard ends, with the shards done). Ctrl-C stops the runs not yet started
+    and raises ``KeyboardInterrupt``. The runs go on ``threads`` threads (all cores by default)
+    with the interpreter lock released.
 
     ``executor``: any :class:`concurrent.futures.Executor` (a Dask ``Client.get_executor()``, a
     Ray-backed executor, a local ``ProcessPoolExecutor``): the study is cut into ``shards`` parts
@@ -642,6 +648,14 @@ def run_study(
     whole), the same bytes whichever way it was run.
     """
     tree, native_base = _study_input(study, base)
+    if executor is None and (shards is not None or checkpoint is not None):
+        what = "shards" if shards is not None else "checkpoint"
+        raise ScenarioError(
+            f"{what} cuts a study into tasks for an executor: give executor= too",
+            key=what,
+            value=str(shards if shards is not None else checkpoint),
+            allowed="with an executor",
+        )
     if executor is None:
         header, rows = _native.run_study(json.dumps(tree), native_base, threads, progress)
     else:

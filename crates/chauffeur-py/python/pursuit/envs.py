@@ -126,7 +126,6 @@ class _Chase:
         self.action_repeat = action_repeat
         self.random_start = random_start
         self.start_ring = (float(lo), float(hi))
-        self.torque_limit = self.scenario.torque_limit
         self.sim: Optional[Simulation] = None
         self.paths: list = []
 
@@ -164,7 +163,7 @@ class _Chase:
     def pursuer_observation(self) -> np.ndarray:
         """The observation after the last step (the library's ``env::observe``), or at the start."""
         if self.observation is None:
-            self.observation = self.sim._sim.observe()
+            self.observation = self.sim.observe()
         return self.observation
 
     def evader_observation(self) -> np.ndarray:
